@@ -1,0 +1,30 @@
+"""Errors that carry a place, so the CLI can print one clear line and exit non-zero."""
+
+from __future__ import annotations
+
+__all__ = ["FuzzyDWAError", "MapError", "ScenarioError", "PlannerError", "ConfigError"]
+
+
+class FuzzyDWAError(Exception):
+    """Base class: a problem in the user's input, reported as ``where: what``."""
+
+    def __init__(self, message: str, where: str | None = None) -> None:
+        self.message = message
+        self.where = where
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+class ConfigError(FuzzyDWAError, ValueError):
+    """A configuration value is out of range, NaN or inconsistent."""
+
+
+class MapError(FuzzyDWAError):
+    """A map file is missing or malformed."""
+
+
+class ScenarioError(FuzzyDWAError):
+    """A scenario file is malformed or geometrically invalid (start inside an obstacle, ...)."""
+
+
+class PlannerError(FuzzyDWAError):
+    """An unknown planner name or invalid planner parameters."""

@@ -1,0 +1,403 @@
+"""Occupancy grids, their loaders, and the Euclidean distance field to obstacle surfaces.
+
+Conventions (used everywhere in fuzzydwa):
+
+* ``occupied[iy, ix]`` is a boolean array; row ``iy = 0`` is the *bottom* row (smallest world y),
+  column ``ix = 0`` the left-most column (smallest world x). Image formats store row 0 at the top,
+  so their loaders flip rows.
+* ``origin_xy_m`` is the world position of the lower-left corner of cell ``(0, 0)``; the centre of
+  cell ``(ix, iy)`` is ``origin + (ix + 0.5, iy + 0.5) * resolution_m``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from fuzzydwa.errors import MapError
+
+__all__ = [
+    "OccupancyGrid",
+    "DistanceField",
+    "MovingAIQuery",
+    "load_map",
+    "from_array",
+    "load_image",
+    "load_ros_yaml",
+    "load_movingai",
+    "load_movingai_scen",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyGrid:
+    """A 2-D occupancy grid in world coordinates (metres).
+
+    Attributes:
+        occupied: ``(H, W)`` bool, True where a cell is blocked (unknown cells count as blocked).
+        resolution_m: cell edge length in metres, > 0.
+        origin_xy_m: world position of the lower-left corner of cell (0, 0).
+        source: where the grid came from, for messages.
+    """
+
+    occupied: BoolArray
+    resolution_m: float = 1.0
+    origin_xy_m: tuple[float, float] = (0.0, 0.0)
+    source: str = "<array>"
+    _dist: DistanceField | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupied, dtype=bool)
+        if occ.ndim != 2 or occ.size == 0:
+            raise MapError(f"occupancy grid must be a non-empty 2-D array, got shape {occ.shape}",
+                           self.source)
+        res = float(self.resolution_m)
+        if not math.isfinite(res) or res <= 0:
+            raise MapError(f"resolution must be a positive finite number, got {self.resolution_m}",
+                           self.source)
+        ox, oy = (float(v) for v in self.origin_xy_m)
+        if not (math.isfinite(ox) and math.isfinite(oy)):
+            raise MapError(f"origin must be finite, got {self.origin_xy_m}", self.source)
+        occ = np.ascontiguousarray(occ)
+        occ.setflags(write=False)
+        object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "resolution_m", res)
+        object.__setattr__(self, "origin_xy_m", (ox, oy))
+
+    # -- geometry ---------------------------------------------------------------------------
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(H, W)`` in cells."""
+        return (int(self.occupied.shape[0]), int(self.occupied.shape[1]))
+
+    @property
+    def width_m(self) -> float:
+        """Extent along x in metres."""
+        return self.shape[1] * self.resolution_m
+
+    @property
+    def height_m(self) -> float:
+        """Extent along y in metres."""
+        return self.shape[0] * self.resolution_m
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """``(xmin, xmax, ymin, ymax)`` in metres, for plotting."""
+        ox, oy = self.origin_xy_m
+        return (ox, ox + self.width_m, oy, oy + self.height_m)
+
+    def world_to_cell(self, xy: NDArray[np.float64] | tuple[float, float]) -> NDArray[np.int64]:
+        """Cell indices ``(..., 2)`` as ``(ix, iy)`` containing the world points ``(..., 2)``."""
+        p = np.asarray(xy, dtype=float)
+        o = np.asarray(self.origin_xy_m)
+        return np.floor((p - o) / self.resolution_m).astype(np.int64)
+
+    def cell_to_world(self, ixy: NDArray[np.int64] | tuple[int, int]) -> FloatArray:
+        """World centres ``(..., 2)`` of cells given as ``(ix, iy)``."""
+        c = np.asarray(ixy, dtype=float)
+        return np.asarray(self.origin_xy_m) + (c + 0.5) * self.resolution_m
+
+    def in_bounds(self, ixy: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Whether cells ``(..., 2)`` given as ``(ix, iy)`` lie inside the grid."""
+        ixy = np.asarray(ixy)
+        h, w = self.shape
+        return (ixy[..., 0] >= 0) & (ixy[..., 0] < w) & (ixy[..., 1] >= 0) & (ixy[..., 1] < h)
+
+    def is_occupied_at(self, xy: NDArray[np.float64] | tuple[float, float]) -> NDArray[np.bool_]:
+        """Occupancy at world points; points outside the grid count as occupied."""
+        ixy = self.world_to_cell(xy)
+        inside = self.in_bounds(ixy)
+        out = np.ones(inside.shape, dtype=bool)
+        h, w = self.shape
+        ix = np.clip(ixy[..., 0], 0, w - 1)
+        iy = np.clip(ixy[..., 1], 0, h - 1)
+        out[inside] = self.occupied[iy[inside], ix[inside]]
+        return out
+
+    # -- derived ------------------------------------------------------------------------------
+    @property
+    def distance(self) -> DistanceField:
+        """The distance field of this grid (computed once, cached)."""
+        if self._dist is None:
+            object.__setattr__(self, "_dist", DistanceField.from_grid(self))
+        assert self._dist is not None
+        return self._dist
+
+    def with_occupied(self, occupied: BoolArray, source: str | None = None) -> OccupancyGrid:
+        """A copy with other cells (same resolution and origin)."""
+        return OccupancyGrid(occupied, self.resolution_m, self.origin_xy_m,
+                             source if source is not None else self.source)
+
+    def inflated(self, radius_m: float) -> OccupancyGrid:
+        """Cells whose centre lies within ``radius_m`` of an occupied cell's surface are blocked.
+
+        This is the configuration space of a disc robot of that radius, used by global planning.
+        """
+        if radius_m <= 0:
+            return self
+        d = self.distance.cell_centre_distance_m
+        return self.with_occupied(d < radius_m, source=f"{self.source} (inflated {radius_m:g} m)")
+
+
+@dataclass(frozen=True, eq=False)
+class DistanceField:
+    """Distance from points to the nearest obstacle *surface*, in metres.
+
+    Built with :func:`scipy.ndimage.distance_transform_edt` (exact Euclidean transform) on cell
+    centres. The surface of an occupied cell is taken half a cell closer than its centre, so a free
+    cell adjacent to an obstacle has clearance ``res / 2`` at its centre. Values inside obstacles
+    are negative (minus the distance to the nearest free cell, plus half a cell). Lookups between
+    centres are bilinear; points outside the grid get ``-resolution`` (the border counts as a wall).
+
+    Attributes:
+        values: ``(H, W)`` signed clearance at cell centres, metres.
+        resolution_m, origin_xy_m: as in :class:`OccupancyGrid`.
+    """
+
+    values: FloatArray
+    resolution_m: float
+    origin_xy_m: tuple[float, float]
+
+    @classmethod
+    def from_grid(cls, grid: OccupancyGrid) -> DistanceField:
+        """Signed clearance field of ``grid``."""
+        res = grid.resolution_m
+        occ = grid.occupied
+        if occ.any():
+            outside = ndimage.distance_transform_edt(~occ) * res - 0.5 * res
+        else:
+            outside = np.full(occ.shape, np.inf)
+        if (~occ).any():
+            inside = ndimage.distance_transform_edt(occ) * res - 0.5 * res
+        else:
+            inside = np.full(occ.shape, np.inf)
+        values = np.where(occ, -inside, outside).astype(np.float64)
+        values = np.ascontiguousarray(values)
+        values.setflags(write=False)
+        return cls(values, res, grid.origin_xy_m)
+
+    @property
+    def cell_centre_distance_m(self) -> FloatArray:
+        """Clearance at each cell centre (the raw ``values``)."""
+        return self.values
+
+    def lookup(self, xy: NDArray[np.float64]) -> FloatArray:
+        """Bilinearly interpolated clearance at world points ``(..., 2)``; shape ``(...)``."""
+        p = np.asarray(xy, dtype=float)
+        return bilinear(self.values, self.origin_xy_m, self.resolution_m, p[..., 0], p[..., 1])
+
+
+def bilinear(values: FloatArray, origin_xy_m: tuple[float, float], resolution_m: float,
+             x: FloatArray, y: FloatArray) -> FloatArray:
+    """Bilinear interpolation of a cell-centred field at world points; outside is ``-res``."""
+    h, w = values.shape
+    gx = (np.asarray(x) - origin_xy_m[0]) / resolution_m - 0.5
+    gy = (np.asarray(y) - origin_xy_m[1]) / resolution_m - 0.5
+    outside = (gx < -0.5) | (gy < -0.5) | (gx > w - 0.5) | (gy > h - 0.5)
+    gx = np.clip(gx, 0.0, w - 1.0)
+    gy = np.clip(gy, 0.0, h - 1.0)
+    x0 = np.minimum(gx.astype(np.int64), max(w - 2, 0))
+    y0 = np.minimum(gy.astype(np.int64), max(h - 2, 0))
+    x1 = np.minimum(x0 + 1, w - 1)
+    y1 = np.minimum(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    v = ((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
+         + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
+    return np.where(outside, -resolution_m, v)
+
+
+# ---------------------------------------------------------------------------------------------
+# Loaders
+# ---------------------------------------------------------------------------------------------
+
+def from_array(occupied: NDArray[np.generic], resolution_m: float = 1.0,
+               origin_xy_m: tuple[float, float] = (0.0, 0.0), *, top_row_first: bool = False,
+               source: str = "<array>") -> OccupancyGrid:
+    """Grid from a numpy array (nonzero = occupied).
+
+    Args:
+        occupied: 2-D array; nonzero cells are blocked.
+        resolution_m: cell size in metres.
+        origin_xy_m: lower-left corner of the grid in the world.
+        top_row_first: True when row 0 of ``occupied`` is the top of the map (image order).
+        source: name used in error messages.
+    """
+    arr = np.asarray(occupied)
+    if arr.ndim != 2:
+        raise MapError(f"expected a 2-D array, got shape {arr.shape}", source)
+    occ = arr != 0
+    if top_row_first:
+        occ = occ[::-1]
+    return OccupancyGrid(occ, resolution_m, origin_xy_m, source)
+
+
+def _read_image(path: Path) -> NDArray[np.uint8]:
+    from PIL import Image, UnidentifiedImageError
+
+    if not path.is_file():
+        raise MapError("map image not found", str(path))
+    try:
+        with Image.open(path) as im:
+            return np.asarray(im.convert("L"), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError) as exc:
+        raise MapError(f"cannot read image: {exc}", str(path)) from exc
+
+
+def load_image(path: str | Path, resolution_m: float = 1.0,
+               origin_xy_m: tuple[float, float] = (0.0, 0.0), *, occupied_below: int = 128,
+               negate: bool = False) -> OccupancyGrid:
+    """Grid from a PNG/PGM image: dark pixels (value < ``occupied_below``) are obstacles.
+
+    With ``negate`` bright pixels are obstacles. Row 0 of the image is the top of the map.
+    """
+    p = Path(path)
+    img = _read_image(p)
+    occ = img >= occupied_below if negate else img < occupied_below
+    return OccupancyGrid(occ[::-1], resolution_m, origin_xy_m, str(p))
+
+
+def load_ros_yaml(path: str | Path, *, unknown_is_occupied: bool = True) -> OccupancyGrid:
+    """Grid from a ROS ``map_server`` YAML file and the image it names.
+
+    Follows map_server: with ``negate: 0`` the occupancy probability of a pixel of value ``v`` is
+    ``p = (255 - v) / 255`` (``v / 255`` with ``negate: 1``); occupied where
+    ``p > occupied_thresh``, free where ``p < free_thresh``, unknown otherwise. Unknown cells are
+    treated as occupied for planning unless ``unknown_is_occupied`` is False. ``origin`` is the
+    pose of the lower-left pixel (its yaw must be 0: rotated maps are not supported).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise MapError("map YAML not found", str(p))
+    try:
+        meta = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as exc:
+        raise MapError(f"malformed YAML: {exc}".splitlines()[0], str(p)) from exc
+    if not isinstance(meta, dict):
+        raise MapError("map YAML must be a mapping", str(p))
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise MapError(f"missing key '{key}'", str(p))
+    try:
+        res = float(meta["resolution"])
+        origin = [float(v) for v in meta["origin"]]
+        occ_t = float(meta.get("occupied_thresh", 0.65))
+        free_t = float(meta.get("free_thresh", 0.196))
+        negate = int(meta.get("negate", 0))
+    except (TypeError, ValueError) as exc:
+        raise MapError(f"bad value: {exc}", str(p)) from exc
+    if len(origin) < 2:
+        raise MapError("origin must be [x, y, yaw]", str(p))
+    if len(origin) >= 3 and abs(origin[2]) > 1e-9:
+        raise MapError("rotated map origins (yaw != 0) are not supported", str(p))
+    img_path = Path(str(meta["image"]))
+    if not img_path.is_absolute():
+        img_path = p.parent / img_path
+    img = _read_image(img_path).astype(np.float64)
+    prob = img / 255.0 if negate else (255.0 - img) / 255.0
+    occupied = prob > occ_t
+    free = prob < free_t
+    unknown = ~occupied & ~free
+    occ = occupied | unknown if unknown_is_occupied else occupied
+    return OccupancyGrid(occ[::-1], res, (origin[0], origin[1]), str(p))
+
+
+_MOVINGAI_PASSABLE = frozenset(".GS")
+
+
+def load_movingai(path: str | Path) -> OccupancyGrid:
+    """Grid from a Moving AI ``.map`` file (resolution 1 m, origin (0, 0)).
+
+    ``.``, ``G`` and ``S`` are passable, everything else blocked. The file's row ``y = 0`` is the
+    top, so Moving AI cell ``(x, y)`` is grid cell ``(ix, iy) = (x, H - 1 - y)``.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise MapError("map file not found", str(p))
+    lines = p.read_text().splitlines()
+    header: dict[str, str] = {}
+    i = 0
+    while i < len(lines) and lines[i].strip().lower() != "map":
+        parts = lines[i].split()
+        if len(parts) == 2:
+            header[parts[0].lower()] = parts[1]
+        i += 1
+    try:
+        h = int(header["height"])
+        w = int(header["width"])
+    except (KeyError, ValueError) as exc:
+        raise MapError("missing or bad 'height'/'width' header", str(p)) from exc
+    rows = [ln.rstrip("\r\n") for ln in lines[i + 1 : i + 1 + h]]
+    if len(rows) != h or any(len(r) < w for r in rows):
+        raise MapError(f"expected {h} rows of {w} characters after 'map'", str(p))
+    chars = np.array([list(r[:w]) for r in rows])
+    passable = np.isin(chars, list(_MOVINGAI_PASSABLE))
+    return OccupancyGrid(~passable[::-1], 1.0, (0.0, 0.0), str(p))
+
+
+@dataclass(frozen=True)
+class MovingAIQuery:
+    """One row of a Moving AI ``.scen`` file (coordinates in the file's own x, y-down frame)."""
+
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    optimal_length: float
+
+
+def load_movingai_scen(path: str | Path) -> list[MovingAIQuery]:
+    """All rows of a Moving AI ``.scen`` file (version 1)."""
+    p = Path(path)
+    if not p.is_file():
+        raise MapError("scenario file not found", str(p))
+    out: list[MovingAIQuery] = []
+    for lineno, line in enumerate(p.read_text().splitlines(), start=1):
+        if not line.strip() or line.lower().startswith("version"):
+            continue
+        f = line.split("\t")
+        if len(f) < 9:
+            raise MapError(f"expected 9 tab-separated fields, got {len(f)}", f"{p}:{lineno}")
+        try:
+            out.append(MovingAIQuery(int(f[0]), f[1], int(f[2]), int(f[3]),
+                                     (int(f[4]), int(f[5])), (int(f[6]), int(f[7])),
+                                     float(f[8])))
+        except ValueError as exc:
+            raise MapError(f"bad field: {exc}", f"{p}:{lineno}") from exc
+    return out
+
+
+def load_map(path: str | Path, *, resolution_m: float = 1.0,
+             origin_xy_m: tuple[float, float] = (0.0, 0.0)) -> OccupancyGrid:
+    """Load a map by extension: ``.yaml``/``.yml`` (ROS), ``.map`` (Moving AI), ``.npy``, images.
+
+    ``resolution_m`` and ``origin_xy_m`` apply to formats that do not carry them (images, npy).
+    """
+    p = Path(path)
+    if not p.exists():
+        raise MapError("map file not found", str(p))
+    suffix = p.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        return load_ros_yaml(p)
+    if suffix == ".map":
+        return load_movingai(p)
+    if suffix == ".npy":
+        try:
+            arr = np.load(p, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise MapError(f"cannot read numpy array: {exc}", str(p)) from exc
+        return from_array(arr, resolution_m, origin_xy_m, top_row_first=True, source=str(p))
+    if suffix in (".png", ".pgm", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff"):
+        return load_image(p, resolution_m, origin_xy_m)
+    raise MapError(f"unknown map format '{suffix}' (use .yaml, .map, .npy, .png or .pgm)", str(p))
