@@ -1,0 +1,149 @@
+"""The ``fuzzydwa`` command line.
+
+Every user-input problem (a malformed scenario, a start inside an obstacle, an unknown planner,
+a missing map file, ...) is a :class:`~fuzzydwa.errors.FuzzyDWAError`; the group prints it as one
+line ``error: WHERE: WHAT`` on stderr and exits with code 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from fuzzydwa.errors import FuzzyDWAError, PlannerError
+from fuzzydwa.sim.episode import METRIC_KEYS
+
+__all__ = ["main", "cli", "parse_weights"]
+
+EXIT_USAGE = 2
+
+
+class _Group(click.Group):
+    """A click group that turns fuzzydwa errors into one line and exit code 2."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except FuzzyDWAError as exc:
+            click.echo(f"error: {exc}", err=True)
+            ctx.exit(EXIT_USAGE)
+        except OSError as exc:
+            where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            click.echo(f"error: {where}{exc.strerror or exc}", err=True)
+            ctx.exit(EXIT_USAGE)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="fuzzydwa")
+@click.option("-v", "--verbose", is_flag=True, help="Log diagnostics to stderr.")
+def cli(verbose: bool) -> None:
+    """Fuzzy Dynamic Window Approach local planning among moving obstacles."""
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+
+
+def parse_weights(text: str | None) -> tuple[float, float, float] | None:
+    """``"a,b,g"`` -> three floats (validated by the planner)."""
+    if text is None:
+        return None
+    try:
+        parts = tuple(float(p) for p in text.split(","))
+    except ValueError:
+        raise PlannerError(f"--weights must be three numbers like 0.8,0.1,0.1, got '{text}'",
+                           "--weights") from None
+    if len(parts) != 3:
+        raise PlannerError(f"--weights needs three numbers (alpha,beta,gamma), got '{text}'",
+                           "--weights")
+    return (parts[0], parts[1], parts[2])
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.3f}"
+    return str(v)
+
+
+@cli.command("run")
+@click.argument("scenario")
+@click.option("--planner", "planner_name", default=None,
+              help="Planner name (default: the scenario's). See `fuzzydwa planners`.")
+@click.option("--seed", type=int, default=None, help="Seed (default: the scenario's).")
+@click.option("--weights", default=None, metavar="A,B,G",
+              help="Fixed weights alpha,beta,gamma for dwa and astar-dwa.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Write DIR/run.json (metrics and time series).")
+def run_command(scenario: str, planner_name: str | None, seed: int | None,
+                weights: str | None, out_dir: Path | None) -> None:
+    """Simulate one episode of SCENARIO (a bundled name or a YAML path)."""
+    from fuzzydwa.experiments.runner import run_episode
+
+    w = parse_weights(weights)
+    episode = run_episode(scenario, planner_name, seed, weights=w)
+    table = Table(title=f"{episode.scenario} / {episode.planner} / seed {episode.seed}")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    table.add_row("outcome", episode.outcome)
+    for k in METRIC_KEYS:
+        table.add_row(k, _fmt(episode.metrics[k]))
+    Console().print(table)
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        path = out_dir / "run.json"
+        path.write_text(json.dumps(episode.to_dict(), allow_nan=False))
+        click.echo(f"wrote {path}")
+
+
+@cli.command("scenarios")
+def scenarios_command() -> None:
+    """List the bundled scenarios."""
+    from fuzzydwa.scenario import bundled_scenarios
+
+    table = Table(title="bundled scenarios")
+    table.add_column("name")
+    table.add_column("description")
+    for name, desc in bundled_scenarios():
+        table.add_row(name, desc)
+    Console().print(table)
+
+
+@cli.command("planners")
+def planners_command() -> None:
+    """List the registered planners."""
+    from fuzzydwa.planning import planner_names
+
+    for name in planner_names():
+        click.echo(name)
+
+
+def _register_optional() -> None:
+    """Attach commands that live in their own modules."""
+    import importlib
+
+    for module, attr in (("fuzzydwa.commands.plan", "plan_command"),
+                         ("fuzzydwa.commands.compare", "compare_command"),
+                         ("fuzzydwa.commands.bench", "bench_command"),
+                         ("fuzzydwa.commands.bench", "report_command")):
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name == module:
+                continue
+            raise
+        cli.add_command(getattr(mod, attr))
+
+
+_register_optional()
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point."""
+    cli.main(args=argv if argv is not None else sys.argv[1:], prog_name="fuzzydwa")

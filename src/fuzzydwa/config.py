@@ -1,0 +1,116 @@
+"""Validated configuration records: robot limits, dynamic-window sampling and evaluation.
+
+Defaults are the paper's Table 2 (Sun et al. 2023), which match the classic MATLAB DWA:
+v in [0, 1.0] m/s, |w| <= 20 deg/s, 0.2 m/s^2, 50 deg/s^2, resolutions 0.01 m/s and 1 deg/s,
+dt 0.1 s, horizon 3.0 s, R1 0.5 m, R2 1.5 m, goal tolerance 0.5 m.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from fuzzydwa.errors import ConfigError
+
+__all__ = ["RobotConfig", "WindowConfig", "SensorConfig", "validate_finite"]
+
+
+def validate_finite(obj: object, where: str, *, positive: tuple[str, ...] = (),
+                    non_negative: tuple[str, ...] = ()) -> None:
+    """Raise :class:`ConfigError` when a float field is NaN/inf or out of its sign range."""
+    for f in fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue
+        if not math.isfinite(value):
+            raise ConfigError(f"{f.name} must be finite, got {value}", where)
+        if f.name in positive and value <= 0:
+            raise ConfigError(f"{f.name} must be > 0, got {value}", where)
+        if f.name in non_negative and value < 0:
+            raise ConfigError(f"{f.name} must be >= 0, got {value}", where)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Differential-drive (unicycle) robot with a disc footprint.
+
+    Attributes:
+        v_min_mps, v_max_mps: linear speed limits (m/s); the paper uses [0, 1.0].
+        w_max_radps: angular speed limit (rad/s), symmetric; 20 deg/s.
+        a_v_mps2: linear acceleration and braking limit (m/s^2); 0.2.
+        a_w_radps2: angular acceleration and braking limit (rad/s^2); 50 deg/s.
+        radius_m: footprint disc radius (m). The same disc decides a collision in the simulator
+            and a rejected trajectory in the planner.
+    """
+
+    v_min_mps: float = 0.0
+    v_max_mps: float = 1.0
+    w_max_radps: float = math.radians(20.0)
+    a_v_mps2: float = 0.2
+    a_w_radps2: float = math.radians(50.0)
+    radius_m: float = 0.3
+
+    def __post_init__(self) -> None:
+        validate_finite(self, "robot", positive=("v_max_mps", "w_max_radps", "a_v_mps2",
+                                                 "a_w_radps2", "radius_m"))
+        if self.v_min_mps > self.v_max_mps:
+            raise ConfigError(f"v_min_mps ({self.v_min_mps}) exceeds v_max_mps "
+                              f"({self.v_max_mps})", "robot")
+
+
+@dataclass(frozen=True)
+class WindowConfig:
+    """How the dynamic window is sampled and rolled out.
+
+    Attributes:
+        dt_s: control period and rollout step (s); 0.1.
+        horizon_s: prediction horizon of each rollout (s); 3.0.
+        v_resolution_mps: linear velocity sample spacing (m/s); 0.01.
+        w_resolution_radps: angular velocity sample spacing (rad/s); 1 deg/s.
+        max_samples_v, max_samples_w: caps on the grid size per axis (the grid is thinned evenly
+            when the window would hold more); keeps a cycle bounded for fast robots.
+        clearance_cap_m: d_max of the clearance term (m); 2.0.
+        goal_tolerance_m: goal reached within this distance of the robot centre (m); 0.5.
+        subgoal_radius_m: R2, switch to the next key sub-goal within this distance (m); 1.5.
+        conflict_radius_m: R1, a moving obstacle whose predicted clearance to a rollout falls
+            under this distance is "in conflict" with it (m); 0.5.
+    """
+
+    dt_s: float = 0.1
+    horizon_s: float = 3.0
+    v_resolution_mps: float = 0.01
+    w_resolution_radps: float = math.radians(1.0)
+    max_samples_v: int = 101
+    max_samples_w: int = 101
+    clearance_cap_m: float = 2.0
+    goal_tolerance_m: float = 0.5
+    subgoal_radius_m: float = 1.5
+    conflict_radius_m: float = 0.5
+
+    def __post_init__(self) -> None:
+        validate_finite(self, "window", positive=(
+            "dt_s", "horizon_s", "v_resolution_mps", "w_resolution_radps", "clearance_cap_m",
+            "goal_tolerance_m", "subgoal_radius_m", "max_samples_v", "max_samples_w"),
+            non_negative=("conflict_radius_m",))
+        if self.horizon_s < self.dt_s:
+            raise ConfigError(f"horizon_s ({self.horizon_s}) is shorter than dt_s ({self.dt_s})",
+                              "window")
+
+    @property
+    def steps(self) -> int:
+        """Rollout length T in steps."""
+        return max(1, int(round(self.horizon_s / self.dt_s)))
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Range sensor with line of sight on the true grid.
+
+    Attributes:
+        range_m: sensing range (m); 5.0.
+    """
+
+    range_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        validate_finite(self, "sensor", positive=("range_m",))

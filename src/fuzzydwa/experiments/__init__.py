@@ -1,0 +1,1 @@
+"""Experiments: single runs, the paper's comparison, reports."""

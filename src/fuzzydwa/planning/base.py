@@ -1,0 +1,218 @@
+"""The planner contract: what a planner is given, what it returns, and the registry of names.
+
+A planner is constructed from validated configs and parameters, ``reset`` once per episode with
+the :class:`Problem`, then asked once per control cycle for a :class:`Decision` given an
+:class:`Observation`. Planners do not plot, print or time themselves.
+"""
+
+from __future__ import annotations
+
+import difflib
+import enum
+import inspect
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.errors import PlannerError
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.world import ObstacleState
+
+__all__ = [
+    "PlanStatus",
+    "Problem",
+    "Observation",
+    "TermScore",
+    "Decision",
+    "Planner",
+    "register_planner",
+    "make_planner",
+    "planner_names",
+    "PLANNERS",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+class PlanStatus(enum.Enum):
+    """Outcome of one control cycle."""
+
+    OK = "ok"
+    """A command was chosen among admissible samples."""
+    NO_ADMISSIBLE = "no_admissible"
+    """No sample of the window is admissible: the robot brakes."""
+    NO_GLOBAL_PATH = "no_global_path"
+    """The global planner found no path: the robot brakes."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What a planner learns once per episode.
+
+    Attributes:
+        start_pose: ``(x, y, theta)`` (m, m, rad).
+        goal_xy: goal position (m).
+        known_grid: the static map known at the start.
+        robot: robot limits and footprint.
+        window: dynamic-window sampling and evaluation settings.
+    """
+
+    start_pose: tuple[float, float, float]
+    goal_xy: tuple[float, float]
+    known_grid: OccupancyGrid
+    robot: RobotConfig
+    window: WindowConfig
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a planner sees in one control cycle.
+
+    Attributes:
+        time_s: simulated time (s).
+        pose: ``(x, y, theta)``.
+        velocity: current command ``(v, w)`` (m/s, rad/s).
+        known_grid: static map known now (grows as new obstacles are sensed).
+        map_version: increases each time ``known_grid`` changes.
+        obstacles: moving obstacles sensed now (position and velocity).
+        goal_xy: the goal.
+    """
+
+    time_s: float
+    pose: tuple[float, float, float]
+    velocity: tuple[float, float]
+    known_grid: OccupancyGrid
+    map_version: int
+    obstacles: ObstacleState
+    goal_xy: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TermScore:
+    """One evaluation term of the chosen command (after Nav2 dwb_msgs CriticScore).
+
+    Attributes:
+        name: term name.
+        raw: raw value of the chosen sample (the term's own units).
+        normalised: raw divided by the sum over admissible samples.
+        weight: the weight applied.
+    """
+
+    name: str
+    raw: float
+    normalised: float
+    weight: float
+
+    @property
+    def weighted(self) -> float:
+        """``weight * normalised``: this term's share of the total score."""
+        return self.weight * self.normalised
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What a planner decided in one cycle.
+
+    Attributes:
+        command: ``(v, w)`` to apply for the next ``dt``.
+        status: outcome of the cycle.
+        target_xy: the point the local planner aimed at (sub-goal or goal).
+        weights: ``(alpha, beta, gamma)`` used this cycle.
+        terms: per-term breakdown of the chosen command (empty without an admissible sample).
+        n_samples: samples in the window.
+        n_admissible: samples that passed the admissibility check.
+        rejected: samples rejected, per reason.
+        best_index: index of the chosen sample, or -1.
+        info: planner-specific scalars for records (e.g. fuzzy inputs).
+    """
+
+    command: tuple[float, float]
+    status: PlanStatus
+    target_xy: tuple[float, float]
+    weights: tuple[float, float, float]
+    terms: tuple[TermScore, ...] = ()
+    n_samples: int = 0
+    n_admissible: int = 0
+    rejected: Mapping[str, int] = field(default_factory=dict)
+    best_index: int = -1
+    info: Mapping[str, float] = field(default_factory=dict)
+
+
+class Planner(Protocol):
+    """A local planner."""
+
+    name: str
+
+    def reset(self, problem: Problem) -> None:
+        """Start a new episode."""
+
+    def plan(self, obs: Observation) -> Decision:
+        """Choose the command for this cycle."""
+
+    @property
+    def global_path(self) -> FloatArray | None:
+        """Global path ``(n, 2)`` in use, if any (for records and plots)."""
+
+    @property
+    def subgoals(self) -> FloatArray | None:
+        """Key sub-goals ``(m, 2)`` in use, if any."""
+
+
+PlannerFactory = Callable[..., Planner]
+PLANNERS: dict[str, PlannerFactory] = {}
+
+
+def register_planner(name: str) -> Callable[[PlannerFactory], PlannerFactory]:
+    """Class decorator that registers a planner under ``name``; duplicate names are refused."""
+
+    def deco(factory: PlannerFactory) -> PlannerFactory:
+        if name in PLANNERS:
+            raise PlannerError(f"planner '{name}' is already registered", "registry")
+        PLANNERS[name] = factory
+        return factory
+
+    return deco
+
+
+def planner_names() -> list[str]:
+    """Registered planner names, sorted."""
+    _load_builtin()
+    return sorted(PLANNERS)
+
+
+def _load_builtin() -> None:
+    # Importing the modules registers the built-in planners.
+    from fuzzydwa.planning import dwa  # noqa: F401
+
+
+def make_planner(name: str, robot: RobotConfig, window: WindowConfig,
+                 params: Mapping[str, Any] | None = None) -> Planner:
+    """Build the planner registered under ``name``.
+
+    Raises:
+        PlannerError: unknown name (with a suggestion) or invalid parameters.
+    """
+    _load_builtin()
+    if name not in PLANNERS:
+        close = difflib.get_close_matches(name, PLANNERS, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise PlannerError(f"unknown planner '{name}' (known: {', '.join(sorted(PLANNERS))})"
+                           f"{hint}", "planner")
+    factory = PLANNERS[name]
+    params = dict(params or {})
+    accepted = inspect.signature(factory).parameters
+    for key in params:
+        if key not in accepted:
+            allowed = sorted(k for k in accepted if k not in ("robot", "window"))
+            close = difflib.get_close_matches(key, allowed, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else \
+                f" (it takes: {', '.join(allowed)})"
+            raise PlannerError(f"planner '{name}' has no parameter '{key}'{hint}", name)
+    try:
+        return factory(robot=robot, window=window, **params)
+    except (TypeError, ValueError) as exc:
+        raise PlannerError(str(exc), name) from None

@@ -1,0 +1,146 @@
+"""Scoring terms: small pure functions of rollouts and context, each returning ``(B,)``.
+
+Every term is a raw value where larger is better; its weight and the normalisation by the sum
+over admissible samples (the paper's equation 10) live in :func:`fuzzydwa.planning.scoring.score`,
+not here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.world.grid import DistanceField
+from fuzzydwa.world.world import ObstacleState
+
+__all__ = [
+    "heading",
+    "clearance",
+    "velocity",
+    "passable_sectors",
+    "passable_heading",
+    "goal_progress",
+    "relative_velocity",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _wrap(a: FloatArray) -> FloatArray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def heading(rollouts: FloatArray, target_xy: tuple[float, float]) -> FloatArray:
+    """Classic heading: ``180 - |angle from the end heading to the target direction|``.
+
+    Units degrees; range [0, 180]; larger when the rollout ends facing the target (the target
+    direction is taken from the rollout's end point).
+    """
+    end = rollouts[:, -1, :]
+    bearing = np.arctan2(target_xy[1] - end[:, 1], target_xy[0] - end[:, 0])
+    return 180.0 - np.degrees(np.abs(_wrap(bearing - end[:, 2])))
+
+
+def clearance(min_clearance_m: FloatArray, cap_m: float) -> FloatArray:
+    """Clearance: smallest footprint clearance along the whole rollout, clipped to [0, cap].
+
+    Units metres; range [0, cap_m]; larger is safer.
+    """
+    return np.clip(min_clearance_m, 0.0, cap_m)
+
+
+def velocity(commands: FloatArray) -> FloatArray:
+    """Velocity: the sample's linear speed ``v`` (m/s); larger is faster."""
+    return np.asarray(commands[:, 0], dtype=float)
+
+
+def passable_sectors(pose: tuple[float, float, float], field: DistanceField,
+                     obstacles: ObstacleState, *, n_sectors: int, range_m: float,
+                     radius_m: float, step_m: float) -> FloatArray:
+    """Free range of each sector of a polar histogram around the robot: ``(n_sectors,)`` m.
+
+    One ray per sector centre (world frame, sector 0 centred on angle -pi) is marched through
+    the known distance field and the sensed moving obstacles every ``step_m`` up to
+    ``range_m``; the sector's free range is the distance to the first point where the
+    footprint (``radius_m``) would touch an obstacle, or ``range_m`` when none does.
+    """
+    x, y, _ = pose
+    ang = -np.pi + (np.arange(n_sectors) + 0.5) * (2 * np.pi / n_sectors)
+    r = np.arange(1, int(np.ceil(range_m / step_m)) + 1) * step_m
+    px = x + np.cos(ang)[:, None] * r[None, :]
+    py = y + np.sin(ang)[:, None] * r[None, :]
+    pts = np.stack([px, py], axis=-1)
+    clear = field.lookup(pts)
+    if len(obstacles):
+        clear = np.minimum(clear, obstacles.clearance(pts.reshape(-1, 2)).reshape(clear.shape))
+    hit = clear < radius_m
+    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(r))
+    free = np.where(first < len(r), r[np.minimum(first, len(r) - 1)] - step_m, range_m)
+    return np.clip(free, 0.0, range_m)
+
+
+def passable_heading(rollouts: FloatArray, target_xy: tuple[float, float],
+                     pose: tuple[float, float, float], sector_free_m: FloatArray,
+                     *, range_m: float, floor: float) -> FloatArray:
+    """Heading restricted to the passable area (the paper's section 3.2.2 (1)).
+
+    Rule: the classic heading of each rollout is scaled by ``clip(free / range_m, floor, 1)``,
+    where ``free`` is the free range of the histogram sector that contains the bearing from the
+    robot to the rollout's end point (:func:`passable_sectors`). A rollout heading into a
+    blocked sector keeps at most ``floor`` of its heading score; one into open space keeps all.
+    Units degrees; range [0, 180].
+    """
+    base = heading(rollouts, target_xy)
+    end = rollouts[:, -1, :]
+    dx = end[:, 0] - pose[0]
+    dy = end[:, 1] - pose[1]
+    moved = np.hypot(dx, dy) > 1e-6
+    bearing = np.where(moved, np.arctan2(dy, dx), end[:, 2])
+    n = len(sector_free_m)
+    idx = np.clip(((bearing + np.pi) / (2 * np.pi) * n).astype(np.int64), 0, n - 1)
+    factor = np.clip(sector_free_m[idx] / range_m, floor, 1.0)
+    return base * factor
+
+
+def goal_progress(rollouts: FloatArray, target_xy: tuple[float, float],
+                  pose: tuple[float, float, float], max_travel_m: float) -> FloatArray:
+    """Dist_goal: how much nearer the rollout ends to the target than the robot is now.
+
+    ``(d_now - d_end) + max_travel_m``, shifted by the longest possible travel so that it is
+    never negative. Units metres; range [0, 2 max_travel_m]; larger ends nearer the sub-goal.
+    """
+    end = rollouts[:, -1, :]
+    d_now = float(np.hypot(target_xy[0] - pose[0], target_xy[1] - pose[1]))
+    d_end = np.hypot(target_xy[0] - end[:, 0], target_xy[1] - end[:, 1])
+    return np.maximum(d_now - d_end + max_travel_m, 0.0)
+
+
+def relative_velocity(rollouts: FloatArray, commands: FloatArray,
+                      pose: tuple[float, float, float], obstacles: ObstacleState,
+                      *, range_m: float, v_max_mps: float, step: int) -> FloatArray:
+    """ΔVelocity: speed difference to the nearest moving obstacle (section 3.2.2 (3)).
+
+    The closing speed of a sample is the component of ``robot velocity - obstacle velocity``
+    along the line from the robot to the nearest sensed moving obstacle (the robot velocity is
+    ``v`` along the rollout heading after ``step`` steps). The term is
+    ``s_max - closing`` with ``s_max = v_max + |v_obstacle|``, so samples that close in more
+    slowly score higher; combined with ``m * Velocity`` it slows the robot near a moving obstacle
+    without making it stop. When no moving obstacle is within ``range_m`` the term is the same
+    constant for every sample and so does not change the choice.
+    Units m/s; range [0, 2 s_max].
+    """
+    b = len(commands)
+    if len(obstacles) == 0:
+        return np.full(b, v_max_mps)
+    rel = obstacles.position - np.array([pose[0], pose[1]])
+    dist = np.hypot(rel[:, 0], rel[:, 1]) - obstacles.size
+    k = int(np.argmin(dist))
+    if dist[k] > range_m:
+        return np.full(b, v_max_mps)
+    u = rel[k] / max(float(np.hypot(*rel[k])), 1e-9)
+    th = rollouts[:, min(step, rollouts.shape[1] - 1), 2]
+    vx = commands[:, 0] * np.cos(th) - obstacles.velocity[k, 0]
+    vy = commands[:, 0] * np.sin(th) - obstacles.velocity[k, 1]
+    closing = vx * u[0] + vy * u[1]
+    s_max = v_max_mps + float(np.hypot(*obstacles.velocity[k]))
+    return np.maximum(s_max - closing, 0.0)

@@ -1,0 +1,220 @@
+"""From a validated scenario spec to a runnable simulation setup and planner."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.errors import ConfigError, FuzzyDWAError, ScenarioError
+from fuzzydwa.planning.base import Planner, make_planner
+from fuzzydwa.scenario.schema import DynamicSpec, ScenarioSpec, ShapeSpec, load_scenario_file
+from fuzzydwa.sim.simulator import SimSetup
+from fuzzydwa.world.grid import OccupancyGrid, load_map
+from fuzzydwa.world.obstacles import (
+    BackAndForth,
+    ConstantVelocity,
+    Disc,
+    DynamicObstacle,
+    Rect,
+    StaticShape,
+    WaypointLoop,
+    rasterise,
+)
+from fuzzydwa.world.world import World
+
+__all__ = ["Scenario", "load_scenario", "bundled_scenarios", "make_config"]
+
+_BUNDLED = "fuzzydwa.scenario.bundled"
+
+
+def make_config(cls: type[Any], values: dict[str, Any], where: str) -> Any:
+    """Build a config dataclass from a mapping; unknown keys get a suggestion."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    for key in values:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else \
+                f" (allowed: {', '.join(sorted(names))})"
+            raise ScenarioError(f"unknown key '{key}'{hint}", where)
+    try:
+        return cls(**values)
+    except ConfigError as exc:
+        raise ScenarioError(exc.message, f"{where}") from None
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc), where) from None
+
+
+def _shape(s: ShapeSpec) -> StaticShape:
+    if s.rect is not None:
+        return Rect(*s.rect)
+    assert s.disc is not None
+    return Disc(*s.disc)
+
+
+def _dynamic(d: DynamicSpec, i: int, phase_shift: float) -> DynamicObstacle:
+    m = d.motion
+    motion: ConstantVelocity | BackAndForth | WaypointLoop
+    if m.type == "constant_velocity":
+        vx, vy = m.velocity_mps
+        sx, sy = m.start
+        motion = ConstantVelocity((sx + vx * phase_shift, sy + vy * phase_shift), (vx, vy))
+    elif m.type == "back_and_forth":
+        motion = BackAndForth(m.a, m.b, m.speed_mps, m.phase_s + phase_shift)
+    else:
+        motion = WaypointLoop(list(m.waypoints), m.speed_mps, m.phase_s + phase_shift)
+    return DynamicObstacle(d.shape, d.size_m, motion, d.name or f"dynamic-{i}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, ready to build setups (one per seed) and planners.
+
+    Attributes:
+        spec: the parsed file.
+        source: file path or bundled name, for messages.
+        base_dir: directory that relative map paths are resolved against.
+    """
+
+    spec: ScenarioSpec
+    source: str
+    base_dir: Path | None = None
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self.spec.name
+
+    @property
+    def robot(self) -> RobotConfig:
+        """Robot config."""
+        return make_config(RobotConfig, self.spec.robot, f"{self.source}: robot")
+
+    @property
+    def window(self) -> WindowConfig:
+        """Window config."""
+        return make_config(WindowConfig, self.spec.window, f"{self.source}: window")
+
+    @property
+    def sensor(self) -> SensorConfig:
+        """Sensor config."""
+        return make_config(SensorConfig, self.spec.sensor, f"{self.source}: sensor")
+
+    def base_grid(self) -> OccupancyGrid:
+        """The map before scenario obstacles are drawn in."""
+        m = self.spec.map
+        if m.file is not None:
+            p = Path(m.file)
+            if not p.is_absolute() and self.base_dir is not None:
+                p = self.base_dir / p
+            try:
+                return load_map(p, resolution_m=m.resolution_m, origin_xy_m=m.origin_xy_m)
+            except FuzzyDWAError as exc:
+                raise ScenarioError(f"map: {exc.message}", exc.where or self.source) from None
+        assert m.size_m is not None
+        w = int(round(m.size_m[0] / m.resolution_m))
+        h = int(round(m.size_m[1] / m.resolution_m))
+        occ = np.zeros((h, w), dtype=bool)
+        if m.border:
+            occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+        return OccupancyGrid(occ, m.resolution_m, m.origin_xy_m, f"{self.source}: map")
+
+    def world(self, seed: int | None = None) -> World:
+        """Known and true maps with the scenario's obstacles; moving obstacles phased by seed."""
+        rng = np.random.default_rng(self.spec.seed if seed is None else seed)
+        base = self.base_grid()
+        obs = self.spec.obstacles
+        known = base.occupied | rasterise(base, [_shape(s) for s in obs.static])
+        true = known | rasterise(base, [_shape(s) for s in obs.new])
+        jitter = self.spec.randomize.phase_jitter_s
+        dyn = tuple(_dynamic(d, i, float(rng.uniform(0.0, jitter)) if jitter else 0.0)
+                    for i, d in enumerate(obs.dynamic))
+        return World(base.with_occupied(known), base.with_occupied(true), dyn)
+
+    def setup(self, seed: int | None = None) -> SimSetup:
+        """A simulation setup for ``seed`` (the file's seed when None).
+
+        The seed moves the start by up to ``randomize.start_jitter_m`` (drawn again until the
+        footprint is clear, at most 100 draws) and shifts each moving obstacle's phase.
+
+        Raises:
+            ScenarioError: start or goal inside an obstacle or outside the map.
+        """
+        s = self.spec
+        seed = s.seed if seed is None else int(seed)
+        robot, window, sensor = self.robot, self.window, self.sensor
+        world = self.world(seed)
+        rng = np.random.default_rng([seed, 1])
+        x, y, th = s.start.x, s.start.y, math.radians(s.start.theta_deg)
+        for name, px, py in (("start", x, y), ("goal", s.goal.x, s.goal.y)):
+            xmin, xmax, ymin, ymax = world.true.extent
+            if not (xmin <= px <= xmax and ymin <= py <= ymax):
+                raise ScenarioError(f"{name} ({px}, {py}) is outside the map "
+                                    f"[{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]", self.source)
+        r = s.randomize
+        if r.start_jitter_m > 0 or r.heading_jitter_deg > 0:
+            clear0 = float(world.true.distance.lookup(np.array([[x, y]]))[0])
+            if clear0 >= robot.radius_m:
+                for _ in range(100):
+                    rad = r.start_jitter_m * math.sqrt(rng.uniform())
+                    ang = rng.uniform(0, 2 * math.pi)
+                    cx, cy = x + rad * math.cos(ang), y + rad * math.sin(ang)
+                    if float(world.true.distance.lookup(np.array([[cx, cy]]))[0]) >= \
+                            robot.radius_m:
+                        x, y = cx, cy
+                        break
+                th += math.radians(rng.uniform(-r.heading_jitter_deg, r.heading_jitter_deg))
+        try:
+            return SimSetup(world, robot, window, sensor, (x, y, th), (s.goal.x, s.goal.y),
+                            s.time_limit_s, s.name, seed)
+        except ScenarioError as exc:
+            raise ScenarioError(exc.message, self.source) from None
+
+    def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
+                ) -> Planner:
+        """The scenario's planner (or ``name``) with the file's parameters for it."""
+        name = name or self.spec.planner
+        params = dict(self.spec.planner_params.get(name, {}))
+        params.update(overrides or {})
+        return make_planner(name, self.robot, self.window, params)
+
+
+def bundled_scenarios() -> list[tuple[str, str]]:
+    """``(name, description)`` of every bundled scenario, sorted by name."""
+    out = []
+    for entry in resources.files(_BUNDLED).iterdir():
+        if entry.name.endswith(".yaml"):
+            with resources.as_file(entry) as p:
+                spec = load_scenario_file(p)
+            out.append((entry.name.removesuffix(".yaml"), spec.description))
+    return sorted(out)
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A bundled scenario by name, or a scenario file by path.
+
+    Raises:
+        ScenarioError: neither a bundled name nor an existing file (with a suggestion), or an
+            invalid file.
+    """
+    text = str(name_or_path)
+    p = Path(text)
+    if p.suffix.lower() in (".yaml", ".yml") or p.exists():
+        spec = load_scenario_file(p)
+        return Scenario(spec, str(p), p.parent)
+    entry = resources.files(_BUNDLED).joinpath(f"{text}.yaml")
+    if entry.is_file():
+        with resources.as_file(entry) as bp:
+            spec = load_scenario_file(bp)
+        return Scenario(spec, text, None)
+    names = [n for n, _ in bundled_scenarios()]
+    close = difflib.get_close_matches(text, names, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else f" (bundled: {', '.join(names)})"
+    raise ScenarioError(f"no bundled scenario or file named '{text}'{hint}", "scenario")

@@ -1,0 +1,298 @@
+"""Scenario files: a pydantic schema for the YAML, parsed at the edge with clear errors.
+
+A scenario file has fixed sections::
+
+    name: corridor
+    description: one line shown by `fuzzydwa scenarios`
+    map: {size_m: [20, 10], resolution_m: 0.1, border: true}    # or {file: maps/x.yaml}
+    robot: {radius_m: 0.3, v_max_mps: 1.0}                       # RobotConfig fields
+    window: {horizon_s: 3.0}                                     # WindowConfig fields
+    sensor: {range_m: 5.0}
+    planner: fuzzy-dwa
+    planner_params: {dwa: {weights: [0.8, 0.1, 0.1]}}            # per planner name
+    start: {x: 1, y: 1, theta_deg: 0}
+    goal: {x: 18, y: 8}
+    obstacles:
+      static: [{rect: [4, 0, 5, 6]}, {disc: [8, 5, 0.5]}]        # known from the start
+      new: [{rect: [10, 4, 11, 6]}]                              # seen only by the sensor
+      dynamic:
+        - {shape: square, size_m: 0.25,
+           motion: {type: back_and_forth, a: [12, 1], b: [12, 9], speed_mps: 1.0}}
+    randomize: {start_jitter_m: 0.2, phase_jitter_s: 3.0}
+    time_limit_s: 120
+    seed: 0
+
+Unknown keys are errors with a "did you mean" suggestion; every error names the file, the
+key path and, where the YAML has one, the line.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from fuzzydwa.errors import ScenarioError
+
+__all__ = [
+    "ScenarioSpec",
+    "MapSpec",
+    "ShapeSpec",
+    "DynamicSpec",
+    "load_scenario_file",
+    "parse_scenario",
+]
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+XY = tuple[Finite, Finite]
+
+
+class _Strict(BaseModel):
+    """Base model: frozen; unknown keys rejected with a suggestion."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unknown_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            known = set(cls.model_fields)
+            for key in data:
+                if key not in known:
+                    close = difflib.get_close_matches(str(key), known, n=1)
+                    hint = f"; did you mean '{close[0]}'?" if close else \
+                        f" (allowed: {', '.join(sorted(known))})"
+                    raise ValueError(f"unknown key '{key}'{hint}")
+        return data
+
+
+class MapSpec(_Strict):
+    """The static map: a file, or an empty area of a given size (with an optional wall border).
+
+    Attributes:
+        file: path to a ROS YAML, Moving AI .map, .npy or image, relative to the scenario file.
+        size_m: ``[width, height]`` of an empty map (m), when there is no file.
+        resolution_m: cell size for empty maps, images and .npy (m).
+        origin_xy_m: lower-left corner for empty maps, images and .npy.
+        border: surround an empty map with one cell of wall.
+    """
+
+    file: str | None = None
+    size_m: tuple[Positive, Positive] | None = None
+    resolution_m: Positive = 0.1
+    origin_xy_m: XY = (0.0, 0.0)
+    border: bool = True
+
+    @model_validator(mode="after")
+    def _one_source(self) -> MapSpec:
+        if (self.file is None) == (self.size_m is None):
+            raise ValueError("give exactly one of 'file' or 'size_m'")
+        return self
+
+
+class ShapeSpec(_Strict):
+    """A static obstacle: ``rect: [xmin, ymin, xmax, ymax]`` or ``disc: [x, y, radius]`` (m)."""
+
+    rect: tuple[Finite, Finite, Finite, Finite] | None = None
+    disc: tuple[Finite, Finite, Positive] | None = None
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> ShapeSpec:
+        if (self.rect is None) == (self.disc is None):
+            raise ValueError("give exactly one of 'rect' or 'disc'")
+        if self.rect is not None:
+            x0, y0, x1, y1 = self.rect
+            if x1 <= x0 or y1 <= y0:
+                raise ValueError(f"rect needs xmax > xmin and ymax > ymin, got {list(self.rect)}")
+        return self
+
+
+class ConstantVelocitySpec(_Strict):
+    """One-way motion from ``start`` at ``velocity_mps`` ``[vx, vy]``."""
+
+    type: Literal["constant_velocity"]
+    start: XY
+    velocity_mps: XY
+
+
+class BackAndForthSpec(_Strict):
+    """Shuttle between ``a`` and ``b`` at ``speed_mps``, ``phase_s`` seconds into the cycle."""
+
+    type: Literal["back_and_forth"]
+    a: XY
+    b: XY
+    speed_mps: NonNeg
+    phase_s: Finite = 0.0
+
+
+class WaypointLoopSpec(_Strict):
+    """Closed loop through ``waypoints`` at ``speed_mps``."""
+
+    type: Literal["waypoint_loop"]
+    waypoints: list[XY] = Field(min_length=2)
+    speed_mps: NonNeg
+    phase_s: Finite = 0.0
+
+
+MotionSpec = Annotated[ConstantVelocitySpec | BackAndForthSpec | WaypointLoopSpec,
+                       Field(discriminator="type")]
+
+
+class DynamicSpec(_Strict):
+    """A moving obstacle: a disc (``size_m`` = radius) or a square (``size_m`` = half side)."""
+
+    shape: Literal["disc", "square"] = "square"
+    size_m: Positive = 0.25
+    motion: MotionSpec
+    name: str | None = None
+
+
+class ObstaclesSpec(_Strict):
+    """Known static obstacles, new static obstacles and moving obstacles."""
+
+    static: list[ShapeSpec] = []
+    new: list[ShapeSpec] = []
+    dynamic: list[DynamicSpec] = []
+
+
+class PoseSpec(_Strict):
+    """A pose: position (m) and heading (degrees, counter-clockwise from +x)."""
+
+    x: Finite
+    y: Finite
+    theta_deg: Finite = 0.0
+
+
+class PointSpec(_Strict):
+    """A position (m)."""
+
+    x: Finite
+    y: Finite
+
+
+class RandomizeSpec(_Strict):
+    """Per-seed variation.
+
+    Attributes:
+        start_jitter_m: the start moves by up to this distance (uniform in a disc).
+        heading_jitter_deg: the start heading changes by up to this much.
+        phase_jitter_s: every moving obstacle starts up to this far into its motion.
+    """
+
+    start_jitter_m: NonNeg = 0.0
+    heading_jitter_deg: NonNeg = 0.0
+    phase_jitter_s: NonNeg = 0.0
+
+
+class ScenarioSpec(_Strict):
+    """A whole scenario file (see the module docstring for the layout)."""
+
+    name: str
+    description: str = ""
+    map: MapSpec
+    robot: dict[str, Any] = {}
+    window: dict[str, Any] = {}
+    sensor: dict[str, Any] = {}
+    planner: str = "fuzzy-dwa"
+    planner_params: dict[str, dict[str, Any]] = {}
+    start: PoseSpec
+    goal: PointSpec
+    obstacles: ObstaclesSpec = ObstaclesSpec()
+    randomize: RandomizeSpec = RandomizeSpec()
+    time_limit_s: Positive = 120.0
+    seed: int = 0
+
+    @model_validator(mode="after")
+    def _finite_configs(self) -> ScenarioSpec:
+        for section in ("robot", "window", "sensor"):
+            for key, value in getattr(self, section).items():
+                if isinstance(value, float) and not math.isfinite(value):
+                    raise ValueError(f"{section}.{key} must be finite, got {value}")
+        return self
+
+
+# ---------------------------------------------------------------------------------------------
+# Parsing with locations
+# ---------------------------------------------------------------------------------------------
+
+def _line_of(node: yaml.Node | None, loc: tuple[int | str, ...]) -> int | None:
+    """1-based line of the YAML node at ``loc`` (or of its deepest existing parent)."""
+    line = node.start_mark.line + 1 if node is not None else None
+    for part in loc:
+        if isinstance(node, yaml.MappingNode):
+            nxt = None
+            for k, v in node.value:
+                if k.value == str(part):
+                    nxt = v
+                    line = k.start_mark.line + 1
+                    break
+            if nxt is None:
+                break
+            node = nxt
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) \
+                and part < len(node.value):
+            node = node.value[part]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
+
+
+def _format_error(exc: ValidationError, source: str, root: yaml.Node | None) -> ScenarioError:
+    err = exc.errors()[0]
+    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in (
+        "constant_velocity", "back_and_forth", "waypoint_loop")))
+    path = ".".join(str(p) for p in loc)
+    msg = str(err["msg"]).removeprefix("Value error, ")
+    # An unknown-key error points at the mapping that holds the key: name the key itself.
+    if msg.startswith("unknown key '"):
+        key = msg.split("'")[1]
+        loc = (*loc, key)
+    line = _line_of(root, loc)
+    where = f"{source}:{line}" if line else source
+    if err["type"] == "missing":
+        msg = "missing required key"
+    return ScenarioError(f"{path}: {msg}" if path else msg, where)
+
+
+def parse_scenario(data: Any, source: str = "<scenario>", root: yaml.Node | None = None
+                   ) -> ScenarioSpec:
+    """Validate a parsed YAML document.
+
+    Raises:
+        ScenarioError: the first problem, with its key path and line.
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError("a scenario must be a YAML mapping", source)
+    try:
+        return ScenarioSpec.model_validate(data)
+    except ValidationError as exc:
+        raise _format_error(exc, source, root) from None
+
+
+def load_scenario_file(path: str | Path) -> ScenarioSpec:
+    """Read and validate a scenario YAML file.
+
+    Raises:
+        ScenarioError: missing file, malformed YAML or an invalid scenario.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError("scenario file not found", str(p))
+    text = p.read_text()
+    try:
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
+        raise ScenarioError(f"malformed YAML: {exc.problem}", where) from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"malformed YAML: {exc}", str(p)) from None
+    return parse_scenario(data, str(p), root)

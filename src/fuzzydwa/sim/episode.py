@@ -1,0 +1,120 @@
+"""What an episode leaves behind: per-cycle time series and the metrics computed from them."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Episode", "METRIC_KEYS", "compute_metrics"]
+
+FloatArray = NDArray[np.float64]
+
+METRIC_KEYS: tuple[str, ...] = (
+    "success",
+    "reached_goal",
+    "collisions",
+    "time_s",
+    "path_length_m",
+    "min_clearance_m",
+    "heading_change_rad",
+    "v_variation",
+    "w_variation",
+    "cycles",
+    "no_admissible_cycles",
+    "compute_ms_per_cycle_mean",
+)
+"""Metric names, in the order tables show them.
+
+* success: reached the goal within the time limit with no collision (bool).
+* reached_goal: reached the goal within the time limit, collisions or not (bool).
+* collisions: collision events (the footprint starts to overlap a true obstacle).
+* time_s: simulated time to the goal, or the elapsed time when not reached (s).
+* path_length_m: distance travelled (m).
+* min_clearance_m: smallest footprint clearance to any true obstacle (m; < 0 means overlap).
+* heading_change_rad: sum of |Δθ| over the cycles (rad).
+* v_variation, w_variation: sum of |Δv| (m/s) and |Δω| (rad/s) over the cycles.
+* cycles: control cycles run.
+* no_admissible_cycles: cycles in which no sample was admissible (the robot braked).
+* compute_ms_per_cycle_mean: wall-clock milliseconds the planner took per cycle.
+"""
+
+
+@dataclass
+class Episode:
+    """One simulated run.
+
+    ``series`` holds equal-length arrays over recorded instants: index 0 is the start state,
+    index i > 0 the state after cycle i. Per-cycle decision values (weights, target, terms,
+    compute time, status) at index i are those of the cycle that led to state i (index 0 holds
+    the first cycle's values, repeated, so every series has the same length).
+    """
+
+    scenario: str
+    planner: str
+    seed: int
+    outcome: str
+    metrics: dict[str, Any]
+    series: dict[str, FloatArray]
+    global_path: FloatArray | None = None
+    subgoals: FloatArray | None = None
+    term_names: tuple[str, ...] = ()
+    obstacle_positions: FloatArray = field(default_factory=lambda: np.zeros((0, 0, 2)))
+    seen_cells_xy: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    def to_dict(self, *, series: bool = True) -> dict[str, Any]:
+        """A JSON-ready dict: metrics at the top level under their key names, then series."""
+        out: dict[str, Any] = {"scenario": self.scenario, "planner": self.planner,
+                               "seed": self.seed, "outcome": self.outcome}
+        out.update({k: _jsonable(v) for k, v in self.metrics.items()})
+        if series:
+            out["series"] = {k: _jsonable(np.asarray(v)) for k, v in self.series.items()}
+            out["term_names"] = list(self.term_names)
+            out["global_path"] = _jsonable(self.global_path)
+            out["subgoals"] = _jsonable(self.subgoals)
+            out["obstacle_positions"] = _jsonable(self.obstacle_positions)
+            out["seen_cells_xy"] = _jsonable(self.seen_cells_xy)
+        return out
+
+
+def _jsonable(v: Any) -> Any:
+    if v is None:
+        return None
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind == "f":
+            return [_jsonable(x) for x in v] if v.ndim > 1 else [
+                (None if not math.isfinite(x) else round(float(x), 6)) for x in v]
+        return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions: int,
+                    no_admissible: int) -> dict[str, Any]:
+    """Metrics from the time series (see :data:`METRIC_KEYS`)."""
+    x, y, th = series["x"], series["y"], series["theta"]
+    v, w = series["v"], series["w"]
+    cycles = max(len(x) - 1, 0)
+    length = float(np.hypot(np.diff(x), np.diff(y)).sum()) if cycles else 0.0
+    dth = np.diff(th)
+    compute = series["compute_ms"][1:] if cycles else np.zeros(0)
+    return {
+        "success": bool(reached and collisions == 0),
+        "reached_goal": bool(reached),
+        "collisions": int(collisions),
+        "time_s": float(series["t"][-1]),
+        "path_length_m": length,
+        "min_clearance_m": float(np.min(series["clearance"])),
+        "heading_change_rad": float(np.abs(np.arctan2(np.sin(dth), np.cos(dth))).sum()),
+        "v_variation": float(np.abs(np.diff(v)).sum()),
+        "w_variation": float(np.abs(np.diff(w)).sum()),
+        "cycles": int(cycles),
+        "no_admissible_cycles": int(no_admissible),
+        "compute_ms_per_cycle_mean": float(compute.mean()) if len(compute) else 0.0,
+    }

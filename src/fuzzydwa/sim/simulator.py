@@ -1,0 +1,206 @@
+"""Fixed-step simulation of a unicycle robot driven by a planner among static and moving obstacles.
+
+The simulator owns the truth (true map, moving obstacles), the sensor and the robot's knowledge
+(the known map, which grows as new static obstacles are seen). Each cycle it builds an
+:class:`~fuzzydwa.planning.base.Observation`, asks the planner for a command, clamps the command
+to what the robot can reach in one step, moves the robot and the obstacles by ``dt``, and records.
+It is deterministic: nothing in it draws random numbers (scenario randomness is applied when the
+world is built from a seed).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.errors import ScenarioError
+from fuzzydwa.planning.base import Observation, Planner, PlanStatus, Problem
+from fuzzydwa.sim.episode import Episode, compute_metrics
+from fuzzydwa.world.sensor import RangeSensor
+from fuzzydwa.world.world import World
+
+__all__ = ["Simulator", "SimSetup"]
+
+
+@dataclass(frozen=True)
+class SimSetup:
+    """Everything a run needs besides the planner.
+
+    Attributes:
+        world: obstacles.
+        robot, window, sensor: configs.
+        start_pose: ``(x, y, theta)``.
+        goal_xy: goal.
+        time_limit_s: simulated time limit (s).
+        name: scenario name for records.
+        seed: the seed the world was built with (recorded).
+    """
+
+    world: World
+    robot: RobotConfig
+    window: WindowConfig
+    sensor: SensorConfig
+    start_pose: tuple[float, float, float]
+    goal_xy: tuple[float, float]
+    time_limit_s: float
+    name: str = "scenario"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.time_limit_s) or self.time_limit_s <= 0:
+            raise ScenarioError(f"time limit must be > 0, got {self.time_limit_s}", self.name)
+        r = self.robot.radius_m
+        sxy = np.array([self.start_pose[:2]])
+        gxy = np.array([self.goal_xy])
+        if not np.all(np.isfinite(self.start_pose)) or not np.all(np.isfinite(self.goal_xy)):
+            raise ScenarioError("start and goal must be finite", self.name)
+        if float(self.world.true.distance.lookup(sxy)[0]) < r:
+            raise ScenarioError(f"start {tuple(self.start_pose[:2])} is inside an obstacle "
+                                f"(the footprint of radius {r} m overlaps it)", self.name)
+        if float(self.world.true.distance.lookup(gxy)[0]) < r:
+            raise ScenarioError(f"goal {tuple(self.goal_xy)} is inside an obstacle "
+                                f"(the footprint of radius {r} m overlaps it)", self.name)
+
+
+class Simulator:
+    """Runs episodes of one :class:`SimSetup`."""
+
+    def __init__(self, setup: SimSetup, *, clock: Callable[[], float] = time.perf_counter,
+                 record_obstacles: bool = True) -> None:
+        self.setup = setup
+        self._clock = clock
+        self._record_obstacles = record_obstacles
+
+    def run(self, planner: Planner) -> Episode:
+        """Run one episode to the goal or the time limit."""
+        s = self.setup
+        world, robot, window = s.world, s.robot, s.window
+        dt = window.dt_s
+        planner.reset(Problem(s.start_pose, s.goal_xy, world.known, robot, window))
+        sensor = RangeSensor(world, s.sensor)
+        known = world.known.occupied.copy()
+        known_grid = world.known
+        version = 0
+        x, y, th = (float(v) for v in s.start_pose)
+        v, w = 0.0, 0.0
+        t = 0.0
+        n_max = int(math.ceil(s.time_limit_s / dt - 1e-9))
+        gx, gy = s.goal_xy
+        tol = window.goal_tolerance_m
+
+        cols: dict[str, list[float]] = {k: [] for k in (
+            "t", "x", "y", "theta", "v", "w", "target_x", "target_y", "alpha", "beta", "gamma",
+            "clearance", "compute_ms", "n_admissible", "status_ok", "dist_goal_in",
+            "dist_obstacle_in")}
+        term_rows: list[list[float]] = []
+        term_names: tuple[str, ...] = ()
+        obstacle_xy: list[np.ndarray] = []
+        seen: list[np.ndarray] = []
+
+        def clearance_now() -> float:
+            return float(world.clearance(np.array([[x, y]]), t)[0]) - robot.radius_m
+
+        def push(decision_vals: dict[str, float]) -> None:
+            cols["t"].append(t)
+            cols["x"].append(x)
+            cols["y"].append(y)
+            cols["theta"].append(th)
+            cols["v"].append(v)
+            cols["w"].append(w)
+            cols["clearance"].append(clearance_now())
+            for k, val in decision_vals.items():
+                cols[k].append(val)
+            if self._record_obstacles and world.dynamic:
+                obstacle_xy.append(world.obstacles_at(t).position)
+
+        collisions = 0
+        in_collision = clearance_now() < 0
+        no_admissible = 0
+        reached = math.hypot(gx - x, gy - y) <= tol
+        first_vals: dict[str, float] | None = None
+        push({})  # state 0; decision values filled after the first cycle
+        step = 0
+        while not reached and step < n_max:
+            new_cells = sensor.sense_static(np.array([x, y]))
+            if len(new_cells):
+                known[new_cells[:, 1], new_cells[:, 0]] = True
+                known_grid = world.known.with_occupied(known.copy())
+                version += 1
+                seen.append(world.true.cell_to_world(new_cells))
+            obs = Observation(t, (x, y, th), (v, w), known_grid, version,
+                              sensor.sense_dynamic(np.array([x, y]), t), s.goal_xy)
+            t0 = self._clock()
+            decision = planner.plan(obs)
+            compute_ms = (self._clock() - t0) * 1e3
+            if decision.status is PlanStatus.NO_ADMISSIBLE:
+                no_admissible += 1
+            v, w = _clamp(decision.command, (v, w), robot, dt)
+            x += v * math.cos(th) * dt
+            y += v * math.sin(th) * dt
+            th += w * dt
+            step += 1
+            t = step * dt
+            if decision.terms:
+                term_names = tuple(ts.name for ts in decision.terms)
+            term_rows.append([ts.weighted for ts in decision.terms])
+            vals = {
+                "target_x": decision.target_xy[0], "target_y": decision.target_xy[1],
+                "alpha": decision.weights[0], "beta": decision.weights[1],
+                "gamma": decision.weights[2], "compute_ms": compute_ms,
+                "n_admissible": float(decision.n_admissible),
+                "status_ok": float(decision.status is PlanStatus.OK),
+                "dist_goal_in": float(decision.info.get("dist_goal_in", math.nan)),
+                "dist_obstacle_in": float(decision.info.get("dist_obstacle_in", math.nan)),
+            }
+            if first_vals is None:
+                first_vals = vals
+                for k, val in vals.items():
+                    cols[k].append(val)
+            push(vals)
+            c = cols["clearance"][-1]
+            if c < 0 and not in_collision:
+                collisions += 1
+            in_collision = c < 0
+            reached = math.hypot(gx - x, gy - y) <= tol
+        if first_vals is None:  # already at the goal: no cycle ran
+            for k in ("target_x", "target_y", "alpha", "beta", "gamma", "compute_ms",
+                      "n_admissible", "status_ok", "dist_goal_in", "dist_obstacle_in"):
+                cols[k].append(math.nan if k != "compute_ms" else 0.0)
+        series = {k: np.asarray(vals, dtype=float) for k, vals in cols.items()}
+        if term_names:
+            width = len(term_names)
+            rows = [r if len(r) == width else [math.nan] * width for r in term_rows]
+            arr = np.asarray([rows[0]] + rows, dtype=float)
+            for i, name in enumerate(term_names):
+                series[f"term_{name}"] = arr[:, i]
+        metrics = compute_metrics(series, reached=reached, collisions=collisions,
+                                  no_admissible=no_admissible)
+        outcome = "reached" if reached else "timeout"
+        if reached and collisions:
+            outcome = "reached_with_collision"
+        return Episode(
+            scenario=s.name, planner=getattr(planner, "name", type(planner).__name__),
+            seed=s.seed, outcome=outcome, metrics=metrics, series=series,
+            global_path=planner.global_path, subgoals=planner.subgoals, term_names=term_names,
+            obstacle_positions=(np.asarray(obstacle_xy) if obstacle_xy
+                                else np.zeros((0, 0, 2))),
+            seen_cells_xy=np.vstack(seen) if seen else np.zeros((0, 2)),
+        )
+
+
+def _clamp(command: tuple[float, float], current: tuple[float, float], robot: RobotConfig,
+           dt: float) -> tuple[float, float]:
+    """The command limited to the robot's speed range and one step of acceleration."""
+    v, w = float(command[0]), float(command[1])
+    if not (math.isfinite(v) and math.isfinite(w)):
+        v, w = 0.0, 0.0
+    dv = robot.a_v_mps2 * dt
+    dw = robot.a_w_radps2 * dt
+    v = min(max(v, current[0] - dv, robot.v_min_mps), current[0] + dv, robot.v_max_mps)
+    w = min(max(w, current[1] - dw, -robot.w_max_radps), current[1] + dw, robot.w_max_radps)
+    return v, w

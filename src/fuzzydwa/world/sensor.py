@@ -1,0 +1,109 @@
+"""Range sensor with line of sight on the true static map."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.config import SensorConfig
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.world import ObstacleState, World
+
+__all__ = ["RangeSensor", "line_of_sight"]
+
+FloatArray = NDArray[np.float64]
+
+
+def line_of_sight(grid: OccupancyGrid, origin_xy: FloatArray, targets: FloatArray) -> (
+        NDArray[np.bool_]):
+    """Whether each target point ``(N, 2)`` is visible from ``origin_xy`` through ``grid``.
+
+    The ray is sampled every half cell; it is blocked by any occupied cell other than the one
+    holding the target (so the face of an obstacle is seen, the cells behind it are not), and by
+    leaving the grid. Compiled (numba) with an early exit per ray: rays are short and most end at
+    their first blocked sample, which numpy cannot exploit.
+    """
+    targets = np.ascontiguousarray(np.asarray(targets, dtype=float).reshape(-1, 2))
+    o = np.asarray(origin_xy, dtype=float).reshape(2)
+    return _los_kernel(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
+                       grid.resolution_m, float(o[0]), float(o[1]), targets)
+
+
+@numba.njit(cache=True)
+def _los_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x0: float, y0: float,
+                targets: FloatArray) -> NDArray[np.bool_]:
+    h, w = occ.shape
+    n = targets.shape[0]
+    out = np.ones(n, dtype=np.bool_)
+    step = 0.5 * res
+    for i in range(n):
+        tx = targets[i, 0]
+        ty = targets[i, 1]
+        tix = int(math.floor((tx - ox) / res))
+        tiy = int(math.floor((ty - oy) / res))
+        length = math.hypot(tx - x0, ty - y0)
+        m = max(2, int(math.ceil(length / step)) + 1)
+        for j in range(m):
+            f = j / (m - 1)
+            ix = int(math.floor((x0 + (tx - x0) * f - ox) / res))
+            iy = int(math.floor((y0 + (ty - y0) * f - oy) / res))
+            if ix == tix and iy == tiy:
+                continue
+            if ix < 0 or iy < 0 or ix >= w or iy >= h or occ[iy, ix]:
+                out[i] = False
+                break
+    return out
+
+
+class RangeSensor:
+    """What the robot perceives each cycle.
+
+    New static obstacle cells are learned once seen (within range, in line of sight); moving
+    obstacles are observed (position and velocity) while within range and in line of sight.
+    """
+
+    def __init__(self, world: World, config: SensorConfig) -> None:
+        self.world = world
+        self.config = config
+        iy, ix = np.nonzero(world.new_mask)
+        self._new_cells = np.stack([ix, iy], axis=1).astype(np.int64)
+        self._new_xy = world.true.cell_to_world(self._new_cells) if len(ix) else np.zeros((0, 2))
+        self._seen = np.zeros(len(ix), dtype=bool)
+
+    def reset(self) -> None:
+        """Forget every new obstacle seen so far."""
+        self._seen[:] = False
+
+    @property
+    def n_new_cells(self) -> int:
+        """Number of new static obstacle cells in the world."""
+        return int(self._seen.shape[0])
+
+    def sense_static(self, xy: FloatArray) -> NDArray[np.int64]:
+        """Cells ``(M, 2)`` as ``(ix, iy)`` of new obstacles first seen from ``xy`` now."""
+        if self._seen.all():
+            return np.zeros((0, 2), dtype=np.int64)
+        cand = np.flatnonzero(~self._seen)
+        d = self._new_xy[cand] - np.asarray(xy, dtype=float)
+        near = cand[np.hypot(d[:, 0], d[:, 1]) <= self.config.range_m]
+        if len(near) == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        visible = near[line_of_sight(self.world.true, xy, self._new_xy[near])]
+        self._seen[visible] = True
+        return self._new_cells[visible]
+
+    def sense_dynamic(self, xy: FloatArray, t: float) -> ObstacleState:
+        """Moving obstacles visible from ``xy`` at time ``t``."""
+        state = self.world.obstacles_at(t)
+        if len(state) == 0:
+            return state
+        d = state.position - np.asarray(xy, dtype=float)
+        dist = np.hypot(d[:, 0], d[:, 1]) - state.size
+        mask = dist <= self.config.range_m
+        if mask.any():
+            idx = np.flatnonzero(mask)
+            mask[idx] = line_of_sight(self.world.true, xy, state.position[idx])
+        return state.subset(mask)

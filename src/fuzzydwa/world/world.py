@@ -1,0 +1,127 @@
+"""The world: the map the robot knows, the true static map, and moving obstacles."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.errors import ScenarioError
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.obstacles import DynamicObstacle, shape_distance
+
+__all__ = ["World", "ObstacleState"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ObstacleState:
+    """Moving obstacles at one instant, as arrays over the K obstacles.
+
+    Attributes:
+        position: ``(K, 2)`` centres (m).
+        velocity: ``(K, 2)`` velocities (m/s).
+        size: ``(K,)`` radius or half side (m).
+        is_square: ``(K,)`` True for squares.
+        index: ``(K,)`` index of each obstacle in the world's list.
+    """
+
+    position: FloatArray
+    velocity: FloatArray
+    size: FloatArray
+    is_square: NDArray[np.bool_]
+    index: NDArray[np.int64]
+
+    @classmethod
+    def empty(cls) -> ObstacleState:
+        """No obstacles."""
+        return cls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=bool),
+                   np.zeros(0, dtype=np.int64))
+
+    def __len__(self) -> int:
+        return int(self.size.shape[0])
+
+    def subset(self, mask: NDArray[np.bool_]) -> ObstacleState:
+        """The obstacles where ``mask`` is True."""
+        return ObstacleState(self.position[mask], self.velocity[mask], self.size[mask],
+                             self.is_square[mask], self.index[mask])
+
+    def predict(self, times: FloatArray) -> FloatArray:
+        """Constant-velocity prediction of centres at ``times`` ``(T,)``: ``(K, T, 2)``."""
+        t = np.asarray(times, dtype=float)
+        return self.position[:, None, :] + self.velocity[:, None, :] * t[None, :, None]
+
+    def clearance(self, xy: FloatArray) -> FloatArray:
+        """Distance from points ``(N, 2)`` to the nearest obstacle surface now: ``(N,)``."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        if len(self) == 0:
+            return np.full(len(xy), np.inf)
+        d = shape_distance(xy[:, 0, None], xy[:, 1, None], self.position[None, :, 0],
+                           self.position[None, :, 1], self.size[None, :],
+                           self.is_square[None, :])
+        return np.asarray(d.min(axis=1))
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """Static and moving obstacles.
+
+    Attributes:
+        known: the static map the robot knows at the start.
+        true: the real static map: ``known`` plus new static obstacles the robot does not know
+            until its sensor sees them. Same shape, resolution and origin as ``known``.
+        dynamic: moving obstacles.
+    """
+
+    known: OccupancyGrid
+    true: OccupancyGrid
+    dynamic: tuple[DynamicObstacle, ...] = ()
+    _sizes: FloatArray = field(init=False, repr=False)
+    _square: NDArray[np.bool_] = field(init=False, repr=False)
+    _last: dict[float, ObstacleState] = field(init=False, repr=False, default_factory=dict)
+
+    def __post_init__(self) -> None:
+        k, t = self.known, self.true
+        if k.shape != t.shape or k.resolution_m != t.resolution_m or \
+                k.origin_xy_m != t.origin_xy_m:
+            raise ScenarioError("known and true maps must share shape, resolution and origin",
+                                "world")
+        if np.any(k.occupied & ~t.occupied):
+            raise ScenarioError("the known map has obstacles that are not in the true map",
+                                "world")
+        object.__setattr__(self, "dynamic", tuple(self.dynamic))
+        object.__setattr__(self, "_sizes", np.array([d.size_m for d in self.dynamic], float))
+        object.__setattr__(self, "_square", np.array([d.is_square for d in self.dynamic], bool))
+
+    @classmethod
+    def static(cls, grid: OccupancyGrid, dynamic: tuple[DynamicObstacle, ...] = ()) -> World:
+        """A world whose map is fully known."""
+        return cls(grid, grid, dynamic)
+
+    @property
+    def new_mask(self) -> NDArray[np.bool_]:
+        """Cells blocked in the true map but unknown to the robot."""
+        return self.true.occupied & ~self.known.occupied
+
+    def obstacles_at(self, t: float) -> ObstacleState:
+        """True state of every moving obstacle at time ``t`` (the latest instant is cached)."""
+        if not self.dynamic:
+            return ObstacleState.empty()
+        cached = self._last.get(t)
+        if cached is not None:
+            return cached
+        pos = np.array([d.motion.position(np.array(t)) for d in self.dynamic], dtype=float)
+        vel = np.array([d.motion.velocity_at(np.array(t)) for d in self.dynamic], dtype=float)
+        state = ObstacleState(pos.reshape(-1, 2), vel.reshape(-1, 2), self._sizes, self._square,
+                              np.arange(len(self.dynamic)))
+        self._last.clear()
+        self._last[t] = state
+        return state
+
+    def clearance(self, xy: FloatArray, t: float) -> FloatArray:
+        """Distance from points ``(N, 2)`` to the nearest true obstacle surface at time ``t``."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        static = self.true.distance.lookup(xy)
+        return np.minimum(static, self.obstacles_at(t).clearance(xy))
