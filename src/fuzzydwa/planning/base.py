@@ -186,7 +186,7 @@ def planner_names() -> list[str]:
 
 def _load_builtin() -> None:
     # Importing the modules registers the built-in planners.
-    from fuzzydwa.planning import dwa  # noqa: F401
+    from fuzzydwa.planning import astar_dwa, dwa, fuzzy_dwa  # noqa: F401
 
 
 def make_planner(name: str, robot: RobotConfig, window: WindowConfig,

@@ -1,0 +1,161 @@
+"""Global path following: the A* path, its key sub-goals, switching, replanning, rejoining.
+
+Shared by ``astar-dwa`` and ``fuzzy-dwa``. The route is planned once per episode on the known
+map inflated by the footprint (plus a margin when that still leaves a path), and again whenever
+newly sensed static obstacles block the part of the path still ahead of the robot.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.errors import ScenarioError
+from fuzzydwa.planning.astar import WorldPath, plan_path
+from fuzzydwa.planning.subgoals import PathTracker, key_subgoals
+from fuzzydwa.world.grid import OccupancyGrid
+
+__all__ = ["RouteFollower", "FollowerConfig"]
+
+FloatArray = NDArray[np.float64]
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class FollowerConfig:
+    """How the route is planned and followed.
+
+    Attributes:
+        subgoal_radius_m: R2: move on to the next key sub-goal within this distance (m).
+        inflation_margin_m: extra inflation beyond the footprint radius for A*, dropped when
+            it closes every route (m).
+        rejoin: enable position adjustment (return to the global path after an avoidance).
+        rejoin_threshold_m: lateral offset from the path beyond which the robot aims back at
+            the path instead of at the sub-goal (m).
+        lookahead_m: how far ahead of its projection on the path the robot aims when rejoining
+            (m).
+        replan: replan when new static obstacles block the path ahead.
+    """
+
+    subgoal_radius_m: float = 1.5
+    inflation_margin_m: float = 0.15
+    rejoin: bool = False
+    rejoin_threshold_m: float = 0.3
+    lookahead_m: float = 2.0
+    replan: bool = True
+
+
+class RouteFollower:
+    """Holds the global path, the key sub-goals and the index of the current one."""
+
+    def __init__(self, config: FollowerConfig, radius_m: float) -> None:
+        self.config = config
+        self.radius_m = radius_m
+        self.path: FloatArray | None = None
+        self.subgoals: FloatArray | None = None
+        self.replans = 0
+        self._tracker: PathTracker | None = None
+        self._sub_s: FloatArray = np.zeros(0)
+        self._index = 0
+        self._map_version = -1
+        self._goal: tuple[float, float] = (0.0, 0.0)
+
+    # -- planning ---------------------------------------------------------------------------
+    def _plan(self, grid: OccupancyGrid, start: tuple[float, float]) -> WorldPath:
+        r = self.radius_m
+        result: WorldPath | None = None
+        for inflate in (r + self.config.inflation_margin_m, r, 0.5 * r):
+            result = plan_path(grid, start, self._goal, inflate_m=inflate)
+            if result.found:
+                return result
+        assert result is not None
+        return result
+
+    def _set_path(self, path: WorldPath, grid: OccupancyGrid) -> None:
+        pts = np.asarray(path.points, dtype=float)
+        self.path = pts
+        self.subgoals = key_subgoals(pts, grid, inflate_m=self.radius_m)
+        self._tracker = PathTracker(pts)
+        self._sub_s = np.array([self._tracker.project(p)[0] for p in self.subgoals])
+        self._index = 0
+
+    def start(self, grid: OccupancyGrid, start_xy: tuple[float, float],
+              goal_xy: tuple[float, float]) -> None:
+        """Plan the route of a new episode.
+
+        Raises:
+            ScenarioError: the goal is unreachable from the start on the known map.
+        """
+        self._goal = goal_xy
+        self.replans = 0
+        path = self._plan(grid, start_xy)
+        if not path.found:
+            raise ScenarioError(f"goal {goal_xy} is unreachable from start {start_xy} on the "
+                                f"known map ({path.status.value})", "global planner")
+        self._set_path(path, grid)
+        self._map_version = 0
+
+    def update(self, grid: OccupancyGrid, map_version: int, xy: tuple[float, float]) -> bool:
+        """Replan when the known map changed and now blocks the path ahead; True if replanned.
+
+        If no route exists any more the old one is kept (the local planner still avoids what
+        blocks it) and the event is logged.
+        """
+        if map_version == self._map_version or not self.config.replan or self.path is None:
+            self._map_version = map_version
+            return False
+        self._map_version = map_version
+        assert self._tracker is not None
+        s_now = self._tracker.project(np.asarray(xy))[0]
+        ahead = self.path[self._tracker.arc_lengths >= s_now]
+        if len(ahead) == 0 or float(grid.distance.lookup(ahead).min()) >= self.radius_m:
+            return False
+        path = self._plan(grid, xy)
+        if not path.found:
+            log.info("replanning failed (%s); keeping the old route", path.status.value)
+            return False
+        self._set_path(path, grid)
+        self.replans += 1
+        return True
+
+    # -- targets ----------------------------------------------------------------------------
+    def subgoal(self, xy: tuple[float, float]) -> tuple[float, float]:
+        """The current key sub-goal, after moving on past any reached (within R2) or passed."""
+        assert self.subgoals is not None and self._tracker is not None
+        last = len(self.subgoals) - 1
+        p = np.asarray(xy, dtype=float)
+        s_now = self._tracker.project(p)[0]
+        while self._index < last:
+            sg = self.subgoals[self._index]
+            near = math.hypot(sg[0] - p[0], sg[1] - p[1]) <= self.config.subgoal_radius_m
+            if near or s_now >= self._sub_s[self._index]:
+                self._index += 1
+            else:
+                break
+        sg = self.subgoals[self._index]
+        return (float(sg[0]), float(sg[1]))
+
+    def target(self, xy: tuple[float, float]) -> tuple[float, float]:
+        """Where to aim: the sub-goal, or, with position adjustment, back onto the path.
+
+        Position adjustment rule: when the robot is more than ``rejoin_threshold_m`` from the
+        global path (it left it to avoid an obstacle), it aims at the path point
+        ``lookahead_m`` ahead of its projection on the path, capped at the current sub-goal's
+        position along the path. So after an avoidance it converges back onto the path instead
+        of cutting straight across to the next sub-goal.
+        """
+        sg = self.subgoal(xy)
+        if not self.config.rejoin or self._index == len(self._sub_s) - 1 and \
+                math.hypot(sg[0] - xy[0], sg[1] - xy[1]) <= self.config.lookahead_m:
+            return sg
+        assert self._tracker is not None
+        s_now, lateral, _ = self._tracker.project(np.asarray(xy, dtype=float))
+        if lateral <= self.config.rejoin_threshold_m:
+            return sg
+        s_target = min(s_now + self.config.lookahead_m, float(self._sub_s[self._index]))
+        p = self._tracker.point_at(s_target)
+        return (float(p[0]), float(p[1]))
