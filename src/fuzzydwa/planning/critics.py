@@ -103,44 +103,45 @@ def passable_heading(rollouts: FloatArray, target_xy: tuple[float, float],
 
 
 def goal_progress(rollouts: FloatArray, target_xy: tuple[float, float],
-                  pose: tuple[float, float, float], max_travel_m: float) -> FloatArray:
-    """Dist_goal: how much nearer the rollout ends to the target than the robot is now.
+                  pose: tuple[float, float, float]) -> FloatArray:
+    """Dist_goal: how much nearer to the target each rollout ends than the worst one does.
 
-    ``(d_now - d_end) + max_travel_m``, shifted by the longest possible travel so that it is
-    never negative. Units metres; range [0, 2 max_travel_m]; larger ends nearer the sub-goal.
+    ``(d_now - d_end) - min over samples of (d_now - d_end)``. Shifting by the worst sample
+    (rather than by a constant) keeps the term non-negative without diluting it: after the
+    normalisation by the sum over samples a constant offset would flatten the differences.
+    Units metres; range [0, 2 v_max horizon]; larger ends nearer the sub-goal.
     """
     end = rollouts[:, -1, :]
     d_now = float(np.hypot(target_xy[0] - pose[0], target_xy[1] - pose[1]))
-    d_end = np.hypot(target_xy[0] - end[:, 0], target_xy[1] - end[:, 1])
-    return np.maximum(d_now - d_end + max_travel_m, 0.0)
+    progress = d_now - np.hypot(target_xy[0] - end[:, 0], target_xy[1] - end[:, 1])
+    return progress - progress.min()
 
 
 def relative_velocity(rollouts: FloatArray, commands: FloatArray,
                       pose: tuple[float, float, float], obstacles: ObstacleState,
-                      *, range_m: float, v_max_mps: float, step: int) -> FloatArray:
+                      *, range_m: float, step: int) -> FloatArray:
     """ΔVelocity: speed difference to the nearest moving obstacle (section 3.2.2 (3)).
 
     The closing speed of a sample is the component of ``robot velocity - obstacle velocity``
     along the line from the robot to the nearest sensed moving obstacle (the robot velocity is
     ``v`` along the rollout heading after ``step`` steps). The term is
-    ``s_max - closing`` with ``s_max = v_max + |v_obstacle|``, so samples that close in more
-    slowly score higher; combined with ``m * Velocity`` it slows the robot near a moving obstacle
-    without making it stop. When no moving obstacle is within ``range_m`` the term is the same
-    constant for every sample and so does not change the choice.
-    Units m/s; range [0, 2 s_max].
+    ``max over samples of closing - closing``, so samples that close in more slowly (or move
+    away) score higher; combined with ``m * Velocity`` it slows the robot near a moving obstacle
+    without making it stop. When no moving obstacle is within ``range_m`` (surface distance) the
+    term is zero for every sample and so does not change the choice.
+    Units m/s; range [0, 2 (v_max + |v_obstacle|)].
     """
     b = len(commands)
     if len(obstacles) == 0:
-        return np.full(b, v_max_mps)
+        return np.zeros(b)
     rel = obstacles.position - np.array([pose[0], pose[1]])
     dist = np.hypot(rel[:, 0], rel[:, 1]) - obstacles.size
     k = int(np.argmin(dist))
     if dist[k] > range_m:
-        return np.full(b, v_max_mps)
+        return np.zeros(b)
     u = rel[k] / max(float(np.hypot(*rel[k])), 1e-9)
     th = rollouts[:, min(step, rollouts.shape[1] - 1), 2]
     vx = commands[:, 0] * np.cos(th) - obstacles.velocity[k, 0]
     vy = commands[:, 0] * np.sin(th) - obstacles.velocity[k, 1]
     closing = vx * u[0] + vy * u[1]
-    s_max = v_max_mps + float(np.hypot(*obstacles.velocity[k]))
-    return np.maximum(s_max - closing, 0.0)
+    return np.asarray(closing.max() - closing, dtype=float)

@@ -165,11 +165,10 @@ class FuzzyDWAPlanner(AStarDWAPlanner):
         cap = self.window.clearance_cap_m
         travel = r.v_max_mps * self.window.horizon_s
         dist = (t.a * critics.clearance(batch.min_clearance, cap) / cap
-                + t.b * critics.goal_progress(batch.rollouts, target, obs.pose, travel)
+                + t.b * critics.goal_progress(batch.rollouts, target, obs.pose)
                 / (2 * travel))
         dv = critics.relative_velocity(batch.rollouts, batch.commands, obs.pose, obs.obstacles,
-                                       range_m=t.dynamic_range_m, v_max_mps=r.v_max_mps,
-                                       step=t.velocity_step)
+                                       range_m=t.dynamic_range_m, step=t.velocity_step)
         s_max = r.v_max_mps + (float(np.hypot(*obs.obstacles.velocity.T).max())
                                if len(obs.obstacles) else 0.0)
         vel = t.m * critics.velocity(batch.commands) / r.v_max_mps + t.n * dv / (2 * s_max)
