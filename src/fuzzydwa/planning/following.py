@@ -123,12 +123,10 @@ class RouteFollower:
         return True
 
     # -- targets ----------------------------------------------------------------------------
-    def subgoal(self, xy: tuple[float, float]) -> tuple[float, float]:
-        """The current key sub-goal, after moving on past any reached (within R2) or passed."""
-        assert self.subgoals is not None and self._tracker is not None
+    def _advance(self, p: FloatArray, s_now: float) -> FloatArray:
+        """Move on past every sub-goal reached (within R2) or passed along the path."""
+        assert self.subgoals is not None
         last = len(self.subgoals) - 1
-        p = np.asarray(xy, dtype=float)
-        s_now = self._tracker.project(p)[0]
         while self._index < last:
             sg = self.subgoals[self._index]
             near = math.hypot(sg[0] - p[0], sg[1] - p[1]) <= self.config.subgoal_radius_m
@@ -136,26 +134,29 @@ class RouteFollower:
                 self._index += 1
             else:
                 break
-        sg = self.subgoals[self._index]
-        return (float(sg[0]), float(sg[1]))
+        return self.subgoals[self._index]
 
     def target(self, xy: tuple[float, float]) -> tuple[float, float]:
-        """Where to aim: the sub-goal, or, with position adjustment, back onto the path.
+        """Where to aim: the current key sub-goal, or, with position adjustment, the path.
 
-        Position adjustment rule: when the robot is more than ``rejoin_threshold_m`` from the
-        global path (it left it to avoid an obstacle), it aims at the path point
+        The current sub-goal moves on when the robot comes within R2 of it or passes it along
+        the path. Position adjustment rule: when the robot is more than ``rejoin_threshold_m``
+        from the global path (it left it to avoid an obstacle), it aims at the path point
         ``lookahead_m`` ahead of its projection on the path, capped at the current sub-goal's
         position along the path. So after an avoidance it converges back onto the path instead
-        of cutting straight across to the next sub-goal.
+        of cutting straight across to the next sub-goal. Near the final goal (within
+        ``lookahead_m``) it aims at the goal itself.
         """
-        sg = self.subgoal(xy)
-        if not self.config.rejoin or self._index == len(self._sub_s) - 1 and \
-                math.hypot(sg[0] - xy[0], sg[1] - xy[1]) <= self.config.lookahead_m:
-            return sg
         assert self._tracker is not None
-        s_now, lateral, _ = self._tracker.project(np.asarray(xy, dtype=float))
-        if lateral <= self.config.rejoin_threshold_m:
-            return sg
+        p = np.asarray(xy, dtype=float)
+        s_now, lateral, _ = self._tracker.project(p)
+        sg = self._advance(p, s_now)
+        out = (float(sg[0]), float(sg[1]))
+        if not self.config.rejoin or lateral <= self.config.rejoin_threshold_m:
+            return out
+        final = self._index == len(self._sub_s) - 1
+        if final and math.hypot(sg[0] - p[0], sg[1] - p[1]) <= self.config.lookahead_m:
+            return out
         s_target = min(s_now + self.config.lookahead_m, float(self._sub_s[self._index]))
-        p = self._tracker.point_at(s_target)
-        return (float(p[0]), float(p[1]))
+        q = self._tracker.point_at(s_target)
+        return (float(q[0]), float(q[1]))

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig
-from fuzzydwa.world.grid import DistanceField
+from fuzzydwa.world.grid import DistanceField, bilinear_at
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["sample_window", "rollout", "RolloutBatch", "clearance_along", "evaluate_window",
@@ -102,7 +102,6 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
                       obs_square: NDArray[np.bool_], radius: float
                       ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     b, t = xs.shape
-    h, w = field.shape
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     min_static = np.empty(b)
@@ -115,21 +114,7 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
         for j in range(t):
             px = xs[i, j]
             py = ys[i, j]
-            gx = (px - ox) / res - 0.5
-            gy = (py - oy) / res - 0.5
-            if gx < -0.5 or gy < -0.5 or gx > w - 0.5 or gy > h - 0.5:
-                d = -res
-            else:
-                gx = min(max(gx, 0.0), w - 1.0)
-                gy = min(max(gy, 0.0), h - 1.0)
-                x0 = min(int(gx), max(w - 2, 0))
-                y0 = min(int(gy), max(h - 2, 0))
-                x1 = min(x0 + 1, w - 1)
-                y1 = min(y0 + 1, h - 1)
-                fx = gx - x0
-                fy = gy - y0
-                d = ((field[y0, x0] * (1 - fx) + field[y0, x1] * fx) * (1 - fy)
-                     + (field[y1, x0] * (1 - fx) + field[y1, x1] * fx) * fy)
+            d = bilinear_at(field, ox, oy, res, px, py)
             d -= radius
             if d < ms:
                 ms = d

@@ -83,8 +83,9 @@ class Simulator:
         dt = window.dt_s
         planner.reset(Problem(s.start_pose, s.goal_xy, world.known, robot, window))
         sensor = RangeSensor(world, s.sensor)
-        known = world.known.occupied.copy()
         known_grid = world.known
+        # Clearance must be exact up to the largest distance a planner looks at.
+        exact_m = max(window.clearance_cap_m, 3.0) + robot.radius_m
         version = 0
         x, y, th = (float(v) for v in s.start_pose)
         v, w = 0.0, 0.0
@@ -128,8 +129,7 @@ class Simulator:
         while not reached and step < n_max:
             new_cells = sensor.sense_static(np.array([x, y]))
             if len(new_cells):
-                known[new_cells[:, 1], new_cells[:, 0]] = True
-                known_grid = world.known.with_occupied(known.copy())
+                known_grid = known_grid.with_cells_occupied(new_cells, exact_within_m=exact_m)
                 version += 1
                 seen.append(world.true.cell_to_world(new_cells))
             obs = Observation(t, (x, y, th), (v, w), known_grid, version,

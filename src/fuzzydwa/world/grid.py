@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numba
 import numpy as np
 import yaml
 from numpy.typing import NDArray
@@ -137,6 +138,21 @@ class OccupancyGrid:
         return OccupancyGrid(occupied, self.resolution_m, self.origin_xy_m,
                              source if source is not None else self.source)
 
+    def with_cells_occupied(self, cells_ixy: NDArray[np.int64], *, exact_within_m: float
+                            ) -> OccupancyGrid:
+        """A copy with more occupied cells, its distance field updated locally.
+
+        Used each time the robot's sensor reveals new obstacle cells: recomputing the exact
+        transform of a 300 x 300 map costs about 20 ms, the local update a fraction of that.
+        See :meth:`DistanceField.with_obstacles` for what "exact within" means.
+        """
+        cells = np.asarray(cells_ixy, dtype=np.int64).reshape(-1, 2)
+        occ = self.occupied.copy()
+        occ[cells[:, 1], cells[:, 0]] = True
+        out = self.with_occupied(occ)
+        object.__setattr__(out, "_dist", self.distance.with_obstacles(cells, exact_within_m))
+        return out
+
     def inflated(self, radius_m: float) -> OccupancyGrid:
         """Cells whose centre lies within ``radius_m`` of an occupied cell's surface are blocked.
 
@@ -185,6 +201,36 @@ class DistanceField:
         values.setflags(write=False)
         return cls(values, res, grid.origin_xy_m)
 
+    def with_obstacles(self, cells_ixy: NDArray[np.int64], exact_within_m: float
+                       ) -> DistanceField:
+        """The field after ``cells_ixy`` ``(N, 2)`` become occupied, updated in a local window.
+
+        Adding obstacles can only lower the clearance, and only within ``exact_within_m`` of
+        the new cells can it fall below that value: the window around them (that margin wide)
+        gets ``min(old, distance to the new cells)`` from an exact EDT of the window. So every
+        value below ``exact_within_m`` equals the full transform's; larger values may be
+        overestimates (a planner caps clearance well below). New cells get ``min(old,
+        -res / 2)`` (inside an obstacle, depth not tracked).
+        """
+        cells = np.asarray(cells_ixy, dtype=np.int64).reshape(-1, 2)
+        if len(cells) == 0:
+            return self
+        res = self.resolution_m
+        h, w = self.values.shape
+        k = int(math.ceil(exact_within_m / res)) + 1
+        x0 = max(int(cells[:, 0].min()) - k, 0)
+        x1 = min(int(cells[:, 0].max()) + k + 1, w)
+        y0 = max(int(cells[:, 1].min()) - k, 0)
+        y1 = min(int(cells[:, 1].max()) + k + 1, h)
+        mask = np.ones((y1 - y0, x1 - x0), dtype=bool)
+        mask[cells[:, 1] - y0, cells[:, 0] - x0] = False
+        local = ndimage.distance_transform_edt(mask) * res - 0.5 * res
+        local[~mask] = -0.5 * res
+        values = self.values.copy()
+        values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
+        values.setflags(write=False)
+        return DistanceField(values, res, self.origin_xy_m)
+
     @property
     def cell_centre_distance_m(self) -> FloatArray:
         """Clearance at each cell centre (the raw ``values``)."""
@@ -196,24 +242,51 @@ class DistanceField:
         return bilinear(self.values, self.origin_xy_m, self.resolution_m, p[..., 0], p[..., 1])
 
 
+@numba.njit(cache=True, inline="always")
+def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
+                ) -> float:
+    """Bilinear interpolation of a cell-centred field at one world point; outside is ``-res``.
+
+    Compiled so that both :func:`bilinear` and the planners' rollout kernels share one
+    definition of what the clearance between cell centres is.
+    """
+    h, w = values.shape
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    return float((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
+                 + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
+
+
+@numba.njit(cache=True)
+def _bilinear_many(values: FloatArray, ox: float, oy: float, res: float, xs: FloatArray,
+                   ys: FloatArray) -> FloatArray:
+    out = np.empty(xs.shape[0])
+    for i in range(xs.shape[0]):
+        out[i] = bilinear_at(values, ox, oy, res, xs[i], ys[i])
+    return out
+
+
 def bilinear(values: FloatArray, origin_xy_m: tuple[float, float], resolution_m: float,
              x: FloatArray, y: FloatArray) -> FloatArray:
     """Bilinear interpolation of a cell-centred field at world points; outside is ``-res``."""
-    h, w = values.shape
-    gx = (np.asarray(x) - origin_xy_m[0]) / resolution_m - 0.5
-    gy = (np.asarray(y) - origin_xy_m[1]) / resolution_m - 0.5
-    outside = (gx < -0.5) | (gy < -0.5) | (gx > w - 0.5) | (gy > h - 0.5)
-    gx = np.clip(gx, 0.0, w - 1.0)
-    gy = np.clip(gy, 0.0, h - 1.0)
-    x0 = np.minimum(gx.astype(np.int64), max(w - 2, 0))
-    y0 = np.minimum(gy.astype(np.int64), max(h - 2, 0))
-    x1 = np.minimum(x0 + 1, w - 1)
-    y1 = np.minimum(y0 + 1, h - 1)
-    fx = gx - x0
-    fy = gy - y0
-    v = ((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
-         + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
-    return np.where(outside, -resolution_m, v)
+    xa = np.asarray(x, dtype=np.float64)
+    ya = np.asarray(y, dtype=np.float64)
+    shape = np.broadcast_shapes(xa.shape, ya.shape)
+    xs = np.ascontiguousarray(np.broadcast_to(xa, shape)).reshape(-1)
+    ys = np.ascontiguousarray(np.broadcast_to(ya, shape)).reshape(-1)
+    out = _bilinear_many(values, float(origin_xy_m[0]), float(origin_xy_m[1]),
+                         float(resolution_m), xs, ys)
+    return out.reshape(shape)
 
 
 # ---------------------------------------------------------------------------------------------
