@@ -23,11 +23,11 @@ def validate_finite(obj: object, where: str, *, positive: tuple[str, ...] = (),
         if isinstance(value, bool) or not isinstance(value, int | float):
             continue
         if not math.isfinite(value):
-            raise ConfigError(f"{f.name} must be finite, got {value}", where)
+            raise ConfigError(f"{f.name} must be finite, got {value}", where, f.name)
         if f.name in positive and value <= 0:
-            raise ConfigError(f"{f.name} must be > 0, got {value}", where)
+            raise ConfigError(f"{f.name} must be > 0, got {value}", where, f.name)
         if f.name in non_negative and value < 0:
-            raise ConfigError(f"{f.name} must be >= 0, got {value}", where)
+            raise ConfigError(f"{f.name} must be >= 0, got {value}", where, f.name)
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,7 @@ class RobotConfig:
                                                  "a_w_radps2", "radius_m"))
         if self.v_min_mps > self.v_max_mps:
             raise ConfigError(f"v_min_mps ({self.v_min_mps}) exceeds v_max_mps "
-                              f"({self.v_max_mps})", "robot")
+                              f"({self.v_max_mps})", "robot", "v_min_mps")
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ class WindowConfig:
             non_negative=("conflict_radius_m",))
         if self.horizon_s < self.dt_s:
             raise ConfigError(f"horizon_s ({self.horizon_s}) is shorter than dt_s ({self.dt_s})",
-                              "window")
+                              "window", "horizon_s")
 
     @property
     def steps(self) -> int:

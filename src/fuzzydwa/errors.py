@@ -15,7 +15,16 @@ class FuzzyDWAError(Exception):
 
 
 class ConfigError(FuzzyDWAError, ValueError):
-    """A configuration value is out of range, NaN or inconsistent."""
+    """A configuration value is out of range, NaN or inconsistent.
+
+    Attributes:
+        field: the offending field's name, when one field is to blame.
+    """
+
+    def __init__(self, message: str, where: str | None = None, field: str | None = None
+                 ) -> None:
+        super().__init__(message, where)
+        self.field = field
 
 
 class MapError(FuzzyDWAError):

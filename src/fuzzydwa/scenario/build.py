@@ -5,17 +5,26 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, FuzzyDWAError, ScenarioError
 from fuzzydwa.planning.base import Planner, make_planner
-from fuzzydwa.scenario.schema import DynamicSpec, ScenarioSpec, ShapeSpec, load_scenario_file
+from fuzzydwa.scenario.schema import (
+    DynamicSpec,
+    ScenarioSpec,
+    ShapeSpec,
+    line_of,
+    load_scenario_file,
+    read_scenario_file,
+)
 from fuzzydwa.sim.simulator import SimSetup
 from fuzzydwa.world.grid import OccupancyGrid, load_map
 from fuzzydwa.world.obstacles import (
@@ -35,21 +44,30 @@ __all__ = ["Scenario", "load_scenario", "bundled_scenarios", "make_config"]
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
 
-def make_config(cls: type[Any], values: dict[str, Any], where: str) -> Any:
-    """Build a config dataclass from a mapping; unknown keys get a suggestion."""
+def make_config(cls: type[Any], values: dict[str, Any], section: str,
+                where: Callable[..., str] = lambda *loc: "scenario") -> Any:
+    """Build a config dataclass from a scenario section; unknown keys get a suggestion.
+
+    Args:
+        cls: the config dataclass.
+        values: the section's mapping.
+        section: the section's name (``robot``, ``window``, ...), for messages.
+        where: maps a key path to a ``file:line`` location.
+    """
     names = {f.name for f in dataclasses.fields(cls)}
     for key in values:
         if key not in names:
             close = difflib.get_close_matches(key, names, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else \
                 f" (allowed: {', '.join(sorted(names))})"
-            raise ScenarioError(f"unknown key '{key}'{hint}", where)
+            raise ScenarioError(f"{section}: unknown key '{key}'{hint}", where(section, key))
     try:
         return cls(**values)
     except ConfigError as exc:
-        raise ScenarioError(exc.message, f"{where}") from None
+        loc = (section, exc.field) if exc.field and exc.field in values else (section,)
+        raise ScenarioError(f"{section}: {exc.message}", where(*loc)) from None
     except (TypeError, ValueError) as exc:
-        raise ScenarioError(str(exc), where) from None
+        raise ScenarioError(f"{section}: {exc}", where(section)) from None
 
 
 def _shape(s: ShapeSpec) -> StaticShape:
@@ -86,6 +104,12 @@ class Scenario:
     spec: ScenarioSpec
     source: str
     base_dir: Path | None = None
+    root: yaml.Node | None = field(default=None, repr=False, compare=False)
+
+    def where(self, *loc: str | int) -> str:
+        """``source:line`` of the YAML key at ``loc`` (``source`` when unknown)."""
+        line = line_of(self.root, loc) if self.root is not None else None
+        return f"{self.source}:{line}" if line else self.source
 
     @property
     def name(self) -> str:
@@ -95,17 +119,17 @@ class Scenario:
     @property
     def robot(self) -> RobotConfig:
         """Robot config."""
-        return make_config(RobotConfig, self.spec.robot, f"{self.source}: robot")
+        return make_config(RobotConfig, self.spec.robot, "robot", self.where)
 
     @property
     def window(self) -> WindowConfig:
         """Window config."""
-        return make_config(WindowConfig, self.spec.window, f"{self.source}: window")
+        return make_config(WindowConfig, self.spec.window, "window", self.where)
 
     @property
     def sensor(self) -> SensorConfig:
         """Sensor config."""
-        return make_config(SensorConfig, self.spec.sensor, f"{self.source}: sensor")
+        return make_config(SensorConfig, self.spec.sensor, "sensor", self.where)
 
     def base_grid(self) -> OccupancyGrid:
         """The map before scenario obstacles are drawn in."""
@@ -117,7 +141,9 @@ class Scenario:
             try:
                 return load_map(p, resolution_m=m.resolution_m, origin_xy_m=m.origin_xy_m)
             except FuzzyDWAError as exc:
-                raise ScenarioError(f"map: {exc.message}", exc.where or self.source) from None
+                detail = f" ({exc.where})" if exc.where else ""
+                raise ScenarioError(f"map: {exc.message}{detail}",
+                                    self.where("map", "file")) from None
         assert m.size_m is not None
         w = int(round(m.size_m[0] / m.resolution_m))
         h = int(round(m.size_m[1] / m.resolution_m))
@@ -157,7 +183,8 @@ class Scenario:
             xmin, xmax, ymin, ymax = world.true.extent
             if not (xmin <= px <= xmax and ymin <= py <= ymax):
                 raise ScenarioError(f"{name} ({px}, {py}) is outside the map "
-                                    f"[{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]", self.source)
+                                    f"[{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]",
+                                    self.where(name))
         r = s.randomize
         if r.start_jitter_m > 0 or r.heading_jitter_deg > 0:
             clear0 = float(world.true.distance.lookup(np.array([[x, y]]))[0])
@@ -175,7 +202,8 @@ class Scenario:
             return SimSetup(world, robot, window, sensor, (x, y, th), (s.goal.x, s.goal.y),
                             s.time_limit_s, s.name, seed)
         except ScenarioError as exc:
-            raise ScenarioError(exc.message, self.source) from None
+            key = "goal" if exc.message.startswith("goal") else "start"
+            raise ScenarioError(exc.message, self.where(key)) from None
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
@@ -200,20 +228,27 @@ def bundled_scenarios() -> list[tuple[str, str]]:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """A bundled scenario by name, or a scenario file by path.
 
+    A reference with a source prefix (``barn:``, ``ros:``, ``movingai:``, ``random:``) is built
+    by :func:`fuzzydwa.campaign.sources.load_reference` (same interface as :class:`Scenario`).
+
     Raises:
         ScenarioError: neither a bundled name nor an existing file (with a suggestion), or an
             invalid file.
     """
     text = str(name_or_path)
+    from fuzzydwa.campaign.sources import is_reference, load_reference  # lazy: avoids a cycle
+
+    if is_reference(text):
+        return load_reference(text)  # type: ignore[return-value]
     p = Path(text)
     if p.suffix.lower() in (".yaml", ".yml") or p.exists():
-        spec = load_scenario_file(p)
-        return Scenario(spec, str(p), p.parent)
+        spec, root = read_scenario_file(p)
+        return Scenario(spec, str(p), p.parent, root)
     entry = resources.files(_BUNDLED).joinpath(f"{text}.yaml")
     if entry.is_file():
         with resources.as_file(entry) as bp:
-            spec = load_scenario_file(bp)
-        return Scenario(spec, text, None)
+            spec, root = read_scenario_file(bp)
+        return Scenario(spec, text, None, root)
     names = [n for n, _ in bundled_scenarios()]
     close = difflib.get_close_matches(text, names, n=1)
     hint = f"; did you mean '{close[0]}'?" if close else f" (bundled: {', '.join(names)})"

@@ -29,7 +29,6 @@ key path and, where the YAML has one, the line.
 from __future__ import annotations
 
 import difflib
-import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -44,7 +43,9 @@ __all__ = [
     "ShapeSpec",
     "DynamicSpec",
     "load_scenario_file",
+    "read_scenario_file",
     "parse_scenario",
+    "line_of",
 ]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -208,20 +209,12 @@ class ScenarioSpec(_Strict):
     time_limit_s: Positive = 120.0
     seed: int = 0
 
-    @model_validator(mode="after")
-    def _finite_configs(self) -> ScenarioSpec:
-        for section in ("robot", "window", "sensor"):
-            for key, value in getattr(self, section).items():
-                if isinstance(value, float) and not math.isfinite(value):
-                    raise ValueError(f"{section}.{key} must be finite, got {value}")
-        return self
-
 
 # ---------------------------------------------------------------------------------------------
 # Parsing with locations
 # ---------------------------------------------------------------------------------------------
 
-def _line_of(node: yaml.Node | None, loc: tuple[int | str, ...]) -> int | None:
+def line_of(node: yaml.Node | None, loc: tuple[int | str, ...]) -> int | None:
     """1-based line of the YAML node at ``loc`` (or of its deepest existing parent)."""
     line = node.start_mark.line + 1 if node is not None else None
     for part in loc:
@@ -254,7 +247,7 @@ def _format_error(exc: ValidationError, source: str, root: yaml.Node | None) -> 
     if msg.startswith("unknown key '"):
         key = msg.split("'")[1]
         loc = (*loc, key)
-    line = _line_of(root, loc)
+    line = line_of(root, loc)
     where = f"{source}:{line}" if line else source
     if err["type"] == "missing":
         msg = "missing required key"
@@ -282,6 +275,11 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
     Raises:
         ScenarioError: missing file, malformed YAML or an invalid scenario.
     """
+    return read_scenario_file(path)[0]
+
+
+def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None]:
+    """Like :func:`load_scenario_file`, also returning the YAML node tree (for line numbers)."""
     p = Path(path)
     if not p.is_file():
         raise ScenarioError("scenario file not found", str(p))
@@ -295,4 +293,7 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
         raise ScenarioError(f"malformed YAML: {exc.problem}", where) from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"malformed YAML: {exc}", str(p)) from None
-    return parse_scenario(data, str(p), root)
+    return parse_scenario(data, str(p), root), root
+
+
+_line_of = line_of  # former private name, kept for callers inside the package

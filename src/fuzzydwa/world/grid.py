@@ -188,14 +188,17 @@ class DistanceField:
         """Signed clearance field of ``grid``."""
         res = grid.resolution_m
         occ = grid.occupied
+        # Without any obstacle (or any free cell) the distance is unbounded; a finite value
+        # larger than anything inside the grid keeps interpolation free of inf * 0 = NaN.
+        far = math.hypot(*occ.shape) * res + 1.0
         if occ.any():
             outside = ndimage.distance_transform_edt(~occ) * res - 0.5 * res
         else:
-            outside = np.full(occ.shape, np.inf)
+            outside = np.full(occ.shape, far)
         if (~occ).any():
             inside = ndimage.distance_transform_edt(occ) * res - 0.5 * res
         else:
-            inside = np.full(occ.shape, np.inf)
+            inside = np.full(occ.shape, far)
         values = np.where(occ, -inside, outside).astype(np.float64)
         values = np.ascontiguousarray(values)
         values.setflags(write=False)

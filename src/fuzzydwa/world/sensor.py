@@ -21,10 +21,10 @@ def line_of_sight(grid: OccupancyGrid, origin_xy: FloatArray, targets: FloatArra
         NDArray[np.bool_]):
     """Whether each target point ``(N, 2)`` is visible from ``origin_xy`` through ``grid``.
 
-    The ray is sampled every half cell; it is blocked by any occupied cell other than the one
-    holding the target (so the face of an obstacle is seen, the cells behind it are not), and by
-    leaving the grid. Compiled (numba) with an early exit per ray: rays are short and most end at
-    their first blocked sample, which numpy cannot exploit.
+    Every cell the segment crosses is tested (exact traversal); the ray is blocked by any
+    occupied cell other than the one holding the target (so the face of an obstacle is seen,
+    the cells behind it are not), and by leaving the grid. Compiled (numba) with an early exit
+    per ray, which numpy cannot express.
     """
     targets = np.ascontiguousarray(np.asarray(targets, dtype=float).reshape(-1, 2))
     o = np.asarray(origin_xy, dtype=float).reshape(2)
@@ -35,26 +35,49 @@ def line_of_sight(grid: OccupancyGrid, origin_xy: FloatArray, targets: FloatArra
 @numba.njit(cache=True)
 def _los_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x0: float, y0: float,
                 targets: FloatArray) -> NDArray[np.bool_]:
+    # Exact grid traversal (Amanatides & Woo 1987): every cell the segment passes through is
+    # visited, so a ray cannot slip between two diagonal neighbours of a thin wall.
     h, w = occ.shape
     n = targets.shape[0]
     out = np.ones(n, dtype=np.bool_)
-    step = 0.5 * res
+    sx = (x0 - ox) / res
+    sy = (y0 - oy) / res
     for i in range(n):
-        tx = targets[i, 0]
-        ty = targets[i, 1]
-        tix = int(math.floor((tx - ox) / res))
-        tiy = int(math.floor((ty - oy) / res))
-        length = math.hypot(tx - x0, ty - y0)
-        m = max(2, int(math.ceil(length / step)) + 1)
-        for j in range(m):
-            f = j / (m - 1)
-            ix = int(math.floor((x0 + (tx - x0) * f - ox) / res))
-            iy = int(math.floor((y0 + (ty - y0) * f - oy) / res))
+        ex = (targets[i, 0] - ox) / res
+        ey = (targets[i, 1] - oy) / res
+        ix = int(math.floor(sx))
+        iy = int(math.floor(sy))
+        tix = int(math.floor(ex))
+        tiy = int(math.floor(ey))
+        dx = ex - sx
+        dy = ey - sy
+        step_x = 1 if dx > 0 else -1
+        step_y = 1 if dy > 0 else -1
+        if dx != 0:
+            t_dx = abs(1.0 / dx)
+            t_x = ((ix + 1 - sx) if dx > 0 else (sx - ix)) * t_dx
+        else:
+            t_dx = math.inf
+            t_x = math.inf
+        if dy != 0:
+            t_dy = abs(1.0 / dy)
+            t_y = ((iy + 1 - sy) if dy > 0 else (sy - iy)) * t_dy
+        else:
+            t_dy = math.inf
+            t_y = math.inf
+        max_steps = abs(tix - ix) + abs(tiy - iy) + 2
+        for _ in range(max_steps):
             if ix == tix and iy == tiy:
-                continue
+                break
             if ix < 0 or iy < 0 or ix >= w or iy >= h or occ[iy, ix]:
                 out[i] = False
                 break
+            if t_x < t_y:
+                t_x += t_dx
+                ix += step_x
+            else:
+                t_y += t_dy
+                iy += step_y
     return out
 
 

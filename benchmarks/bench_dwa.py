@@ -1,0 +1,307 @@
+"""Benchmark one classic-DWA control cycle (``DWAPlanner.plan``) on a realistic world.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench_dwa.py [--seed 0] [--cycles 300] [--ref-cycles 5]
+
+World: a 30 m x 30 m map at 0.1 m (300 x 300 cells) with a wall border, 40 random boxes and
+discs, and 5 moving obstacles within sensing range of the robot. Two windows:
+
+* ``default``: the paper's robot and window (about 5 x 11 samples x 30 steps);
+* ``wide``: a robot with large accelerations (2 m/s^2, 150 deg/s^2), so the window holds
+  41 x 31 = 1,271 samples x 30 steps.
+
+For each window it prints, as one JSON object: the median time per control cycle of
+``DWAPlanner.plan`` over ``--cycles`` random states (after a warm-up that compiles the numba
+kernels), nanoseconds per sample-step, the same for a plain per-sample Python reference of the
+same algorithm (the oracle of tests/planning/test_dwa.py, run on ``--ref-cycles`` states) and
+the ratio; and a plain-numpy clearance that broadcasts ``(B, T, K)`` against the numba kernel
+(``clearance_along``), in nanoseconds per sample-step. The planner and the reference are checked
+to choose the same command, and the two clearances to agree, on every state measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import time
+
+import numba
+import numpy as np
+
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.planning.base import Observation, Problem
+from fuzzydwa.planning.dwa import DWAPlanner
+from fuzzydwa.planning.window import clearance_along, rollout, sample_window
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.obstacles import Disc, Rect, rasterise, shape_distance
+from fuzzydwa.world.world import ObstacleState
+
+WEIGHTS = (0.8, 0.1, 0.1)
+
+
+# ---------------------------------------------------------------------------------------------
+# World and states
+# ---------------------------------------------------------------------------------------------
+
+def make_world(rng: np.random.Generator) -> OccupancyGrid:
+    res, n = 0.1, 300
+    occ = np.zeros((n, n), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    base = OccupancyGrid(occ, res)
+    shapes: list[Rect | Disc] = []
+    for _ in range(20):
+        x, y = rng.uniform(2, 28, 2)
+        w, h = rng.uniform(0.3, 2.5, 2)
+        shapes.append(Rect(x, y, x + w, y + h))
+    for _ in range(20):
+        x, y = rng.uniform(2, 28, 2)
+        shapes.append(Disc(x, y, rng.uniform(0.2, 0.8)))
+    return base.with_occupied(occ | rasterise(base, shapes), source="bench-30m")
+
+
+def make_states(rng: np.random.Generator, grid: OccupancyGrid, robot: RobotConfig, n: int):
+    states = []
+    while len(states) < n:
+        x, y = rng.uniform(1.0, 29.0, 2)
+        if float(grid.distance.lookup(np.array([x, y]))) < robot.radius_m + 0.1:
+            continue
+        th = float(rng.uniform(-math.pi, math.pi))
+        vel = (float(rng.uniform(0.0, robot.v_max_mps)),
+               float(rng.uniform(-robot.w_max_radps, robot.w_max_radps)))
+        ang = rng.uniform(-math.pi, math.pi, 5)
+        dist = rng.uniform(1.0, 5.0, 5)
+        obstacles = ObstacleState(
+            position=np.column_stack([x + dist * np.cos(ang), y + dist * np.sin(ang)]),
+            velocity=rng.uniform(-1.0, 1.0, (5, 2)),
+            size=rng.uniform(0.2, 0.4, 5),
+            is_square=np.array([True, False, True, False, False]),
+            index=np.arange(5),
+        )
+        goal = (float(rng.uniform(1, 29)), float(rng.uniform(1, 29)))
+        states.append(((float(x), float(y), th), vel, obstacles, goal))
+    return states
+
+
+# ---------------------------------------------------------------------------------------------
+# Plain per-sample reference (the same algorithm as the tests' oracle)
+# ---------------------------------------------------------------------------------------------
+
+def _static_clearance(values, grid: OccupancyGrid, x: float, y: float) -> float:
+    h, w = grid.shape
+    res = grid.resolution_m
+    gx = (x - grid.origin_xy_m[0]) / res - 0.5
+    gy = (y - grid.origin_xy_m[1]) / res - 0.5
+    if gx < -0.5 or gy < -0.5 or gx > w - 0.5 or gy > h - 0.5:
+        return -res
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    i0 = min(int(math.floor(gx)), w - 2)
+    j0 = min(int(math.floor(gy)), h - 2)
+    fx = gx - i0
+    fy = gy - j0
+    bottom = values[j0][i0] * (1 - fx) + values[j0][i0 + 1] * fx
+    top = values[j0 + 1][i0] * (1 - fx) + values[j0 + 1][i0 + 1] * fx
+    return bottom * (1 - fy) + top * fy
+
+
+def _obstacle_distance(x, y, cx, cy, size, square):
+    if not square:
+        return math.hypot(x - cx, y - cy) - size
+    qx = abs(x - cx) - size
+    qy = abs(y - cy) - size
+    if qx <= 0 and qy <= 0:
+        return max(qx, qy)
+    return math.hypot(max(qx, 0.0), max(qy, 0.0))
+
+
+def reference_plan(pose, velocity, grid, values, obstacles, robot, window, weights, goal,
+                   commands):
+    """Classic DWA, one sample and one step at a time; returns (best_index, n_admissible)."""
+    dt = window.dt_s
+    steps = window.steps
+    r = robot.radius_m
+    pos = obstacles.position.tolist()
+    sizes = obstacles.size.tolist()
+    squares = obstacles.is_square.tolist()
+    raw, admissible = [], []
+    for v, w in commands.tolist():
+        x, y, th = pose
+        min_clear = math.inf
+        first = None
+        for k in range(steps):
+            x += v * math.cos(th) * dt
+            y += v * math.sin(th) * dt
+            th += w * dt
+            c = _static_clearance(values, grid, x, y) - r
+            for q in range(len(pos)):
+                c = min(c, _obstacle_distance(x, y, pos[q][0], pos[q][1], sizes[q],
+                                              squares[q]) - r)
+            min_clear = min(min_clear, c)
+            if first is None and c < 0:
+                first = k
+        bearing = math.atan2(goal[1] - y, goal[0] - x)
+        diff = math.atan2(math.sin(bearing - th), math.cos(bearing - th))
+        raw.append((180.0 - math.degrees(abs(diff)),
+                    min(max(min_clear, 0.0), window.clearance_cap_m), v))
+        if first is None:
+            admissible.append(True)
+        else:
+            t = first * dt
+            admissible.append(abs(v) <= math.sqrt(2 * abs(v) * t * robot.a_v_mps2) + 1e-9
+                              and abs(w) <= math.sqrt(2 * abs(w) * t * robot.a_w_radps2) + 1e-9)
+    sums = [sum(raw[i][j] for i in range(len(raw)) if admissible[i]) for j in range(3)]
+    best, best_g = -1, -math.inf
+    for i in range(len(raw)):
+        if admissible[i]:
+            g = sum(weights[j] * (raw[i][j] / sums[j] if sums[j] > 0 else 0.0)
+                    for j in range(3))
+            if g > best_g:
+                best, best_g = i, g
+    return best, sum(admissible)
+
+
+# ---------------------------------------------------------------------------------------------
+# Plain-numpy clearance: broadcast (B, T, K), no numba
+# ---------------------------------------------------------------------------------------------
+
+def numpy_bilinear(field, x, y):
+    """Bilinear lookup of the distance field in plain numpy; outside the grid is -res."""
+    values, res = field.values, field.resolution_m
+    h, w = values.shape
+    gx = (x - field.origin_xy_m[0]) / res - 0.5
+    gy = (y - field.origin_xy_m[1]) / res - 0.5
+    outside = (gx < -0.5) | (gy < -0.5) | (gx > w - 0.5) | (gy > h - 0.5)
+    gx = np.clip(gx, 0.0, w - 1.0)
+    gy = np.clip(gy, 0.0, h - 1.0)
+    x0 = np.minimum(gx.astype(np.int64), w - 2)
+    y0 = np.minimum(gy.astype(np.int64), h - 2)
+    fx = gx - x0
+    fy = gy - y0
+    v = ((values[y0, x0] * (1 - fx) + values[y0, x0 + 1] * fx) * (1 - fy)
+         + (values[y0 + 1, x0] * (1 - fx) + values[y0 + 1, x0 + 1] * fx) * fy)
+    return np.where(outside, -res, v)
+
+
+def numpy_clearance(rolls, field, obstacles, radius):
+    xy = rolls[..., :2]
+    static = numpy_bilinear(field, xy[..., 0], xy[..., 1]) - radius      # (B, T)
+    p = obstacles.position                                               # (K, 2), held still
+    d = shape_distance(xy[..., 0, None], xy[..., 1, None], p[:, 0], p[:, 1], obstacles.size,
+                       obstacles.is_square) - radius                     # (B, T, K)
+    dyn = d.min(axis=2)
+    both = np.minimum(static, dyn)
+    hit = both < 0
+    first = np.where(hit.any(axis=1), hit.argmax(axis=1), rolls.shape[1])
+    return static.min(axis=1), dyn.min(axis=1), first
+
+
+# ---------------------------------------------------------------------------------------------
+
+def _median_s(fn, items) -> float:
+    times = np.empty(len(items))
+    for i, item in enumerate(items):
+        t0 = time.perf_counter()
+        fn(item)
+        times[i] = time.perf_counter() - t0
+    return float(np.median(times))
+
+
+def bench_window(label, grid, robot, window, states, ref_cycles):
+    planner = DWAPlanner(robot=robot, window=window, weights=WEIGHTS)
+    field = grid.distance
+    values = field.values.tolist()
+    pose0 = states[0][0]
+    planner.reset(Problem(pose0, states[0][3], grid, robot, window))
+    obs = [Observation(0.0, p, v, grid, 0, o, g) for p, v, o, g in states]
+    for o in obs[:3]:  # warm-up: numba kernels compile or load from cache
+        planner.plan(o)
+    sizes = [len(sample_window(o.velocity, robot, window)) for o in obs]
+    b = int(np.median(sizes))
+    t_steps = window.steps
+    plan_s = _median_s(planner.plan, obs)
+
+    # Reference on the first ref_cycles states, checked against the planner.
+    ref_times = []
+    for o in obs[:ref_cycles]:
+        cmds = sample_window(o.velocity, robot, window)
+        t0 = time.perf_counter()
+        best, n_adm = reference_plan(o.pose, o.velocity, grid, values, o.obstacles, robot,
+                                     window, WEIGHTS, o.goal_xy, cmds)
+        ref_times.append((time.perf_counter() - t0) / (len(cmds) * t_steps))
+        d = planner.plan(o)
+        if d.n_admissible != n_adm or (n_adm and d.best_index != best):
+            raise SystemExit(f"{label}: planner and reference disagree on {o.pose}")
+    ref_ns = float(np.median(ref_times)) * 1e9
+
+    # Clearance only: numba kernel vs plain numpy broadcast.
+    batches = []
+    for o in obs[:50]:
+        cmds = sample_window(o.velocity, robot, window)
+        batches.append((rollout(o.pose, cmds, window.dt_s, t_steps), o.obstacles))
+    times = window.dt_s * np.arange(1, t_steps + 1)
+    for rolls, ob in batches[:5]:
+        a = clearance_along(rolls, field, ob, times, robot.radius_m, predict=False)
+        n = numpy_clearance(rolls, field, ob, robot.radius_m)
+        for x, y in zip(a, n, strict=True):
+            if not np.allclose(x, y, atol=1e-9):
+                raise SystemExit(f"{label}: numpy and numba clearances disagree")
+    numba_s = _median_s(lambda it: clearance_along(it[0], field, it[1], times, robot.radius_m,
+                                                   predict=False), batches)
+    numpy_s = _median_s(lambda it: numpy_clearance(it[0], field, it[1], robot.radius_m),
+                        batches)
+    per = b * t_steps
+    plan_ns = plan_s / per * 1e9
+    return {
+        "samples": b,
+        "steps": t_steps,
+        "moving_obstacles": 5,
+        "plan_ms_per_cycle_median": round(plan_s * 1e3, 4),
+        "plan_ns_per_sample_step": round(plan_ns, 2),
+        "reference_ns_per_sample_step": round(ref_ns, 1),
+        "reference_ms_per_cycle_est": round(ref_ns * per * 1e-6, 2),
+        "reference_over_plan": round(ref_ns / plan_ns, 1),
+        "clearance_numba_ns_per_sample_step": round(numba_s / per * 1e9, 2),
+        "clearance_numpy_ns_per_sample_step": round(numpy_s / per * 1e9, 2),
+        "numpy_over_numba": round(numpy_s / numba_s, 2),
+        "cycles_timed": len(obs),
+        "reference_cycles": ref_cycles,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cycles", type=int, default=300)
+    ap.add_argument("--ref-cycles", type=int, default=5)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    grid = make_world(rng)
+    default_robot = RobotConfig()
+    wide_robot = RobotConfig(w_max_radps=math.radians(60.0), a_v_mps2=2.0,
+                             a_w_radps2=math.radians(150.0))
+    window = WindowConfig()
+    # Wide-window states keep v and w inside the limits so the window is not cut by them.
+    wide_states = make_states(rng, grid, wide_robot, args.cycles)
+    wide_states = [(p, (min(max(v, 0.2), 0.8), max(min(w, 0.7), -0.7)), o, g)
+                   for p, (v, w), o, g in wide_states]
+    out = {
+        "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+                    "numpy": np.__version__, "numba": numba.__version__,
+                    "processor": platform.processor() or platform.machine()},
+        "world": {"size_m": [30, 30], "resolution_m": 0.1, "cells": list(grid.shape),
+                  "occupied_fraction": round(float(grid.occupied.mean()), 3)},
+        "default": bench_window("default", grid, default_robot, window,
+                                make_states(rng, grid, default_robot, args.cycles),
+                                args.ref_cycles),
+        "wide": bench_window("wide", grid, wide_robot, window, wide_states,
+                             max(2, args.ref_cycles // 2)),
+    }
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()

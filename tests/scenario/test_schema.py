@@ -1,0 +1,363 @@
+"""Scenario files: bundled scenarios build; every bad input names the file and the line."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzydwa.errors import PlannerError, ScenarioError
+from fuzzydwa.planning.dwa import DWAPlanner
+from fuzzydwa.scenario import (
+    bundled_scenarios,
+    load_scenario,
+    load_scenario_file,
+    parse_scenario,
+)
+from fuzzydwa.sim import SimSetup
+
+GOOD = """\
+name: tiny
+description: a small room
+map: {size_m: [10, 8], resolution_m: 0.1, border: true}
+robot:
+  radius_m: 0.25
+  v_max_mps: 0.8
+window: {horizon_s: 2.0}
+start: {x: 1, y: 1, theta_deg: 90}
+goal: {x: 8, y: 6}
+obstacles:
+  static:
+    - rect: [4, 0, 5, 5]
+  new:
+    - disc: [7, 3, 0.4]
+  dynamic:
+    - shape: disc
+      size_m: 0.3
+      motion: {type: back_and_forth, a: [6, 1], b: [6, 7], speed_mps: 0.5}
+time_limit_s: 30
+"""
+
+
+def _write(tmp_path: Path, text: str, name: str = "scenario.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def _line_of(text: str, needle: str) -> int:
+    """1-based number of the first line of ``text`` that contains ``needle``."""
+    for i, line in enumerate(textwrap.dedent(text).splitlines(), start=1):
+        if needle in line:
+            return i
+    raise AssertionError(f"{needle!r} not in the test's YAML")
+
+
+def _error(path: Path, *, build: bool = True) -> ScenarioError:
+    with pytest.raises(ScenarioError) as info:
+        sc = load_scenario(path)
+        if build:
+            sc.setup()
+            sc.planner("dwa")
+    return info.value
+
+
+# ---------------------------------------------------------------------------------------------
+# Good scenarios
+# ---------------------------------------------------------------------------------------------
+
+def test_every_bundled_scenario_loads_and_builds():
+    names = [n for n, _ in bundled_scenarios()]
+    assert {"open-field", "corridor-crossing"} <= set(names)
+    for name, desc in bundled_scenarios():
+        assert desc, name
+        sc = load_scenario(name)
+        assert sc.name == name
+        setup = sc.setup()
+        assert isinstance(setup, SimSetup)
+        assert setup.world.true.shape == setup.world.known.shape
+        assert float(setup.world.true.distance.lookup(np.array(setup.start_pose[:2]))) >= \
+            setup.robot.radius_m
+        assert isinstance(sc.planner("dwa"), DWAPlanner)
+        # The scenario's own planner (and its planner_params) builds too.
+        assert sc.planner().name == sc.spec.planner
+
+
+def test_good_file_builds_what_it_says(tmp_path):
+    p = _write(tmp_path, GOOD)
+    sc = load_scenario(p)
+    setup = sc.setup()
+    assert setup.robot.radius_m == 0.25 and setup.robot.v_max_mps == 0.8
+    assert setup.window.horizon_s == 2.0 and setup.window.steps == 20
+    assert setup.start_pose == pytest.approx((1.0, 1.0, math.pi / 2))
+    assert setup.goal_xy == (8.0, 6.0)
+    assert setup.time_limit_s == 30
+    w = setup.world
+    assert w.known.shape == (80, 100)
+    # The known box is in both maps; the new disc only in the true map.
+    assert w.known.is_occupied_at((4.5, 2.5)) and w.true.is_occupied_at((4.5, 2.5))
+    assert not w.known.is_occupied_at((7.0, 3.0)) and w.true.is_occupied_at((7.0, 3.0))
+    assert len(w.dynamic) == 1 and w.dynamic[0].size_m == 0.3
+    np.testing.assert_allclose(w.obstacles_at(0.0).position, [[6.0, 1.0]])
+    assert sc.planner("dwa", {"weights": (0.1, 0.2, 0.7)}).fixed_weights == (0.1, 0.2, 0.7)
+
+
+def test_seed_changes_start_jitter_and_obstacle_phase_deterministically():
+    sc = load_scenario("corridor-crossing")
+    nominal = np.array([sc.spec.start.x, sc.spec.start.y])
+    jitter = sc.spec.randomize.start_jitter_m
+    starts, phases = {}, {}
+    for seed in (0, 1, 2, 3):
+        a, b = sc.setup(seed), sc.setup(seed)
+        assert a.start_pose == b.start_pose
+        pa = a.world.obstacles_at(0.0).position
+        np.testing.assert_array_equal(pa, b.world.obstacles_at(0.0).position)
+        assert a.seed == seed
+        assert np.hypot(*(np.array(a.start_pose[:2]) - nominal)) <= jitter + 1e-12
+        assert abs(math.degrees(a.start_pose[2]) - sc.spec.start.theta_deg) <= \
+            sc.spec.randomize.heading_jitter_deg + 1e-9
+        for d in a.world.dynamic:
+            assert 0.0 <= d.motion.phase_s <= sc.spec.randomize.phase_jitter_s
+        starts[seed] = a.start_pose
+        phases[seed] = tuple(d.motion.phase_s for d in a.world.dynamic)
+    assert len(set(starts.values())) == 4
+    assert len(set(phases.values())) == 4
+    # With no seed the file's own seed is used.
+    assert sc.setup().start_pose == starts[sc.spec.seed]
+
+
+def test_without_randomize_every_seed_is_the_same(tmp_path):
+    sc = load_scenario(_write(tmp_path, GOOD))
+    a, b = sc.setup(1), sc.setup(2)
+    assert a.start_pose == b.start_pose
+    np.testing.assert_array_equal(a.world.obstacles_at(0.0).position,
+                                  b.world.obstacles_at(0.0).position)
+
+
+def test_map_from_file_is_relative_to_the_scenario(tmp_path):
+    (tmp_path / "maps").mkdir()
+    (tmp_path / "maps" / "room.map").write_text(
+        "type octile\nheight 4\nwidth 6\nmap\n@@@@@@\n@....@\n@....@\n@@@@@@\n")
+    p = _write(tmp_path, """\
+        name: from-file
+        map: {file: maps/room.map}
+        robot: {radius_m: 0.3}
+        start: {x: 1.5, y: 1.5}
+        goal: {x: 4.5, y: 2.5}
+        """)
+    setup = load_scenario(p).setup()
+    assert setup.world.true.shape == (4, 6)
+    assert setup.world.true.resolution_m == 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Bad inputs: each error names the file and the line of the offending key
+# ---------------------------------------------------------------------------------------------
+
+def _assert_names_file_and_line(err: Exception, path: Path, line: int) -> None:
+    text = str(err)
+    assert str(path) in text, text
+    assert f"{path}:{line}" in text, f"expected '{path}:{line}' in: {text}"
+
+
+def test_malformed_yaml(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+          goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    _assert_names_file_and_line(err, p, 4)
+    assert "YAML" in str(err)
+
+
+def test_unknown_top_level_key_suggests(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        obstacels:
+          static: []
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    _assert_names_file_and_line(err, p, _line_of(text, "obstacels"))
+    assert "obstacels" in str(err) and "did you mean 'obstacles'" in str(err)
+
+
+def test_unknown_nested_key_suggests(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        obstacles:
+          dynamic:
+            - shape: disc
+              motion:
+                type: back_and_forth
+                a: [5, 1]
+                b: [5, 9]
+                sped_mps: 1.0
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    assert "sped_mps" in str(err) and "speed_mps" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "sped_mps"))
+
+
+def test_unknown_robot_key_suggests(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        robot:
+          radus_m: 0.3
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert "radus_m" in str(err) and "did you mean 'radius_m'" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "radus_m"))
+
+
+@pytest.mark.parametrize(("key_line", "needle"), [
+    ("  v_max_mps: .nan", "v_max_mps"),
+    ("  v_max_mps: -1", "v_max_mps"),
+    ("  a_v_mps2: .inf", "a_v_mps2"),
+])
+def test_nan_or_negative_robot_limit(tmp_path, key_line, needle):
+    text = f"""\
+name: t
+map: {{size_m: [10, 10]}}
+robot:
+{key_line}
+start: {{x: 1, y: 1}}
+goal: {{x: 8, y: 8}}
+"""
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert needle in str(err)
+    _assert_names_file_and_line(err, p, 4)
+
+
+def test_negative_time_limit(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        time_limit_s: -1
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    assert "time_limit_s" in str(err)
+    _assert_names_file_and_line(err, p, 5)
+
+
+def test_nan_window_value(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        window:
+          horizon_s: .nan
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert "horizon_s" in str(err)
+    _assert_names_file_and_line(err, p, 4)
+
+
+def test_start_inside_an_obstacle(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 5, y: 5}
+        goal: {x: 8, y: 8}
+        obstacles:
+          static:
+            - rect: [4, 4, 6, 6]
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert "start" in str(err) and "inside an obstacle" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "start:"))
+
+
+def test_goal_outside_the_map(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+        goal: {x: 18, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert "goal" in str(err) and "outside the map" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "goal:"))
+
+
+def test_missing_map_file(tmp_path):
+    text = """\
+        name: t
+        map:
+          file: maps/nothere.yaml
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert str(tmp_path / "maps" / "nothere.yaml") in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "file:"))
+
+
+def test_missing_required_key(tmp_path):
+    p = _write(tmp_path, "name: t\nmap: {size_m: [10, 10]}\nstart: {x: 1, y: 1}\n")
+    err = _error(p, build=False)
+    assert "goal" in str(err) and str(p) in str(err)
+
+
+def test_map_needs_exactly_one_source(tmp_path):
+    text = """\
+        name: t
+        map: {size_m: [10, 10], file: x.yaml}
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    _assert_names_file_and_line(err, p, 2)
+
+
+def test_unknown_planner_name(tmp_path):
+    p = _write(tmp_path, GOOD.replace("time_limit_s: 30", "time_limit_s: 30\nplanner: dwaa"))
+    sc = load_scenario(p)
+    with pytest.raises(PlannerError) as info:
+        sc.planner()
+    assert "dwaa" in str(info.value) and "did you mean 'dwa'" in str(info.value)
+    with pytest.raises(PlannerError):
+        sc.planner("no-such-planner")
+
+
+def test_missing_scenario_and_unknown_bundled_name(tmp_path):
+    missing = tmp_path / "none.yaml"
+    with pytest.raises(ScenarioError) as info:
+        load_scenario_file(missing)
+    assert str(missing) in str(info.value)
+    with pytest.raises(ScenarioError, match="open-field"):
+        load_scenario("open-feld")
+
+
+def test_parse_scenario_rejects_non_mapping():
+    with pytest.raises(ScenarioError):
+        parse_scenario([1, 2, 3], "list.yaml")
+    with pytest.raises(ScenarioError):
+        parse_scenario(None, "empty.yaml")

@@ -1,0 +1,249 @@
+"""The episode loop: determinism, goal reaching, collisions, limits, clamping and records."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.errors import ScenarioError
+from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.dwa import DWAPlanner
+from fuzzydwa.scenario import load_scenario
+from fuzzydwa.sim import METRIC_KEYS, SimSetup, Simulator
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.obstacles import BackAndForth, ConstantVelocity, DynamicObstacle
+from fuzzydwa.world.world import World
+
+
+class FixedCommand:
+    """Asks for the same command every cycle and records what it was shown."""
+
+    name = "fixed"
+    global_path = None
+    subgoals = None
+
+    def __init__(self, command: tuple[float, float]) -> None:
+        self.command = command
+        self.seen: list[Observation] = []
+        self.problem: Problem | None = None
+
+    def reset(self, problem: Problem) -> None:
+        self.problem = problem
+        self.seen.clear()
+
+    def plan(self, obs: Observation) -> Decision:
+        self.seen.append(obs)
+        return Decision(self.command, PlanStatus.OK, obs.goal_xy, (0.0, 0.0, 0.0))
+
+
+def _room(width_m: float, height_m: float, res: float = 0.1) -> OccupancyGrid:
+    w, h = int(round(width_m / res)), int(round(height_m / res))
+    occ = np.zeros((h, w), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    return OccupancyGrid(occ, res)
+
+
+def _setup(world, start, goal, time_limit_s, robot=None, window=None):
+    return SimSetup(world, robot or RobotConfig(), window or WindowConfig(), SensorConfig(),
+                    start, goal, time_limit_s)
+
+
+def test_same_seed_same_episode():
+    sc = load_scenario("corridor-crossing")
+    setup = dataclasses.replace(sc.setup(seed=3), time_limit_s=6.0)
+    runs = [Simulator(setup).run(DWAPlanner(robot=setup.robot, window=setup.window))
+            for _ in range(2)]
+    a, b = runs
+    assert a.series.keys() == b.series.keys()
+    for k in a.series:
+        if k != "compute_ms":
+            np.testing.assert_array_equal(a.series[k], b.series[k], err_msg=k)
+    for k in METRIC_KEYS:
+        if k != "compute_ms_per_cycle_mean":
+            assert a.metrics[k] == b.metrics[k], k
+    np.testing.assert_array_equal(a.obstacle_positions, b.obstacle_positions)
+    assert a.outcome == b.outcome
+    # The run really moved the robot among moving obstacles (not a trivial equality).
+    assert a.metrics["path_length_m"] > 1.0
+    assert a.obstacle_positions.shape == (len(a.series["t"]), 2, 2)
+    # Another seed starts elsewhere.
+    other = Simulator(dataclasses.replace(sc.setup(seed=4), time_limit_s=1.0)).run(
+        DWAPlanner(robot=setup.robot, window=setup.window))
+    assert (other.series["x"][0], other.series["y"][0]) != (a.series["x"][0], a.series["y"][0])
+
+
+def test_compute_time_comes_from_the_clock():
+    ticks = iter(np.arange(0.0, 100.0, 0.002))
+    setup = _setup(World.static(_room(6, 4)), (1.0, 2.0, 0.0), (5.0, 2.0), 1.0)
+    ep = Simulator(setup, clock=lambda: float(next(ticks))).run(FixedCommand((0.0, 0.0)))
+    np.testing.assert_allclose(ep.series["compute_ms"], 2.0)
+    assert ep.metrics["compute_ms_per_cycle_mean"] == pytest.approx(2.0)
+
+
+def test_dwa_drives_a_straight_empty_corridor_to_the_goal():
+    grid = _room(12.0, 3.0)
+    start, goal = (1.0, 1.5, 0.0), (11.0, 1.5)
+    setup = _setup(World.static(grid), start, goal, 30.0)
+    ep = Simulator(setup).run(DWAPlanner(robot=setup.robot, window=setup.window))
+    m = ep.metrics
+    assert ep.outcome == "reached"
+    assert m["success"] and m["reached_goal"]
+    assert m["collisions"] == 0 and m["no_admissible_cycles"] == 0
+    assert m["min_clearance_m"] > 0.5  # the walls are 1.4 m from the centre line
+    end = np.array([ep.series["x"][-1], ep.series["y"][-1]])
+    assert np.hypot(*(end - goal)) <= setup.window.goal_tolerance_m
+    straight = float(np.hypot(*(end - start[:2])))
+    assert straight >= 10.0 - setup.window.goal_tolerance_m
+    assert straight <= m["path_length_m"] <= 1.005 * straight
+    assert np.max(np.abs(ep.series["y"] - 1.5)) < 0.05
+    # Never faster than the limit; about 2.5 m of ramp at 0.2 m/s^2, then near 1 m/s.
+    assert np.all(ep.series["v"] <= 1.0 + 1e-9)
+    assert 10.0 <= m["time_s"] <= 16.0
+    assert m["cycles"] == len(ep.series["t"]) - 1 == round(m["time_s"] / 0.1)
+
+
+def test_moving_obstacle_through_stationary_robot_counts_one_collision():
+    grid = _room(10.0, 10.0)
+    crossing = DynamicObstacle("disc", 0.3, ConstantVelocity((1.0, 5.0), (1.0, 0.0)))
+    setup = _setup(World.static(grid, (crossing,)), (5.0, 5.0, 0.0), (8.0, 8.0), 10.0)
+    ep = Simulator(setup).run(FixedCommand((0.0, 0.0)))
+    assert ep.metrics["collisions"] == 1
+    assert ep.metrics["min_clearance_m"] == pytest.approx(-0.6, abs=0.05)
+    assert ep.metrics["path_length_m"] == 0.0
+    assert not ep.metrics["success"] and ep.outcome == "timeout"
+    # The contact lasts while the centres are within 0.6 m: t in (3.4, 4.6) s.
+    t = ep.series["t"]
+    overlap = ep.series["clearance"] < 0
+    assert overlap.any()
+    assert t[overlap].min() == pytest.approx(3.5, abs=0.11)
+    assert t[overlap].max() == pytest.approx(4.5, abs=0.11)
+
+
+def test_each_separate_contact_is_one_event():
+    grid = _room(10.0, 10.0)
+    # Shuttles through the robot: x from 2 to 8 and back, 12 s per lap, two passes in 12 s.
+    shuttle = DynamicObstacle("square", 0.25, BackAndForth((2.0, 5.0), (8.0, 5.0), 1.0))
+    setup = _setup(World.static(grid, (shuttle,)), (5.0, 5.0, 0.0), (1.0, 1.0), 12.0)
+    ep = Simulator(setup).run(FixedCommand((0.0, 0.0)))
+    assert ep.metrics["collisions"] == 2
+    assert ep.metrics["cycles"] == 120
+
+
+def test_starting_in_contact_is_not_a_new_event():
+    grid = _room(10.0, 10.0)
+    parked = DynamicObstacle("disc", 0.3, ConstantVelocity((5.3, 5.0), (0.0, 0.0)))
+    setup = _setup(World.static(grid, (parked,)), (5.0, 5.0, 0.0), (8.0, 8.0), 1.0)
+    ep = Simulator(setup).run(FixedCommand((0.0, 0.0)))
+    assert ep.series["clearance"].max() < 0
+    assert ep.metrics["collisions"] == 0
+
+
+@pytest.mark.parametrize(("limit", "cycles"), [(2.0, 20), (0.5, 5), (2.05, 21)])
+def test_time_limit_stops_the_run(limit, cycles):
+    setup = _setup(World.static(_room(6, 4)), (1.0, 2.0, 0.0), (5.0, 2.0), limit)
+    ep = Simulator(setup).run(FixedCommand((0.0, 0.0)))
+    assert ep.metrics["cycles"] == cycles
+    assert ep.metrics["time_s"] == pytest.approx(cycles * 0.1)
+    assert not ep.metrics["reached_goal"] and ep.outcome == "timeout"
+
+
+def test_metric_keys_and_series_shapes():
+    setup = _setup(World.static(_room(6, 4)), (1.0, 2.0, 0.0), (5.0, 2.0), 3.0)
+    ep = Simulator(setup).run(DWAPlanner(robot=setup.robot, window=setup.window))
+    assert tuple(ep.metrics) == METRIC_KEYS
+    lengths = {k: len(v) for k, v in ep.series.items()}
+    assert len(set(lengths.values())) == 1, lengths
+    assert lengths["t"] == ep.metrics["cycles"] + 1
+    assert {"term_heading", "term_clearance", "term_velocity"} <= set(ep.series)
+    assert ep.term_names == ("heading", "clearance", "velocity")
+    d = ep.to_dict()
+    text = json.dumps(d, allow_nan=False)
+    back = json.loads(text)
+    assert set(METRIC_KEYS) <= set(back)
+    assert len({len(v) for v in back["series"].values()}) == 1
+
+
+def test_already_at_goal_runs_no_cycle():
+    setup = _setup(World.static(_room(6, 4)), (4.8, 2.0, 0.0), (5.0, 2.0), 3.0)
+    ep = Simulator(setup).run(FixedCommand((1.0, 0.0)))
+    assert ep.metrics["cycles"] == 0 and ep.metrics["success"]
+    assert {len(v) for v in ep.series.values()} == {1}
+
+
+def test_commands_are_clamped_to_one_step_of_acceleration():
+    robot = RobotConfig()
+    setup = _setup(World.static(_room(40, 40)), (2.0, 20.0, 0.0), (38.0, 20.0), 8.0,
+                   robot=robot)
+    ep = Simulator(setup).run(FixedCommand((10.0, 10.0)))
+    v, w = ep.series["v"], ep.series["w"]
+    dv, dw = robot.a_v_mps2 * 0.1, robot.a_w_radps2 * 0.1
+    assert np.all(np.abs(np.diff(v)) <= dv + 1e-12)
+    assert np.all(np.abs(np.diff(w)) <= dw + 1e-12)
+    np.testing.assert_allclose(v[:6], dv * np.arange(6))
+    np.testing.assert_allclose(w[:4], np.minimum(dw * np.arange(4), robot.w_max_radps))
+    assert v.max() == pytest.approx(robot.v_max_mps)
+    assert w.max() == pytest.approx(robot.w_max_radps)
+    # The pose follows the same Euler update as the planner's rollouts.
+    x, y, th = ep.series["x"], ep.series["y"], ep.series["theta"]
+    np.testing.assert_allclose(x[1:], x[:-1] + v[1:] * np.cos(th[:-1]) * 0.1, atol=1e-12)
+    np.testing.assert_allclose(y[1:], y[:-1] + v[1:] * np.sin(th[:-1]) * 0.1, atol=1e-12)
+    np.testing.assert_allclose(th[1:], th[:-1] + w[1:] * 0.1, atol=1e-12)
+
+
+@pytest.mark.parametrize("command", [(-5.0, -5.0), (float("nan"), 0.3)])
+def test_commands_outside_limits_or_nan(command):
+    setup = _setup(World.static(_room(6, 6)), (3.0, 3.0, 0.0), (5.5, 5.5), 1.0)
+    ep = Simulator(setup).run(FixedCommand(command))
+    assert np.all(ep.series["v"] == 0.0)  # v_min is 0 and NaN means stop
+    if math.isnan(command[0]):
+        assert np.all(ep.series["w"] == 0.0)
+    else:
+        np.testing.assert_allclose(ep.series["w"][-1], -math.radians(20.0))
+
+
+def test_new_obstacles_are_sensed_and_shown_to_the_planner():
+    known = _room(10.0, 6.0)
+    true_occ = known.occupied.copy()
+    true_occ[25:35, 40:43] = True  # x in [4.0, 4.3], y in [2.5, 3.5]: 3 m ahead
+    world = World(known, known.with_occupied(true_occ))
+    setup = _setup(world, (1.0, 3.0, 0.0), (9.0, 3.0), 0.5)
+    planner = FixedCommand((0.0, 0.0))
+    ep = Simulator(setup).run(planner)
+    first = planner.seen[0]
+    assert first.map_version == 1
+    assert first.known_grid.occupied[25:35, 40].all()  # the face column is seen at once
+    assert not first.known_grid.occupied[25:35, 42].any()  # the far column is hidden
+    assert len(ep.seen_cells_xy) == 10
+    np.testing.assert_allclose(ep.seen_cells_xy[:, 0], 4.05)
+    assert all(o.map_version == 1 for o in planner.seen[1:])
+    assert not world.known.occupied[25:35, 40].any()  # the world's own map is not mutated
+
+
+@pytest.mark.parametrize(("start", "goal"), [((3.0, 3.0, 0.0), (8.0, 8.0)),
+                                             ((1.0, 1.0, 0.0), (3.0, 3.0)),
+                                             ((0.1, 5.0, 0.0), (8.0, 8.0))])
+def test_start_or_goal_inside_an_obstacle_is_a_scenario_error(start, goal):
+    occ = _room(10.0, 10.0).occupied.copy()
+    occ[25:35, 25:35] = True  # a box around (3, 3)
+    world = World.static(OccupancyGrid(occ, 0.1))
+    with pytest.raises(ScenarioError, match="inside an obstacle"):
+        _setup(world, start, goal, 10.0)
+
+
+@pytest.mark.parametrize("limit", [0.0, -1.0, float("nan"), float("inf")])
+def test_bad_time_limit_is_a_scenario_error(limit):
+    with pytest.raises(ScenarioError):
+        _setup(World.static(_room(6, 4)), (1.0, 2.0, 0.0), (5.0, 2.0), limit)
+
+
+def test_footprint_overlap_near_the_start_is_an_error():
+    # The centre is free, but the 0.3 m footprint overlaps the wall 0.2 m away.
+    world = World.static(_room(6.0, 4.0))
+    with pytest.raises(ScenarioError):
+        _setup(world, (0.3, 2.0, 0.0), (5.0, 2.0), 5.0)
+    _setup(world, (0.45, 2.0, 0.0), (5.0, 2.0), 5.0)  # 0.35 m from the wall surface: fine

@@ -1,0 +1,157 @@
+"""The command line: listing, running, writing run.json, and one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from fuzzydwa.cli import cli, parse_weights
+from fuzzydwa.errors import PlannerError
+from fuzzydwa.scenario import bundled_scenarios
+from fuzzydwa.sim import METRIC_KEYS
+
+REPO = Path(__file__).resolve().parents[1]
+
+BASE = """\
+name: t
+map: {size_m: [10, 10], resolution_m: 0.1}
+start: {x: 1, y: 1}
+goal: {x: 8, y: 8}
+time_limit_s: 5
+"""
+
+
+def _stderr_lines(result) -> list[str]:
+    return [ln for ln in result.stderr.splitlines() if ln.strip()]
+
+
+def test_scenarios_lists_the_bundled_names():
+    # A wide console so that rich never wraps a name.
+    result = CliRunner().invoke(cli, ["scenarios"], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    names = [n for n, _ in bundled_scenarios()]
+    assert names
+    for name in names:
+        assert name in result.stdout
+
+
+def test_planners_lists_dwa():
+    result = CliRunner().invoke(cli, ["planners"])
+    assert result.exit_code == 0
+    assert "dwa" in result.stdout.split()
+
+
+def test_run_writes_run_json(tmp_path):
+    out = tmp_path / "out"
+    result = CliRunner().invoke(cli, ["run", "open-field", "--planner", "dwa",
+                                      "--weights", "0.05,0.2,0.1", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert result.stderr == ""
+    path = out / "run.json"
+    assert path.is_file()
+    assert str(path) in result.stdout
+    data = json.loads(path.read_text())
+    assert set(METRIC_KEYS) <= set(data)
+    assert data["planner"] == "dwa" and data["scenario"] == "open-field"
+    series = data["series"]
+    lengths = {k: len(v) for k, v in series.items()}
+    assert len(set(lengths.values())) == 1, lengths
+    assert lengths["t"] == data["cycles"] + 1
+    assert {"t", "x", "y", "theta", "v", "w", "alpha", "beta", "gamma"} <= set(series)
+    # The weights given on the command line are the ones used.
+    assert set(series["alpha"]) == {0.05}
+    assert set(series["beta"]) == {0.2}
+    assert set(series["gamma"]) == {0.1}
+    for k in ("success", "reached_goal"):
+        assert isinstance(data[k], bool)
+    assert isinstance(data["collisions"], int)
+
+
+def _bad_inputs(tmp_path: Path) -> dict[str, list[str]]:
+    def write(name: str, text: str) -> str:
+        p = tmp_path / name
+        p.write_text(textwrap.dedent(text))
+        return str(p)
+
+    return {
+        "bad-yaml": ["run", write("bad.yaml", BASE.replace("goal: {x: 8, y: 8}",
+                                                            "  goal: {x: 8, y: 8}"))],
+        "unknown-key": ["run", write("key.yaml", BASE + "obstacels: {}\n")],
+        "unknown-robot-key": ["run", write("robot.yaml", BASE + "robot: {radus_m: 0.3}\n")],
+        "start-in-obstacle": ["run", write("start.yaml", BASE + (
+            "obstacles:\n  static:\n    - rect: [0.5, 0.5, 2, 2]\n"))],
+        "nan-limit": ["run", write("nan.yaml", BASE + "robot: {v_max_mps: .nan}\n")],
+        "negative-time-limit": ["run", write("tl.yaml", BASE.replace("time_limit_s: 5",
+                                                                      "time_limit_s: -1"))],
+        "unknown-planner": ["run", "open-field", "--planner", "dwaa"],
+        "missing-map": ["run", write("map.yaml", BASE.replace(
+            "map: {size_m: [10, 10], resolution_m: 0.1}", "map: {file: nothere.yaml}"))],
+        "missing-scenario": ["run", str(tmp_path / "no_such_scenario.yaml")],
+        "unknown-bundled": ["run", "open-feld"],
+        "weights-not-numbers": ["run", "open-field", "--planner", "dwa", "--weights", "a,b,c"],
+        "weights-two": ["run", "open-field", "--planner", "dwa", "--weights", "0.5,0.5"],
+        "weights-negative": ["run", "open-field", "--planner", "dwa", "--weights=-1,0.5,0.5"],
+        "weights-zero": ["run", "open-field", "--planner", "dwa", "--weights", "0,0,0"],
+    }
+
+
+CASES = ["bad-yaml", "unknown-key", "unknown-robot-key", "start-in-obstacle", "nan-limit",
+         "negative-time-limit", "unknown-planner", "missing-map", "missing-scenario",
+         "unknown-bundled", "weights-not-numbers", "weights-two", "weights-negative",
+         "weights-zero"]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_input_is_one_error_line_and_exit_code_2(tmp_path, case):
+    args = _bad_inputs(tmp_path)[case]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 2, (result.exit_code, result.output, result.exception)
+    lines = _stderr_lines(result)
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("error: ")
+    assert "Traceback" not in result.output
+    assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+def test_error_lines_say_what_is_wrong(tmp_path):
+    inputs = _bad_inputs(tmp_path)
+    runner = CliRunner()
+
+    def err(case: str) -> str:
+        return _stderr_lines(runner.invoke(cli, inputs[case]))[0]
+
+    assert "obstacels" in err("unknown-key") and "obstacles" in err("unknown-key")
+    assert "radius_m" in err("unknown-robot-key")
+    assert "inside an obstacle" in err("start-in-obstacle")
+    assert "v_max_mps" in err("nan-limit")
+    assert "dwaa" in err("unknown-planner")
+    assert "nothere.yaml" in err("missing-map")
+    assert "--weights" in err("weights-not-numbers")
+    assert str(tmp_path / "bad.yaml") in err("bad-yaml")
+
+
+def test_parse_weights():
+    assert parse_weights(None) is None
+    assert parse_weights("0.8, 0.1,0.1") == (0.8, 0.1, 0.1)
+    for bad in ("", "1,2", "1,2,3,4", "x,1,1"):
+        with pytest.raises(PlannerError):
+            parse_weights(bad)
+
+
+def test_real_process_exit_code_and_no_traceback(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(BASE + "robot: {v_max_mps: .nan}\n")
+    proc = subprocess.run(
+        [sys.executable, "-c", "from fuzzydwa.cli import main; main()", "run", str(bad)],
+        capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert str(bad) in lines[0]

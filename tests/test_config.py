@@ -1,0 +1,72 @@
+"""Validated configuration records: the paper's defaults and rejection of bad values."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.errors import ConfigError
+
+
+def test_defaults_are_the_papers_table_2():
+    r = RobotConfig()
+    assert (r.v_min_mps, r.v_max_mps) == (0.0, 1.0)
+    assert r.w_max_radps == pytest.approx(math.radians(20.0))
+    assert r.a_v_mps2 == 0.2
+    assert r.a_w_radps2 == pytest.approx(math.radians(50.0))
+    w = WindowConfig()
+    assert (w.dt_s, w.horizon_s) == (0.1, 3.0)
+    assert w.v_resolution_mps == 0.01
+    assert w.w_resolution_radps == pytest.approx(math.radians(1.0))
+    assert w.clearance_cap_m == 2.0
+    assert (w.goal_tolerance_m, w.subgoal_radius_m, w.conflict_radius_m) == (0.5, 1.5, 0.5)
+    assert w.steps == 30
+    assert SensorConfig().range_m == 5.0
+
+
+@pytest.mark.parametrize("field", ["v_max_mps", "w_max_radps", "a_v_mps2", "a_w_radps2",
+                                   "radius_m"])
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf")])
+def test_robot_rejects_non_positive_or_non_finite(field, value):
+    with pytest.raises(ConfigError) as info:
+        RobotConfig(**{field: value})
+    assert field in str(info.value) and "robot" in str(info.value)
+
+
+def test_robot_v_min_above_v_max():
+    with pytest.raises(ConfigError, match="v_min_mps"):
+        RobotConfig(v_min_mps=0.5, v_max_mps=0.4)
+    assert RobotConfig(v_min_mps=-0.2).v_min_mps == -0.2
+    with pytest.raises(ConfigError):
+        RobotConfig(v_min_mps=float("nan"))
+
+
+@pytest.mark.parametrize("field", ["dt_s", "horizon_s", "v_resolution_mps",
+                                   "w_resolution_radps", "clearance_cap_m", "goal_tolerance_m",
+                                   "subgoal_radius_m", "max_samples_v", "max_samples_w"])
+def test_window_rejects_non_positive(field):
+    with pytest.raises(ConfigError, match=field):
+        WindowConfig(**{field: 0})
+    with pytest.raises(ConfigError, match=field):
+        WindowConfig(**{field: float("nan")})
+
+
+def test_window_conflict_radius_may_be_zero_not_negative():
+    assert WindowConfig(conflict_radius_m=0.0).conflict_radius_m == 0.0
+    with pytest.raises(ConfigError):
+        WindowConfig(conflict_radius_m=-0.1)
+
+
+@pytest.mark.parametrize(("dt", "horizon", "steps"), [(0.1, 3.0, 30), (0.05, 1.0, 20),
+                                                      (0.2, 0.2, 1), (0.1, 2.96, 30)])
+def test_window_steps(dt, horizon, steps):
+    assert WindowConfig(dt_s=dt, horizon_s=horizon).steps == steps
+
+
+def test_configs_are_frozen():
+    r = RobotConfig()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.v_max_mps = 2.0  # type: ignore[misc]
