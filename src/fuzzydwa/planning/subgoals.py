@@ -1,0 +1,489 @@
+"""Key sub-goals along a global path, and tracking of the robot's position along that path.
+
+Sun et al. (2023) steer the fuzzy DWA towards a sequence of *key sub-target points* taken from the
+A* path instead of towards the far goal, and prefer path points far from obstacles. This module
+turns a dense grid path into such a sequence (:func:`key_subgoals`) and follows the robot along the
+path (:class:`PathTracker`: projection, monotone look-ahead point, batched distance to the path).
+
+Collision checks here are exact on the grid: :func:`segments_collision_free` tests every cell a
+segment touches (its supercover, boundaries included), not samples along it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.world.grid import DistanceField, OccupancyGrid
+
+__all__ = [
+    "segments_collision_free",
+    "key_subgoals",
+    "Projection",
+    "PathTracker",
+]
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+# Points closer than this (in cell units) to a cell boundary also test the cell on the other side.
+_EDGE_EPS = 1e-9
+# Work-array budget (elements) for batched geometry, to bound memory on long paths.
+_CHUNK_ELEMS = 1 << 20
+
+
+def _as_points(points: NDArray[np.floating] | list[tuple[float, float]], name: str) -> FloatArray:
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2), got {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError(f"{name} must be finite")
+    return p
+
+
+def segments_collision_free(grid: OccupancyGrid, starts: NDArray[np.floating],
+                            ends: NDArray[np.floating]) -> BoolArray:
+    """Whether straight segments between world points avoid every occupied cell.
+
+    A segment is blocked when it touches an occupied cell, including only along its boundary or
+    at a corner, or leaves the grid. The test is exact (up to ``1e-9`` cell): the cells crossed
+    are found from the parameters where the segment meets the grid lines, so no cell is skipped
+    as with fixed-step sampling.
+
+    Args:
+        grid: the occupancy grid (pass the inflated grid for a robot of non-zero size).
+        starts: ``(k, 2)`` (or ``(2,)``) segment start points in metres.
+        ends: same shape as ``starts``, segment end points.
+
+    Returns:
+        ``(k,)`` bool (a scalar-shaped ``()`` array for ``(2,)`` input), True where free.
+    """
+    a = np.asarray(starts, dtype=np.float64)
+    b = np.asarray(ends, dtype=np.float64)
+    if a.shape != b.shape or a.shape[-1:] != (2,):
+        raise ValueError(f"starts and ends must both be (k, 2), got {a.shape} and {b.shape}")
+    single = a.ndim == 1
+    a2 = a.reshape(-1, 2)
+    b2 = b.reshape(-1, 2)
+    out = np.empty(len(a2), dtype=bool)
+    if len(a2) == 0:
+        return out
+    o = np.asarray(grid.origin_xy_m)
+    ua = (a2 - o) / grid.resolution_m
+    ub = (b2 - o) / grid.resolution_m
+    finite = np.all(np.isfinite(ua), axis=1) & np.all(np.isfinite(ub), axis=1)
+    out[~finite] = False
+    idx = np.flatnonzero(finite)
+    if len(idx):
+        # Group segments of similar length (grid lines crossed) so the padded work arrays of a
+        # chunk stay small: about 16 values per crossing and segment.
+        span = np.abs(np.floor(ub[idx]) - np.floor(ua[idx])).sum(axis=1) + 2
+        order = np.argsort(span, kind="stable")
+        idx = idx[order]
+        span = span[order]
+        start = 0
+        while start < len(idx):
+            stop = start + 1
+            while stop < len(idx) and (stop + 1 - start) * 16 * span[stop] <= _CHUNK_ELEMS:
+                stop += 1
+            sel = idx[start:stop]
+            out[sel] = _free_chunk(grid.occupied, ua[sel], ub[sel])
+            start = stop
+    return out.reshape(()) if single else out
+
+
+def _free_chunk(occ: BoolArray, ua: FloatArray, ub: FloatArray) -> BoolArray:
+    """Supercover test of segments ``ua -> ub`` given in cell units (origin at cell (0, 0))."""
+    h, w = occ.shape
+    d = ub - ua
+    lo = np.floor(np.minimum(ua, ub))
+    n_lines = (np.floor(np.maximum(ua, ub)) - lo).astype(np.int64)  # lines crossed per axis
+    m = max(int(n_lines.max(initial=0)), 0)
+    ts = [np.zeros((len(ua), 1)), np.ones((len(ua), 1))]
+    if m > 0:
+        j = np.arange(1, m + 1, dtype=np.float64)
+        for axis in (0, 1):
+            lines = lo[:, axis : axis + 1] + j  # grid lines k with lo < k <= hi
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (lines - ua[:, axis : axis + 1]) / d[:, axis : axis + 1]
+            valid = j[None, :] <= n_lines[:, axis : axis + 1]
+            ts.append(np.where(valid, np.clip(t, 0.0, 1.0), 1.0))
+    t_all = np.sort(np.concatenate(ts, axis=1), axis=1)
+    t_mid = 0.5 * (t_all[:, 1:] + t_all[:, :-1])
+    t_pts = np.concatenate([t_all, t_mid], axis=1)
+    p = ua[:, None, :] + t_pts[..., None] * d[:, None, :]  # (k, q, 2)
+    blocked = np.zeros(len(ua), dtype=bool)
+    for ex in (-_EDGE_EPS, _EDGE_EPS):
+        cx = np.floor(p[..., 0] + ex).astype(np.int64)
+        for ey in (-_EDGE_EPS, _EDGE_EPS):
+            cy = np.floor(p[..., 1] + ey).astype(np.int64)
+            inside = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
+            hit = ~inside
+            hit[inside] = occ[cy[inside], cx[inside]]
+            blocked |= hit.any(axis=1)
+    return ~blocked
+
+
+def _turn_deg(prev: FloatArray, cur: FloatArray, nxt: FloatArray) -> float:
+    """Heading change at ``cur`` in degrees (0 = straight on, 180 = reversal)."""
+    u = cur - prev
+    v = nxt - cur
+    nu = math.hypot(*u)
+    nv = math.hypot(*v)
+    if nu == 0.0 or nv == 0.0:
+        return 0.0
+    c = float(np.dot(u, v)) / (nu * nv)
+    return math.degrees(math.acos(min(1.0, max(-1.0, c))))
+
+
+def _string_pull(pts: FloatArray, grid: OccupancyGrid, batch: int = 64) -> list[int]:
+    """Indices of the points kept by greedy line-of-sight simplification (first and last kept)."""
+    n = len(pts)
+    keep = [0]
+    anchor = 0
+    i = 1  # next candidate end
+    while i < n - 1:
+        hi = min(n, i + batch)
+        cand = np.arange(i + 1, hi)  # test segments anchor -> cand
+        free = segments_collision_free(grid, np.repeat(pts[anchor][None], len(cand), axis=0),
+                                       pts[cand])
+        bad = np.flatnonzero(~free)
+        if len(bad) == 0:
+            i = hi - 1 if hi < n else n - 1
+            if hi >= n:
+                break
+            continue
+        j = int(cand[bad[0]])  # first end that is not visible from the anchor
+        kept = max(j - 1, anchor + 1)
+        keep.append(kept)
+        anchor = kept
+        i = kept + 1
+    keep.append(n - 1)
+    return sorted(set(keep))
+
+
+def _drop_shallow_corners(pts: FloatArray, keep: list[int], grid: OccupancyGrid,
+                          min_turn_deg: float) -> list[int]:
+    """Remove kept vertices that turn less than ``min_turn_deg`` when that stays collision-free."""
+    changed = True
+    while changed and len(keep) > 2:
+        changed = False
+        out = [keep[0]]
+        k = 1
+        while k < len(keep) - 1:
+            prev, cur, nxt = pts[out[-1]], pts[keep[k]], pts[keep[k + 1]]
+            if _turn_deg(prev, cur, nxt) < min_turn_deg and bool(
+                    segments_collision_free(grid, prev, nxt)):
+                changed = True
+            else:
+                out.append(keep[k])
+            k += 1
+        out.append(keep[-1])
+        keep = out
+    return keep
+
+
+def _fill_long_segment(a: FloatArray, b: FloatArray, originals: FloatArray, grid: OccupancyGrid,
+                       clearance: DistanceField, max_spacing_m: float,
+                       clearance_tol_m: float) -> list[FloatArray]:
+    """Intermediate key points between ``a`` and ``b`` (both excluded), greedy by clearance."""
+    out: list[FloatArray] = []
+    prev = a
+    step = 0.5 * grid.resolution_m
+    slack = 1e-12 * max_spacing_m  # < 1e-9 pieces: each step strictly lowers ``pieces``
+    max_steps = math.ceil(float(math.hypot(*(b - a))) / max_spacing_m) + 1
+    for _ in range(max_steps):
+        rem = float(math.hypot(*(b - prev)))
+        if rem <= max_spacing_m:
+            break
+        pieces = math.ceil(rem / max_spacing_m - 1e-9)
+        ideal = rem / pieces
+        # On-segment samples of prev -> b (always collision-free: prev -> b is) ...
+        n_s = max(2, math.ceil(max_spacing_m / step) + 1)
+        t = np.linspace(0.0, max_spacing_m, n_s)
+        t = np.unique(np.concatenate([t, [ideal]]))
+        t = t[(t > 0) & (t < rem)]
+        cand_seg = prev + t[:, None] * ((b - prev) / rem)
+        # ... and the original path points (the paper's "path points far from obstacles").
+        cand = np.concatenate([cand_seg, originals], axis=0)
+        d_prev = np.hypot(*(cand - prev).T)
+        d_goal = np.hypot(*(b - cand).T)
+        ok = ((d_prev <= max_spacing_m + slack) & (d_prev >= 0.5 * ideal - slack)
+              & (d_goal <= (pieces - 1) * max_spacing_m + slack))
+        n_seg = len(cand_seg)
+        # Off-segment candidates must see both the previous key point and the segment end.
+        off = np.flatnonzero(ok[n_seg:]) + n_seg
+        if len(off):
+            vis = (segments_collision_free(grid, np.repeat(prev[None], len(off), axis=0),
+                                           cand[off])
+                   & segments_collision_free(grid, cand[off],
+                                             np.repeat(b[None], len(off), axis=0)))
+            ok[off[~vis]] = False
+        if not ok.any():  # cannot happen (the ideal on-segment sample qualifies); stay safe
+            ok[np.argmin(np.abs(d_prev[:n_seg] - ideal))] = True
+        idx = np.flatnonzero(ok)
+        c = clearance.lookup(cand[idx])
+        near_best = idx[c >= c.max() - clearance_tol_m]
+        best = near_best[np.argmin(np.abs(d_prev[near_best] - ideal))]
+        prev = cand[best].copy()
+        out.append(prev)
+    return out
+
+
+def key_subgoals(path_points: NDArray[np.floating], grid: OccupancyGrid, *,
+                 clearance_field: DistanceField | None = None, inflate_m: float = 0.0,
+                 min_turn_deg: float = 15.0, max_spacing_m: float = 4.0,
+                 clearance_tol_m: float | None = None) -> FloatArray:
+    """Key sub-goal points of a global path.
+
+    The rule, in order:
+
+    1. **String pulling.** Walking from the start, a path point is kept only when the straight
+       segment from the last kept point to the *next* path point is not collision-free on the grid
+       (exact supercover test, see :func:`segments_collision_free`). This removes collinear and
+       redundant nodes, e.g. the staircase of an 8-connected grid path.
+    2. **Significant corners.** A remaining vertex whose heading change is below
+       ``min_turn_deg`` is dropped if the segment joining its neighbours is collision-free; the
+       other vertices (sharper corners, or shallow ones that are needed to stay clear) are kept.
+    3. **Long runs.** A key segment longer than ``max_spacing_m`` gets intermediate points, chosen
+       greedily from the previous key point: candidates are the original path points and points
+       on the segment (half-cell spacing) that lie within ``max_spacing_m`` of the previous key
+       point, at least half the ideal step (``remaining / ceil(remaining / max_spacing_m)``) away,
+       see both the previous key point and the segment's end, and leave the rest coverable in the
+       remaining number of steps. Among them the one with the largest clearance wins (the paper:
+       "opt for path points that are distant from obstacles as sub-target points"); candidates
+       within ``clearance_tol_m`` of the best are tied and the one closest to the ideal step wins.
+       So consecutive key points are never more than ``max_spacing_m`` apart.
+    4. **Goal.** The last key point is always the path's last point (the goal).
+
+    The start (first path point) is not part of the output: the key points are the targets the
+    robot heads for, in order. Every segment start -> first key point -> ... -> goal is
+    collision-free on the (inflated) grid whenever the consecutive input points are.
+
+    Args:
+        path_points: ``(n, 2)`` path in metres, start first, goal last (e.g.
+            :attr:`fuzzydwa.planning.astar.WorldPath.points`).
+        grid: the grid the path was planned on. Line of sight is checked on
+            ``grid.inflated(inflate_m)``, so pass the raw grid with the footprint radius, or an
+            already inflated grid with ``inflate_m=0``.
+        clearance_field: where clearance is looked up for step 3; default ``grid.distance`` (the
+            grid as passed, before ``inflate_m``).
+        inflate_m: footprint radius for the line-of-sight grid, metres.
+        min_turn_deg: corners turning less than this are not kept for themselves, degrees.
+        max_spacing_m: the largest distance between consecutive key points on straight runs.
+        clearance_tol_m: clearance difference treated as a tie in step 3; default 1/20 cell.
+
+    Returns:
+        ``(m, 2)`` key points, ``m >= 1``, the last one equal to ``path_points[-1]``.
+
+    Raises:
+        ValueError: for an empty or malformed path, or non-positive ``max_spacing_m``.
+    """
+    pts = _as_points(path_points, "path_points")
+    if len(pts) == 0:
+        raise ValueError("path_points is empty")
+    if not (math.isfinite(max_spacing_m) and max_spacing_m > 0):
+        raise ValueError(f"max_spacing_m must be > 0, got {max_spacing_m}")
+    if not (math.isfinite(min_turn_deg) and 0 <= min_turn_deg <= 180):
+        raise ValueError(f"min_turn_deg must be in [0, 180], got {min_turn_deg}")
+    if len(pts) == 1:
+        return pts.copy()
+    los_grid = grid.inflated(inflate_m) if inflate_m > 0 else grid
+    field = clearance_field if clearance_field is not None else grid.distance
+    tol = 0.05 * grid.resolution_m if clearance_tol_m is None else float(clearance_tol_m)
+
+    # Drop exact duplicates (e.g. the start placed on its cell centre) before the geometry.
+    step_len = np.hypot(*np.diff(pts, axis=0).T)
+    pts = pts[np.concatenate([[True], step_len > 0])]
+    if len(pts) == 1:
+        return pts[-1:].copy()
+
+    keep = _string_pull(pts, los_grid)
+    keep = _drop_shallow_corners(pts, keep, los_grid, min_turn_deg)
+
+    out: list[FloatArray] = []
+    for k0, k1 in zip(keep[:-1], keep[1:], strict=True):
+        a, b = pts[k0], pts[k1]
+        out.extend(_fill_long_segment(a, b, pts[k0 + 1 : k1], los_grid, field, max_spacing_m,
+                                      tol))
+        out.append(b.copy())
+    result = np.asarray(out, dtype=np.float64).reshape(-1, 2)
+    result[-1] = pts[-1]
+    return result
+
+
+# ---------------------------------------------------------------------------------------------
+# Path tracking ("position adjustment")
+# ---------------------------------------------------------------------------------------------
+
+class Projection(NamedTuple):
+    """The closest point of a path to a query point.
+
+    Attributes:
+        s_m: arc length from the path start to the closest point, metres.
+        lateral_m: (unsigned) distance from the query point to the path, metres.
+        point: ``(2,)`` closest point on the path.
+    """
+
+    s_m: float
+    lateral_m: float
+    point: FloatArray
+
+
+class PathTracker:
+    """Follows a robot along a global path polyline.
+
+    Stateless queries: :meth:`project`, :meth:`project_many`, :meth:`distance_to_path`,
+    :meth:`point_at`. Stateful: :meth:`lookahead_point` keeps the robot's progress (arc length)
+    along the path and never moves it backwards.
+
+    Args:
+        path_points: ``(n, 2)`` polyline in metres, ``n >= 1``.
+        search_window_m: how far past the current progress :meth:`lookahead_point` searches for
+            the robot's projection. ``None`` searches the whole rest of the path; on paths that
+            fold back on themselves (U-turns around a thin wall) set a finite window, a few metres
+            more than the robot can travel between calls, so the projection cannot jump to a later
+            part of the path that happens to be nearer.
+    """
+
+    def __init__(self, path_points: NDArray[np.floating], *,
+                 search_window_m: float | None = None) -> None:
+        pts = _as_points(path_points, "path_points")
+        if len(pts) == 0:
+            raise ValueError("path_points is empty")
+        if search_window_m is not None and not search_window_m > 0:
+            raise ValueError(f"search_window_m must be > 0 or None, got {search_window_m}")
+        self._pts = pts.copy()
+        self._pts.setflags(write=False)
+        seg = np.diff(pts, axis=0)
+        self._seg = seg
+        self._seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self._s = np.concatenate([[0.0], np.cumsum(self._seg_len)])
+        self._s.setflags(write=False)
+        self._window = search_window_m
+        self._progress = 0.0
+
+    @property
+    def points(self) -> FloatArray:
+        """The polyline, ``(n, 2)`` (read-only)."""
+        return self._pts
+
+    @property
+    def arc_lengths(self) -> FloatArray:
+        """Arc length at each vertex, ``(n,)`` (read-only)."""
+        return self._s
+
+    @property
+    def length_m(self) -> float:
+        """Total path length in metres."""
+        return float(self._s[-1])
+
+    @property
+    def progress_s(self) -> float:
+        """Arc length reached by :meth:`lookahead_point` so far."""
+        return self._progress
+
+    def reset(self, s_m: float = 0.0) -> None:
+        """Set the progress back (or forward) to ``s_m``, clipped to the path."""
+        self._progress = float(np.clip(s_m, 0.0, self.length_m))
+
+    def point_at(self, s_m: float | NDArray[np.floating]) -> FloatArray:
+        """Path points ``(..., 2)`` at arc lengths ``s_m`` (clipped to ``[0, length]``)."""
+        s = np.clip(np.asarray(s_m, dtype=np.float64), 0.0, self.length_m)
+        if len(self._seg_len) == 0:
+            return np.broadcast_to(self._pts[0], (*s.shape, 2)).copy()
+        i = np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1)
+        seg_len = self._seg_len[i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(seg_len > 0, (s - self._s[i]) / seg_len, 0.0)
+        t = np.clip(t, 0.0, 1.0)
+        out: FloatArray = self._pts[i] + t[..., None] * self._seg[i]
+        return out
+
+    def _project(self, q: FloatArray, s_lo: float = 0.0, s_hi: float = math.inf
+                 ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Closest points for queries ``q`` (B, 2), restricted to arc lengths in [s_lo, s_hi]."""
+        b = len(q)
+        if len(self._seg_len) == 0:
+            d = np.hypot(*(q - self._pts[0]).T)
+            return np.zeros(b), d, np.repeat(self._pts[:1], b, axis=0)
+        seg_mask = (self._s[1:] >= s_lo) & (self._s[:-1] <= s_hi)
+        if not seg_mask.any():
+            seg_mask[-1] = True
+        segs = np.flatnonzero(seg_mask)
+        p0 = self._pts[segs]
+        v = self._seg[segs]
+        ln = self._seg_len[segs]
+        s0 = self._s[segs]
+        safe = np.where(ln > 0, ln, 1.0)
+        t_lo = np.where(ln > 0, np.clip((s_lo - s0) / safe, 0.0, 1.0), 0.0)
+        t_hi = np.where(ln > 0, np.clip((s_hi - s0) / safe, 0.0, 1.0), 0.0)
+        ln2 = np.where(ln > 0, ln * ln, 1.0)
+        s_out = np.empty(b)
+        d_out = np.empty(b)
+        c_out = np.empty((b, 2))
+        rows = max(1, _CHUNK_ELEMS // max(1, len(segs)))
+        for start in range(0, b, rows):
+            qq = q[start : start + rows]
+            rel = qq[:, None, :] - p0[None, :, :]  # (r, m, 2)
+            t = (rel[..., 0] * v[:, 0] + rel[..., 1] * v[:, 1]) / ln2
+            t = np.clip(t, t_lo, t_hi)
+            cx = p0[:, 0] + t * v[:, 0]
+            cy = p0[:, 1] + t * v[:, 1]
+            d2 = (qq[:, 0:1] - cx) ** 2 + (qq[:, 1:2] - cy) ** 2
+            k = np.argmin(d2, axis=1)  # first (earliest) on ties
+            r = np.arange(len(qq))
+            s_out[start : start + rows] = s0[k] + t[r, k] * ln[k]
+            d_out[start : start + rows] = np.sqrt(d2[r, k])
+            c_out[start : start + rows, 0] = cx[r, k]
+            c_out[start : start + rows, 1] = cy[r, k]
+        return s_out, d_out, c_out
+
+    def project(self, xy: NDArray[np.floating] | tuple[float, float]) -> Projection:
+        """Closest point of the whole path to ``xy`` (the earliest one on ties)."""
+        q = np.asarray(xy, dtype=np.float64).reshape(1, 2)
+        s, d, c = self._project(q)
+        return Projection(float(s[0]), float(d[0]), c[0])
+
+    def project_many(self, points: NDArray[np.floating]
+                     ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Vectorised :meth:`project`: ``(s (B,), lateral (B,), closest (B, 2))``."""
+        q = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        return self._project(q)
+
+    def distance_to_path(self, points: NDArray[np.floating]) -> FloatArray:
+        """Distance of each of ``B`` points ``(B, 2)`` to the path polyline, ``(B,)`` metres.
+
+        Exact point-to-segment distances, in one vectorised pass (memory is bounded by chunking
+        the batch), e.g. for the end points of all DWA rollouts at once.
+        """
+        q = np.asarray(points, dtype=np.float64)
+        flat = q.reshape(-1, 2)
+        return self._project(flat)[1].reshape(q.shape[:-1])
+
+    def lookahead_point(self, xy: NDArray[np.floating] | tuple[float, float],
+                        lookahead_m: float) -> FloatArray:
+        """The path point ``lookahead_m`` ahead of the robot's projection; updates the progress.
+
+        The robot is projected onto the part of the path from the current progress on (within
+        ``search_window_m`` if set); the progress becomes the larger of its old value and that
+        projection, so it never decreases, and the returned point (at ``progress + lookahead_m``,
+        clipped to the goal) never moves backwards along the path.
+
+        Args:
+            xy: robot position in metres.
+            lookahead_m: look-ahead distance along the path, metres (>= 0).
+
+        Returns:
+            ``(2,)`` point on the path.
+        """
+        if not (math.isfinite(lookahead_m) and lookahead_m >= 0):
+            raise ValueError(f"lookahead_m must be a finite number >= 0, got {lookahead_m}")
+        q = np.asarray(xy, dtype=np.float64).reshape(1, 2)
+        hi = math.inf if self._window is None else self._progress + self._window
+        s, _, _ = self._project(q, self._progress, hi)
+        self._progress = max(self._progress, min(float(s[0]), self.length_m))
+        return self.point_at(self._progress + lookahead_m)
