@@ -1,0 +1,94 @@
+"""Contract tests that every registered planner must pass (after OMPL's PlannerTest)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.errors import FuzzyDWAError, PlannerError
+from fuzzydwa.planning import PlanStatus, make_planner, planner_names
+from fuzzydwa.planning.base import Observation, Problem
+from fuzzydwa.sim import METRIC_KEYS, SimSetup, Simulator
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.obstacles import BackAndForth, DynamicObstacle, Rect, rasterise
+from fuzzydwa.world.world import World
+
+PLANNERS = planner_names()
+
+
+def _hall(dynamic: bool) -> SimSetup:
+    grid = OccupancyGrid(np.zeros((60, 120), dtype=bool), 0.1)
+    occ = grid.occupied.copy()
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    occ |= rasterise(grid, [Rect(5.5, 4.2, 6.5, 5.0)])  # beside the straight course
+    known = grid.with_occupied(occ)
+    dyn = (DynamicObstacle("square", 0.2, BackAndForth((9.0, 1.0), (9.0, 5.0), 0.3)),) \
+        if dynamic else ()
+    world = World(known, known, dyn)
+    return SimSetup(world, RobotConfig(), WindowConfig(), SensorConfig(), (1.0, 3.0, 0.0),
+                    (11.0, 3.0), 40.0, "hall")
+
+
+def test_the_paper_planners_are_registered() -> None:
+    assert {"dwa", "astar-dwa", "fuzzy-dwa"} <= set(PLANNERS)
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_same_setup_same_episode(name: str) -> None:
+    setup = _hall(dynamic=True)
+    runs = [Simulator(setup).run(make_planner(name, setup.robot, setup.window))
+            for _ in range(2)]
+    a, b = runs
+    for key in a.series:
+        if key != "compute_ms":
+            np.testing.assert_array_equal(a.series[key], b.series[key], err_msg=key)
+    assert {k: v for k, v in a.metrics.items() if k != "compute_ms_per_cycle_mean"} == \
+        {k: v for k, v in b.metrics.items() if k != "compute_ms_per_cycle_mean"}
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_decision_shapes_and_limits(name: str) -> None:
+    setup = _hall(dynamic=False)
+    planner = make_planner(name, setup.robot, setup.window)
+    planner.reset(Problem(setup.start_pose, setup.goal_xy, setup.world.known, setup.robot,
+                          setup.window))
+    obs = Observation(0.0, setup.start_pose, (0.3, 0.0), setup.world.known, 0,
+                      setup.world.obstacles_at(0.0), setup.goal_xy)
+    d = planner.plan(obs)
+    assert d.status is PlanStatus.OK
+    v, w = d.command
+    r, win = setup.robot, setup.window
+    assert r.v_min_mps <= v <= r.v_max_mps and abs(w) <= r.w_max_radps + 1e-12
+    assert abs(v - 0.3) <= r.a_v_mps2 * win.dt_s + 1e-12
+    assert len(d.weights) == 3 and all(math.isfinite(x) for x in d.weights)
+    assert [t.name for t in d.terms] and all(math.isfinite(t.raw) for t in d.terms)
+    assert 0 < d.n_admissible <= d.n_samples and 0 <= d.best_index < d.n_samples
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_no_collision_and_goal_on_a_known_safe_static_world(name: str) -> None:
+    setup = _hall(dynamic=False)
+    ep = Simulator(setup).run(make_planner(name, setup.robot, setup.window,
+                                           {"weights": (0.05, 0.2, 0.1)}
+                                           if name != "fuzzy-dwa" else {}))
+    assert ep.metrics["collisions"] == 0
+    assert ep.metrics["min_clearance_m"] > 0
+    assert ep.metrics["success"], ep.outcome
+    assert set(METRIC_KEYS) <= set(ep.metrics)
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_bad_parameters_are_rejected_at_construction(name: str) -> None:
+    r, w = RobotConfig(), WindowConfig()
+    with pytest.raises(PlannerError, match="no parameter 'bogus'"):
+        make_planner(name, r, w, {"bogus": 1})
+    with pytest.raises(FuzzyDWAError):
+        bad = {"weights": (float("nan"), 0.1, 0.1)} if name != "fuzzy-dwa" else \
+            {"max_gamma": -1.0}
+        make_planner(name, r, w, bad)
+
+
+def test_unknown_planner_suggests_a_name() -> None:
+    with pytest.raises(PlannerError, match="did you mean 'fuzzy-dwa'"):
+        make_planner("fuzzy-dwb", RobotConfig(), WindowConfig())
