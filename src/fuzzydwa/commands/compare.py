@@ -1,0 +1,104 @@
+"""``fuzzydwa compare``: every planner on every seed of a scenario, tables, figures and verdict."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from fuzzydwa.errors import PlannerError
+
+__all__ = ["compare_command", "parse_planner_weights"]
+
+_STATUS_STYLE = {"holds": "green", "does not hold": "red", "cannot be checked": "yellow"}
+
+
+def parse_planner_weights(items: tuple[str, ...]) -> dict[str, dict[str, object]]:
+    """``("dwa=0.05,0.2,0.1", ...)`` -> ``{"dwa": {"weights": (0.05, 0.2, 0.1)}}``.
+
+    Raises:
+        PlannerError: an item is not ``PLANNER=A,B,G``.
+    """
+    from fuzzydwa.cli import parse_weights
+
+    out: dict[str, dict[str, object]] = {}
+    for item in items:
+        name, sep, values = item.partition("=")
+        if not sep or not name.strip():
+            raise PlannerError(f"--weights needs PLANNER=A,B,G, got '{item}'", "--weights")
+        out[name.strip()] = {"weights": parse_weights(values)}
+    return out
+
+
+def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
+    if mean is None:
+        return "n/a"
+    if share:
+        return f"{mean:.0%}"
+    return f"{mean:.3f} ± {std:.3f}" if std is not None else f"{mean:.3f}"
+
+
+@click.command("compare")
+@click.argument("scenario")
+@click.option("--planners", default=None, metavar="A,B,...",
+              help="Comma-separated planner names (default: dwa,astar-dwa,fuzzy-dwa where "
+                   "registered, else every registered planner).")
+@click.option("--seeds", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Run seeds 0..N-1.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Write metrics, summary, figures and report.html in DIR.")
+@click.option("--animate", is_flag=True, help="Also write a GIF per planner (needs --out).")
+@click.option("--weights", "weights", multiple=True, metavar="PLANNER=A,B,G",
+              help="Fixed weights for one planner, e.g. dwa=0.05,0.2,0.1 (repeatable).")
+@click.option("--figures/--no-figures", default=True, show_default=True,
+              help="Render figures into DIR (tables and report.html are always written).")
+@click.option("--progress/--no-progress", default=True, show_default=True,
+              help="Show a progress bar on stderr.")
+def compare_command(scenario: str, planners: str | None, seeds: int, out_dir: Path | None,
+                    animate: bool, weights: tuple[str, ...], figures: bool,
+                    progress: bool) -> None:
+    """Compare planners on SCENARIO (a bundled name or a YAML path) over several seeds."""
+    from fuzzydwa.experiments.compare import TABLE_COLUMNS, compare
+
+    if animate and out_dir is None:
+        raise click.UsageError("--animate needs --out DIR")
+    if animate and not figures:
+        raise click.UsageError("--animate cannot be combined with --no-figures")
+    result = compare(scenario, planners, seeds, out_dir=out_dir, animate=animate,
+                     progress=progress, planner_params=parse_planner_weights(weights),
+                     figures=figures)
+    console = Console()
+    table = Table(title=f"{result.scenario.name}: mean ± std over {len(result.seeds)} seed(s)")
+    table.add_column("metric")
+    for p in result.summary:
+        table.add_column(p, justify="right")
+    for k, label in TABLE_COLUMNS:
+        table.add_row(label, *(_cell(s.value(k), s.spread(k), share=k == "success_rate")
+                               for s in result.summary.values()))
+    table.add_row("runs (errors)", *(f"{s.runs} ({s.errors})" for s in result.summary.values()))
+    console.print(table)
+    v = result.verdict
+    if v.claims:
+        console.print("[bold]Verdict[/bold] (time and length over seeds where both succeeded):")
+        for c in v.claims:
+            style = _STATUS_STYLE.get(c.status.value, "white")
+            console.print(f"  [{style}]{c.status.value}[/{style}]: {c.claim}: {c.reason}",
+                          highlight=False)
+        for line in v.sentences():
+            console.print(f"  {line}", highlight=False)
+    for o in v.orderings:
+        style = _STATUS_STYLE.get(o.status.value, "white")
+        console.print(f"  [{style}]{o.status.value}[/{style}]: paper's ordering of {o.metric}: "
+                      f"{o.reason}", highlight=False)
+    for note in v.notes:
+        console.print(f"  note: {note}", highlight=False)
+    errors = result.errors()
+    for r in errors:
+        click.echo(f"warning: {r.planner} seed {r.seed}: {r.error}", err=True)
+    for name, msg in result.figure_errors.items():
+        click.echo(f"warning: {name} not rendered: {msg}", err=True)
+    if out_dir is not None:
+        click.echo(f"wrote {len(result.files)} files in {out_dir} "
+                   f"(report: {out_dir / 'report.html'})")

@@ -1,0 +1,114 @@
+"""``fuzzydwa compare`` on the command line: files, GIFs, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+from fuzzydwa.cli import cli
+from fuzzydwa.commands.compare import parse_planner_weights
+from fuzzydwa.errors import PlannerError
+from fuzzydwa.planning import planner_names
+
+TINY = """\
+name: tiny-cli
+map: {size_m: [10, 6], resolution_m: 0.1, border: true}
+planner_params: {dwa: {weights: [0.05, 0.2, 0.1]}}
+start: {x: 1.0, y: 1.5, theta_deg: 20}
+goal: {x: 8.5, y: 4.0}
+obstacles:
+  static: [{rect: [3.0, 4.0, 3.5, 6.0]}]
+  new: [{rect: [4.6, 1.0, 5.0, 1.6]}]
+  dynamic:
+    - {shape: square, size_m: 0.2,
+       motion: {type: back_and_forth, a: [6.5, 0.6], b: [6.5, 2.4], speed_mps: 0.4}}
+time_limit_s: 20
+"""
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    p = tmp_path / "tiny.yaml"
+    p.write_text(TINY)
+    return p
+
+
+def one_planner() -> str:
+    names = planner_names()
+    return "dwa" if "dwa" in names else names[0]
+
+
+def test_compare_writes_report_and_gif(tiny, tmp_path):
+    out = tmp_path / "out"
+    planner = one_planner()
+    res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", planner, "--seeds", "1",
+                                   "--out", str(out), "--animate", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "mean ± std over 1 seed" in " ".join(res.output.split())
+    assert "report.html" in res.output
+    for name in ("metrics.csv", "metrics.json", "summary.json", "report.html",
+                 "trajectories.png"):
+        assert (out / name).is_file(), name
+    gif = out / f"anim_{planner}.gif"
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames > 1
+    assert f'href="{gif.name}"' in (out / "report.html").read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert list(summary) == [planner]
+
+
+def test_compare_prints_the_verdict(tiny, tmp_path):
+    names = planner_names()
+    if "fuzzy-dwa" not in names or len(names) < 2:
+        pytest.skip("needs fuzzy-dwa and a baseline")
+    base = "dwa" if "dwa" in names else next(n for n in names if n != "fuzzy-dwa")
+    res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", f"{base},fuzzy-dwa",
+                                   "--seeds", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "Verdict" in res.output
+    assert f"Against {base}, fuzzy-dwa" in " ".join(res.output.split())
+
+
+def test_weights_option_reaches_the_planner(tiny, tmp_path):
+    if "dwa" not in planner_names():
+        pytest.skip("needs dwa")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", "dwa", "--seeds", "1",
+                                   "--weights", "dwa=0.8,0.1,0.1", "--out", str(out),
+                                   "--no-figures", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert "weights=(0.8, 0.1, 0.1)" in (out / "report.html").read_text()
+    assert not list(out.glob("*.png"))
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (["--planners", "no-such-planner"], "unknown planner"),
+    (["--weights", "dwa"], "PLANNER=A,B,G"),
+    (["--weights", "dwa=1,2"], "three numbers"),
+])
+def test_bad_input_is_one_line_and_exit_2(tiny, args, words):
+    res = CliRunner().invoke(cli, ["compare", str(tiny), "--seeds", "1", "--no-progress",
+                                   *args])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and words in lines[0]
+
+
+def test_animate_needs_out(tiny):
+    res = CliRunner().invoke(cli, ["compare", str(tiny), "--animate", "--no-progress"])
+    assert res.exit_code == 2 and "--animate needs --out" in res.output
+
+
+def test_unknown_scenario(tmp_path):
+    res = CliRunner().invoke(cli, ["compare", "no-such-scenario", "--no-progress"])
+    assert res.exit_code == 2 and "no bundled scenario" in res.output
+
+
+def test_parse_planner_weights():
+    assert parse_planner_weights(("dwa=0.05,0.2,0.1",)) == {"dwa": {"weights": (0.05, 0.2,
+                                                                                0.1)}}
+    with pytest.raises(PlannerError):
+        parse_planner_weights(("=1,2,3",))
