@@ -157,3 +157,25 @@ def test_sensor_config_rejects_bad_range(range_m):
 
     with pytest.raises(ConfigError):
         SensorConfig(range_m=range_m)
+
+
+def test_face_of_a_new_obstacle_is_seen_at_a_grazing_angle() -> None:
+    """A long wall seen almost edge-on: its near face cells are visible, not just the closest."""
+    from fuzzydwa.config import SensorConfig
+    from fuzzydwa.world.grid import OccupancyGrid
+    from fuzzydwa.world.sensor import RangeSensor
+    from fuzzydwa.world.world import World
+
+    known = np.zeros((40, 80), dtype=bool)
+    true = known.copy()
+    true[20:25, 20:60] = True  # a 4 m x 0.5 m block, bottom face at y = 2.0
+    grid = OccupancyGrid(known, 0.1)
+    world = World(grid, grid.with_occupied(true))
+    sensor = RangeSensor(world, SensorConfig(range_m=5.0))
+    cells = sensor.sense_static(np.array([1.0, 1.5]))  # 0.5 m below the face, far to the left
+    seen = {(int(ix), int(iy)) for ix, iy in cells}
+    bottom_row = {(ix, 20) for ix in range(20, 60)
+                  if np.hypot((ix + 0.5) * 0.1 - 1.0, 2.0 - 1.5) <= 5.0}
+    assert len(bottom_row) > 30
+    assert bottom_row <= seen  # every bottom-face cell in range is hit by a beam
+    assert not any(iy > 20 for _, iy in seen)  # nothing behind the face

@@ -114,7 +114,17 @@ class RangeSensor:
         near = cand[np.hypot(d[:, 0], d[:, 1]) <= self.config.range_m]
         if len(near) == 0:
             return np.zeros((0, 2), dtype=np.int64)
-        visible = near[line_of_sight(self.world.true, xy, self._new_xy[near])]
+        # A range sensor sees a cell when its beam reaches the cell's surface: aim at the middle
+        # of each of the (up to two) faces turned toward the robot, just inside the cell, not
+        # at its centre, so a face seen at a grazing angle is not hidden by its neighbours.
+        half = 0.5 * self.world.true.resolution_m * (1.0 - 1e-3)
+        c = self._new_xy[near]
+        side = np.sign(np.asarray(xy, dtype=float) - c)
+        face_x = c + np.stack([side[:, 0] * half, np.zeros(len(c))], axis=1)
+        face_y = c + np.stack([np.zeros(len(c)), side[:, 1] * half], axis=1)
+        grid = self.world.true
+        seen = line_of_sight(grid, xy, face_x) | line_of_sight(grid, xy, face_y)
+        visible = near[seen]
         self._seen[visible] = True
         return self._new_cells[visible]
 
