@@ -178,4 +178,5 @@ def test_face_of_a_new_obstacle_is_seen_at_a_grazing_angle() -> None:
                   if np.hypot((ix + 0.5) * 0.1 - 1.0, 2.0 - 1.5) <= 5.0}
     assert len(bottom_row) > 30
     assert bottom_row <= seen  # every bottom-face cell in range is hit by a beam
-    assert not any(iy > 20 for _, iy in seen)  # nothing behind the face
+    # only the bottom face and the left face (also turned toward the robot) are visible
+    assert all(iy == 20 or ix == 20 for ix, iy in seen)
