@@ -78,21 +78,29 @@ def rollout(pose: tuple[float, float, float], commands: FloatArray, dt: float, s
 @numba.njit(cache=True)
 def _rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: float,
                     steps: int) -> FloatArray:
+    # The heading advances by the same angle every step, so cos/sin are advanced with the
+    # angle-addition formulas instead of two trigonometric calls per sample-step (the
+    # accumulated rounding after 30 steps is ~1e-15).
     b = commands.shape[0]
     out = np.empty((b, steps, 3))
+    c0 = math.cos(th0)
+    s0 = math.sin(th0)
     for i in range(b):
         v = commands[i, 0]
         w = commands[i, 1]
+        cw = math.cos(w * dt)
+        sw = math.sin(w * dt)
         x = x0
         y = y0
-        th = th0
+        c = c0
+        sn = s0
         for j in range(steps):
-            x += v * math.cos(th) * dt
-            y += v * math.sin(th) * dt
-            th += w * dt
+            x += v * c * dt
+            y += v * sn * dt
+            c, sn = c * cw - sn * sw, sn * cw + c * sw
             out[i, j, 0] = x
             out[i, j, 1] = y
-            out[i, j, 2] = th
+            out[i, j, 2] = th0 + w * dt * (j + 1)
     return out
 
 
@@ -127,9 +135,11 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
                 if obs_square[q]:
                     qx = dx - s
                     qy = dy - s
-                    e = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
+                    ox_ = max(qx, 0.0)
+                    oy_ = max(qy, 0.0)
+                    e = math.sqrt(ox_ * ox_ + oy_ * oy_) + min(max(qx, qy), 0.0)
                 else:
-                    e = math.hypot(dx, dy) - s
+                    e = math.sqrt(dx * dx + dy * dy) - s
                 if e < dd:
                     dd = e
             dd -= radius
