@@ -7,10 +7,14 @@ not here.
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzydwa.world.grid import DistanceField
+from fuzzydwa.world.grid import DistanceField, bilinear_at
+from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = [
@@ -59,24 +63,45 @@ def passable_sectors(pose: tuple[float, float, float], field: DistanceField,
                      radius_m: float, step_m: float) -> FloatArray:
     """Free range of each sector of a polar histogram around the robot: ``(n_sectors,)`` m.
 
-    One ray per sector centre (world frame, sector 0 centred on angle -pi) is marched through
-    the known distance field and the sensed moving obstacles every ``step_m`` up to
-    ``range_m``; the sector's free range is the distance to the first point where the
-    footprint (``radius_m``) would touch an obstacle, or ``range_m`` when none does.
+    One ray per sector centre (world frame, sector 0 centred on angle ``-pi + pi/n``) is
+    marched through the known distance field and the sensed moving obstacles every ``step_m``
+    up to ``range_m``; the sector's free range is the distance to the last point before the
+    footprint (``radius_m``) would touch an obstacle, or ``range_m`` when none does. Compiled,
+    with an early exit per ray.
     """
-    x, y, _ = pose
-    ang = -np.pi + (np.arange(n_sectors) + 0.5) * (2 * np.pi / n_sectors)
-    r = np.arange(1, int(np.ceil(range_m / step_m)) + 1) * step_m
-    px = x + np.cos(ang)[:, None] * r[None, :]
-    py = y + np.sin(ang)[:, None] * r[None, :]
-    pts = np.stack([px, py], axis=-1)
-    clear = field.lookup(pts)
-    if len(obstacles):
-        clear = np.minimum(clear, obstacles.clearance(pts.reshape(-1, 2)).reshape(clear.shape))
-    hit = clear < radius_m
-    first = np.where(hit.any(axis=1), hit.argmax(axis=1), len(r))
-    free = np.where(first < len(r), r[np.minimum(first, len(r) - 1)] - step_m, range_m)
-    return np.clip(free, 0.0, range_m)
+    return _sectors_kernel(float(pose[0]), float(pose[1]), field.values,
+                           field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m,
+                           np.ascontiguousarray(obstacles.position, dtype=np.float64),
+                           obstacles.size.astype(np.float64), obstacles.is_square,
+                           int(n_sectors), float(range_m), float(radius_m), float(step_m))
+
+
+@numba.njit(cache=True)
+def _sectors_kernel(x: float, y: float, values: FloatArray, ox: float, oy: float, res: float,
+                    obs_xy: FloatArray, obs_size: FloatArray, obs_square: NDArray[np.bool_],
+                    n: int, range_m: float, radius: float, step: float) -> FloatArray:
+    out = np.empty(n)
+    m = int(math.ceil(range_m / step))
+    for s in range(n):
+        ang = -math.pi + (s + 0.5) * (2.0 * math.pi / n)
+        c = math.cos(ang)
+        sn = math.sin(ang)
+        free = range_m
+        for j in range(1, m + 1):
+            r = j * step
+            px = x + c * r
+            py = y + sn * r
+            d = bilinear_at(values, ox, oy, res, px, py)
+            for q in range(obs_xy.shape[0]):
+                e = surface_distance(px, py, obs_xy[q, 0], obs_xy[q, 1], obs_size[q],
+                                     obs_square[q])
+                if e < d:
+                    d = e
+            if d < radius:
+                free = min(max(r - step, 0.0), range_m)
+                break
+        out[s] = free
+    return out
 
 
 def passable_heading(rollouts: FloatArray, target_xy: tuple[float, float],

@@ -61,6 +61,7 @@ class RouteFollower:
         self._tracker: PathTracker | None = None
         self._sub_s: FloatArray = np.zeros(0)
         self._index = 0
+        self._s_last = 0.0
         self._map_version = -1
         self._goal: tuple[float, float] = (0.0, 0.0)
 
@@ -82,6 +83,7 @@ class RouteFollower:
         self._tracker = PathTracker(pts)
         self._sub_s = np.array([self._tracker.project(p)[0] for p in self.subgoals])
         self._index = 0
+        self._s_last = 0.0
 
     def start(self, grid: OccupancyGrid, start_xy: tuple[float, float],
               goal_xy: tuple[float, float]) -> None:
@@ -149,7 +151,14 @@ class RouteFollower:
         """
         assert self._tracker is not None
         p = np.asarray(xy, dtype=float)
-        s_now, lateral, _ = self._tracker.project(p)
+        # Search near the last projection: the robot moves at most v_max dt per cycle, but an
+        # avoidance can take it sideways, so the window is generous; a robot far off it (more
+        # than the window from every point in it) gets a full search.
+        s_now, lateral, _ = self._tracker.project_between(p, self._s_last - 3.0,
+                                                          self._s_last + 6.0)
+        if lateral > 3.0:
+            s_now, lateral, _ = self._tracker.project(p)
+        self._s_last = s_now
         sg = self._advance(p, s_now)
         out = (float(sg[0]), float(sg[1]))
         if not self.config.rejoin or lateral <= self.config.rejoin_threshold_m:

@@ -448,6 +448,17 @@ class PathTracker:
         s, d, c = self._project(q)
         return Projection(float(s[0]), float(d[0]), c[0])
 
+    def project_between(self, xy: NDArray[np.floating] | tuple[float, float], s_lo: float,
+                        s_hi: float) -> Projection:
+        """Closest point to ``xy`` among path points with arc length in ``[s_lo, s_hi]``.
+
+        Cheaper than :meth:`project` on long paths when the caller knows roughly where the
+        robot is along the path.
+        """
+        q = np.asarray(xy, dtype=np.float64).reshape(1, 2)
+        s, d, c = self._project(q, s_lo, s_hi)
+        return Projection(float(s[0]), float(d[0]), c[0])
+
     def project_many(self, points: NDArray[np.floating]
                      ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Vectorised :meth:`project`: ``(s (B,), lateral (B,), closest (B, 2))``."""

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.world.grid import DistanceField, bilinear_at
+from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["sample_window", "rollout", "RolloutBatch", "clearance_along", "evaluate_window",
@@ -129,17 +130,8 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
             dd = np.inf
             jj = j if tk > 1 else 0
             for q in range(k):
-                dx = abs(px - obs_xy[q, jj, 0])
-                dy = abs(py - obs_xy[q, jj, 1])
-                s = obs_size[q]
-                if obs_square[q]:
-                    qx = dx - s
-                    qy = dy - s
-                    ox_ = max(qx, 0.0)
-                    oy_ = max(qy, 0.0)
-                    e = math.sqrt(ox_ * ox_ + oy_ * oy_) + min(max(qx, qy), 0.0)
-                else:
-                    e = math.sqrt(dx * dx + dy * dy) - s
+                e = surface_distance(px, py, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                                     obs_square[q])
                 if e < dd:
                     dd = e
             dd -= radius

@@ -284,9 +284,14 @@ def bilinear(values: FloatArray, origin_xy_m: tuple[float, float], resolution_m:
     """Bilinear interpolation of a cell-centred field at world points; outside is ``-res``."""
     xa = np.asarray(x, dtype=np.float64)
     ya = np.asarray(y, dtype=np.float64)
-    shape = np.broadcast_shapes(xa.shape, ya.shape)
-    xs = np.ascontiguousarray(np.broadcast_to(xa, shape)).reshape(-1)
-    ys = np.ascontiguousarray(np.broadcast_to(ya, shape)).reshape(-1)
+    if xa.shape == ya.shape:
+        shape = xa.shape
+        xs = np.ascontiguousarray(xa).reshape(-1)
+        ys = np.ascontiguousarray(ya).reshape(-1)
+    else:
+        shape = np.broadcast_shapes(xa.shape, ya.shape)
+        xs = np.ascontiguousarray(np.broadcast_to(xa, shape)).reshape(-1)
+        ys = np.ascontiguousarray(np.broadcast_to(ya, shape)).reshape(-1)
     out = _bilinear_many(values, float(origin_xy_m[0]), float(origin_xy_m[1]),
                          float(resolution_m), xs, ys)
     return out.reshape(shape)

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -28,6 +29,7 @@ __all__ = [
     "MotionModel",
     "DynamicObstacle",
     "shape_distance",
+    "surface_distance",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -259,6 +261,24 @@ class DynamicObstacle:
     def is_square(self) -> bool:
         """True for squares."""
         return self.shape == "square"
+
+
+@numba.njit(cache=True, inline="always")
+def surface_distance(px: float, py: float, cx: float, cy: float, size: float,
+                     is_square: bool) -> float:
+    """Signed distance from one point to a disc or square surface (compiled; m).
+
+    The scalar form of :func:`shape_distance`, shared by the planners' compiled kernels.
+    """
+    dx = abs(px - cx)
+    dy = abs(py - cy)
+    if is_square:
+        qx = dx - size
+        qy = dy - size
+        ox = max(qx, 0.0)
+        oy = max(qy, 0.0)
+        return math.sqrt(ox * ox + oy * oy) + min(max(qx, qy), 0.0)
+    return math.sqrt(dx * dx + dy * dy) - size
 
 
 def shape_distance(px: FloatArray, py: FloatArray, cx: FloatArray, cy: FloatArray,

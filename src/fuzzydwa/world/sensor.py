@@ -91,7 +91,13 @@ class RangeSensor:
     def __init__(self, world: World, config: SensorConfig) -> None:
         self.world = world
         self.config = config
-        iy, ix = np.nonzero(world.new_mask)
+        # Only cells with a free 4-neighbour can ever be hit by a beam (the others are enclosed
+        # by obstacle cells), so only those are candidates; the interior of a new obstacle stays
+        # unknown, which changes no clearance outside it.
+        occ = world.true.occupied
+        padded = np.pad(occ, 1, constant_values=True)
+        enclosed = padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:]
+        iy, ix = np.nonzero(world.new_mask & ~enclosed)
         self._new_cells = np.stack([ix, iy], axis=1).astype(np.int64)
         self._new_xy = world.true.cell_to_world(self._new_cells) if len(ix) else np.zeros((0, 2))
         self._seen = np.zeros(len(ix), dtype=bool)
@@ -102,7 +108,7 @@ class RangeSensor:
 
     @property
     def n_new_cells(self) -> int:
-        """Number of new static obstacle cells in the world."""
+        """Number of new static obstacle cells a beam can reach (the boundary cells)."""
         return int(self._seen.shape[0])
 
     def sense_static(self, xy: FloatArray) -> NDArray[np.int64]:

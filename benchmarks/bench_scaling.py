@@ -1,0 +1,121 @@
+"""Cycle time of every planner against the number of window samples, and episode speed.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench_scaling.py [--plot FILE] [--cycles 60] [--seeds 3]
+
+Prints one JSON object:
+
+* ``scaling``: per planner, for windows of about 55 to 5,000 samples x 30 steps, the median
+  milliseconds per ``plan`` call and nanoseconds per sample-step, on the ``paper-one-way`` world
+  (known map, 3 moving obstacles in view) at a fixed mid-route state. The window is widened by
+  giving the robot large accelerations and choosing the resolutions that give the grid size.
+* ``episode``: per planner, the real-time factor of whole ``paper-one-way`` episodes (simulated
+  seconds per wall-clock second, planner and simulator together, one core), the mean over
+  ``--seeds`` seeds after one warm-up episode.
+
+With ``--plot FILE`` it also draws the scaling curves (log-log) to FILE.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+
+import numpy as np
+
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.experiments.runner import run_episode
+from fuzzydwa.planning import make_planner, planner_names
+from fuzzydwa.planning.base import Observation, Problem
+from fuzzydwa.scenario import load_scenario
+
+GRIDS = [(5, 11), (11, 11), (11, 21), (21, 21), (31, 41), (51, 51), (71, 71)]
+
+
+def scaling(cycles: int) -> dict[str, list[dict[str, float]]]:
+    sc = load_scenario("paper-one-way")
+    setup = sc.setup(0)
+    grid = setup.world.known
+    pose = (9.0, 11.0, math.radians(45.0))
+    obstacles = setup.world.obstacles_at(10.0)
+    out: dict[str, list[dict[str, float]]] = {}
+    for name in planner_names():
+        rows = []
+        for nv, nw in GRIDS:
+            if (nv, nw) == (5, 11):
+                robot, window = RobotConfig(), WindowConfig()
+            else:
+                robot = RobotConfig(a_v_mps2=2.0, a_w_radps2=math.radians(150.0),
+                                    w_max_radps=math.radians(60.0))
+                window = WindowConfig(v_resolution_mps=0.4 / (nv - 1),
+                                      w_resolution_radps=math.radians(30.0) / (nw - 1),
+                                      max_samples_v=nv, max_samples_w=nw)
+            planner = make_planner(name, robot, window)
+            planner.reset(Problem(setup.start_pose, setup.goal_xy, grid, robot, window))
+            obs = Observation(10.0, pose, (0.5, 0.0), grid, 0, obstacles, setup.goal_xy)
+            d = planner.plan(obs)  # warm-up (compiles kernels, first-cycle weights)
+            times = []
+            for _ in range(cycles):
+                t0 = time.perf_counter()
+                d = planner.plan(obs)
+                times.append(time.perf_counter() - t0)
+            med = float(np.median(times))
+            rows.append({"samples": d.n_samples, "steps": window.steps,
+                         "ms_per_cycle": round(med * 1e3, 4),
+                         "ns_per_sample_step": round(med * 1e9 / (d.n_samples * window.steps),
+                                                     2)})
+        out[name] = rows
+    return out
+
+
+def episodes(seeds: int) -> dict[str, dict[str, float]]:
+    out = {}
+    for name in planner_names():
+        run_episode("paper-one-way", name, 0, record_obstacles=False)  # warm-up
+        sim_s, wall_s = 0.0, 0.0
+        for seed in range(seeds):
+            t0 = time.perf_counter()
+            ep = run_episode("paper-one-way", name, seed, record_obstacles=False)
+            wall_s += time.perf_counter() - t0
+            sim_s += ep.metrics["time_s"]
+        out[name] = {"sim_s": round(sim_s, 2), "wall_s": round(wall_s, 3),
+                     "real_time_factor": round(sim_s / wall_s, 1)}
+    return out
+
+
+def plot(data: dict[str, list[dict[str, float]]], path: str) -> None:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 4.5), layout="constrained")
+    ax = fig.add_subplot()
+    for name, rows in data.items():
+        ax.loglog([r["samples"] for r in rows], [r["ms_per_cycle"] for r in rows], "o-",
+                  label=name)
+    ax.axhline(100.0, color="grey", ls="--", lw=1, label="control period (100 ms)")
+    ax.set_xlabel("samples per cycle (x 30 rollout steps)")
+    ax.set_ylabel("planner time per cycle (ms)")
+    ax.set_title("Cycle time versus window size (paper-one-way world)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.savefig(path, dpi=120)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--plot", default=None)
+    ap.add_argument("--cycles", type=int, default=60)
+    ap.add_argument("--seeds", type=int, default=3)
+    args = ap.parse_args()
+    data = scaling(args.cycles)
+    result = {"scaling": data, "episode": episodes(args.seeds)}
+    if args.plot:
+        plot(data, args.plot)
+        result["plot"] = args.plot
+    print(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
