@@ -65,6 +65,7 @@ class DWAPlanner:
         self.window = window
         self.fixed_weights = validate_weights(weights, self.name)
         self.predict_obstacles = bool(predict_obstacles)
+        self.dynamic_margin_m = 0.0
         self._problem: Problem | None = None
 
     # -- hooks ------------------------------------------------------------------------------
@@ -112,7 +113,8 @@ class DWAPlanner:
         """Sample the window, score every admissible rollout, return the best command."""
         _ = self.problem
         batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
-                                self.robot, self.window, predict=self.predict_obstacles)
+                                self.robot, self.window, predict=self.predict_obstacles,
+                                dynamic_margin_m=self.dynamic_margin_m)
         target = self.target(obs)
         weights, info = self.weights_for(obs, target)
         terms = self.terms(obs, batch, target)

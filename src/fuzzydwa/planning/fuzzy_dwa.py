@@ -125,6 +125,9 @@ class FuzzyDWAPlanner(AStarDWAPlanner):
         self.follower.config = dataclasses.replace(
             self.follower.config, rejoin=bool(rejoin),
             rejoin_threshold_m=float(rejoin_threshold_m), lookahead_m=float(lookahead_m))
+        # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
+        # obstacle's predicted surface is in conflict with it (treated as contact).
+        self.dynamic_margin_m = max(window.conflict_radius_m - robot.radius_m, 0.0)
         self._first = True
 
     def reset(self, problem: Problem) -> None:

@@ -108,7 +108,7 @@ def _rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: 
 @numba.njit(cache=True, fastmath=False)
 def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: float, oy: float,
                       res: float, obs_xy: FloatArray, obs_size: FloatArray,
-                      obs_square: NDArray[np.bool_], radius: float
+                      obs_square: NDArray[np.bool_], radius: float, dyn_margin: float
                       ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     b, t = xs.shape
     k = obs_xy.shape[0]
@@ -134,7 +134,7 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
                                      obs_square[q])
                 if e < dd:
                     dd = e
-            dd -= radius
+            dd -= radius + dyn_margin
             if dd < md:
                 md = dd
             if fc == t and (d < 0.0 or dd < 0.0):
@@ -177,9 +177,13 @@ class RolloutBatch:
 
 
 def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: ObstacleState,
-                    times: FloatArray, radius_m: float, *, predict: bool
+                    times: FloatArray, radius_m: float, *, predict: bool,
+                    dynamic_margin_m: float = 0.0
                     ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     """Footprint clearance along rollouts: ``(min_static, min_dynamic, first_contact)``.
+
+    ``dynamic_margin_m`` is kept from moving obstacles on top of the footprint: clearance to
+    them is reduced by it, so coming closer than the margin counts as contact.
 
     With ``predict`` the moving obstacles are advanced at constant velocity to each rollout
     time; without it they are held where they are now (classic DWA).
@@ -193,13 +197,14 @@ def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: Obsta
     return _clearance_kernel(xs, ys, field.values, field.origin_xy_m[0], field.origin_xy_m[1],
                              field.resolution_m, np.ascontiguousarray(obs_xy, dtype=np.float64),
                              obstacles.size.astype(np.float64), obstacles.is_square,
-                             float(radius_m))
+                             float(radius_m), float(dynamic_margin_m))
 
 
 def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, float],
                     field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
                     window: WindowConfig, *, predict: bool,
-                    commands: FloatArray | None = None) -> RolloutBatch:
+                    commands: FloatArray | None = None,
+                    dynamic_margin_m: float = 0.0) -> RolloutBatch:
     """Sample the window, roll out, check clearance and apply the braking admissibility Va.
 
     Va (the paper's equation 5): a sample is admissible when
@@ -214,7 +219,7 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
     rolls = rollout(pose, commands, dt, steps)
     times = dt * np.arange(1, steps + 1, dtype=float)
     ms, md, first = clearance_along(rolls, field, obstacles, times, robot.radius_m,
-                                    predict=predict)
+                                    predict=predict, dynamic_margin_m=dynamic_margin_m)
     t_free = np.where(first >= steps, np.inf, first * dt)
     v = np.abs(commands[:, 0])
     w = np.abs(commands[:, 1])
