@@ -94,6 +94,9 @@ def run_command(scenario: str, planner_name: str | None, seed: int | None,
     table.add_row("outcome", episode.outcome)
     for k in METRIC_KEYS:
         table.add_row(k, _fmt(episode.metrics[k]))
+    for k, v in episode.metrics.items():  # source-specific extras (e.g. the BARN score)
+        if k not in METRIC_KEYS:
+            table.add_row(k, _fmt(v))
     Console().print(table)
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)

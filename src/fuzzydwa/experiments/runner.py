@@ -5,30 +5,37 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from fuzzydwa.scenario.build import Scenario, load_scenario
+from fuzzydwa.scenario.build import ScenarioLike, load_scenario
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import Simulator
 
 __all__ = ["run_episode"]
 
 
-def run_episode(scenario: str | Path | Scenario, planner: str | None = None,
+def run_episode(scenario: str | Path | ScenarioLike, planner: str | None = None,
                 seed: int | None = None, *, weights: tuple[float, float, float] | None = None,
                 params: dict[str, Any] | None = None, record_obstacles: bool = True) -> Episode:
     """Simulate one episode.
 
     Args:
-        scenario: a bundled name, a YAML path, or a loaded :class:`Scenario`.
+        scenario: a bundled name, a YAML path, a source reference (``barn:...``), or a
+            loaded scenario (:class:`~fuzzydwa.scenario.build.ScenarioLike`).
         planner: planner name (the scenario's when None).
         seed: episode seed (the scenario's when None).
         weights: fixed ``(alpha, beta, gamma)`` override (for planners with fixed weights).
         params: other planner parameters, overriding the scenario's.
         record_obstacles: keep moving-obstacle positions per cycle (for plots and animations).
     """
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    # Anything with ``setup`` and ``planner`` (a Scenario, or a campaign source's scenario such
+    # as a BARN world) runs the same way.
+    sc: ScenarioLike = load_scenario(scenario) if isinstance(scenario, str | Path) else scenario
     overrides = dict(params or {})
     if weights is not None:
         overrides["weights"] = weights
     setup = sc.setup(seed)
     plan = sc.planner(planner, overrides)
-    return Simulator(setup, record_obstacles=record_obstacles).run(plan)
+    episode = Simulator(setup, record_obstacles=record_obstacles).run(plan)
+    extra = getattr(sc, "extra_metrics", None)
+    if extra is not None:  # source-specific metrics, e.g. the BARN score
+        episode.metrics.update(extra(episode.metrics))
+    return episode

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import yaml
@@ -39,7 +39,7 @@ from fuzzydwa.world.obstacles import (
 )
 from fuzzydwa.world.world import World
 
-__all__ = ["Scenario", "load_scenario", "bundled_scenarios", "make_config"]
+__all__ = ["Scenario", "ScenarioLike", "load_scenario", "bundled_scenarios", "make_config"]
 
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
@@ -68,6 +68,29 @@ def make_config(cls: type[Any], values: dict[str, Any], section: str,
         raise ScenarioError(f"{section}: {exc.message}", where(*loc)) from None
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{section}: {exc}", where(section)) from None
+
+
+class ScenarioLike(Protocol):
+    """What a runnable scenario offers (the interface of ``Scenario``)."""
+
+    @property
+    def name(self) -> str:
+        """Scenario name."""
+
+    @property
+    def robot(self) -> RobotConfig:
+        """Robot config."""
+
+    @property
+    def window(self) -> WindowConfig:
+        """Window config."""
+
+    def setup(self, seed: int | None = None) -> SimSetup:
+        """A simulation setup for ``seed``."""
+
+    def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
+                ) -> Planner:
+        """A planner for this scenario."""
 
 
 def _shape(s: ShapeSpec) -> StaticShape:

@@ -1,0 +1,578 @@
+"""Campaign files: planners x scenario sources x seeds, validated like scenario files.
+
+A campaign file looks like this (every key is checked; unknown keys are errors with a "did you
+mean" suggestion, and every error names the file and the line)::
+
+    name: smoke                       # [A-Za-z0-9_.-]+, the `campaign` column of the database
+    description: three planners, BARN and random worlds
+    seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2) or an inclusive "A-B[:STEP]"
+    time_limit_s: 30                  # optional: for sources that set none (s)
+    chunk_target_s: 1.0               # wall seconds of work per task sent to a worker
+    planners:
+      - fuzzy-dwa                                         # a registered planner name
+      - {name: dwa, label: dwa-matlab, params: {weights: [0.05, 0.2, 0.1]}}
+      - {name: dwa, label: dwa-w, grid: {weights: [[0.8, 0.1, 0.1], [0.2, 0.2, 0.1]]}}
+    sources:
+      - {type: scenario, refs: [open-field, ../scenarios/mine.yaml]}
+      - {type: barn, dir: ../../../shared/data/barn, worlds: "0-10:2"}
+      - {type: random, worlds: 3, size_m: [10, 10], density: 0.1, dynamic: 2}
+      - {type: ros, maps: [../../../shared/data/ros_maps/turtlebot3_world/map.yaml]}
+      - {type: movingai, maps: [arena.map], max_separation_m: 15}
+
+Relative paths are resolved against the campaign file's directory. A source's own
+``time_limit_s`` wins over the campaign's, which wins over the kind's default (BARN 100 s, random
+and map sources 120 s, a scenario file its own). Each source kind's keys are documented on its
+model below (:class:`ScenarioSourceSpec`, :class:`RandomSourceSpec`,
+:class:`BarnSourceSpec`, :class:`MapSourceSpec`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from fuzzydwa.errors import FuzzyDWAError, PlannerError
+from fuzzydwa.scenario.schema import _format_error, _Strict
+from fuzzydwa.scenario.schema import line_of as _line_of
+
+__all__ = [
+    "CampaignError",
+    "Selection",
+    "expand_selection",
+    "DynamicFields",
+    "ScenarioSourceSpec",
+    "RandomSourceSpec",
+    "BarnSourceSpec",
+    "MapSourceSpec",
+    "SourceSpec",
+    "SOURCE_SPECS",
+    "PlannerEntry",
+    "PlannerVariant",
+    "CampaignSpec",
+    "Campaign",
+    "parse_campaign",
+    "load_campaign_file",
+    "stable_hash",
+]
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Fraction = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+Selection = int | list[int] | str
+"""World numbers or seeds: a list, a count ``n`` (0 .. n-1), or a string ``"A-B[:STEP]"``
+(inclusive), ``"A,B,C"`` or (BARN worlds only) ``"all"``."""
+
+MotionName = Literal["constant_velocity", "back_and_forth", "waypoint_loop"]
+_ALL_MOTIONS: tuple[MotionName, ...] = ("constant_velocity", "back_and_forth", "waypoint_loop")
+
+
+class CampaignError(FuzzyDWAError):
+    """A campaign file, a results database or a cluster address is unusable."""
+
+
+def stable_hash(value: Any) -> str:
+    """First 12 hex digits of the SHA-256 of ``value`` as canonical JSON (sorted keys)."""
+    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def expand_selection(value: Selection, what: str = "selection", *,
+                     allow_all: bool = False) -> list[int] | None:
+    """The integers a selection stands for, in order, without repeats.
+
+    Args:
+        value: a list of non-negative integers, a count ``n`` (meaning ``0 .. n-1``), or a string
+            ``"A-B"`` / ``"A-B:STEP"`` (inclusive), ``"A,B,C"``, or ``"all"``.
+        what: name used in messages.
+        allow_all: accept ``"all"`` (returned as None: the caller lists what exists).
+
+    Raises:
+        ValueError: an unreadable or empty selection, or a negative number.
+    """
+    if isinstance(value, bool):
+        raise ValueError(f"{what} must be a list, a count or a range string, got {value!r}")
+    if isinstance(value, int):
+        if value < 1:
+            raise ValueError(f"{what} count must be >= 1, got {value}")
+        return list(range(value))
+    if isinstance(value, list):
+        out = [int(v) for v in value]
+    else:
+        text = value.strip().lower()
+        if text == "all":
+            if not allow_all:
+                raise ValueError(f"{what}: 'all' is only for BARN worlds")
+            return None
+        out = []
+        try:
+            for part in text.split(","):
+                part = part.strip()
+                rng, _, step_text = part.partition(":")
+                step = int(step_text) if step_text else 1
+                if "-" in rng:
+                    a_text, b_text = rng.split("-", 1)
+                    a, b = int(a_text), int(b_text)
+                    if b < a or step < 1:
+                        raise ValueError
+                    out.extend(range(a, b + 1, step))
+                else:
+                    if step_text:
+                        raise ValueError
+                    out.append(int(rng))
+        except ValueError:
+            raise ValueError(f"{what}: cannot read {value!r} (use a list, a count, 'A-B', "
+                             f"'A-B:STEP' or 'A,B,C')") from None
+    if not out:
+        raise ValueError(f"{what} is empty")
+    if any(v < 0 for v in out):
+        raise ValueError(f"{what} must be >= 0, got {out}")
+    return list(dict.fromkeys(out))
+
+
+def _check_selection(value: Selection, what: str, allow_all: bool = False) -> Selection:
+    expand_selection(value, what, allow_all=allow_all)
+    return value
+
+
+class DynamicFields(_Strict):
+    """Moving obstacles added per seed (shared by the random, BARN and map sources).
+
+    Each one crosses the straight start-goal line at a random point (a back-and-forth shuttle
+    across it, a one-way pass, or a loop around it). They do not respect the static map.
+
+    Attributes:
+        dynamic: how many (0: none).
+        dynamic_speed_mps: speed, or ``[low, high]`` drawn uniformly per obstacle (m/s).
+        dynamic_size_m: radius of a disc or half side of a square (m).
+        dynamic_shape: ``square``, ``disc`` or ``mixed`` (drawn per obstacle).
+        dynamic_motions: motion models drawn from (uniformly).
+    """
+
+    dynamic: Annotated[int, Field(ge=0, le=100)] = 0
+    dynamic_speed_mps: NonNeg | tuple[NonNeg, NonNeg] = (0.5, 1.0)
+    dynamic_size_m: Positive = 0.25
+    dynamic_shape: Literal["square", "disc", "mixed"] = "square"
+    dynamic_motions: list[MotionName] = Field(default_factory=lambda: list(_ALL_MOTIONS),
+                                              min_length=1)
+
+    @field_validator("dynamic_speed_mps")
+    @classmethod
+    def _ordered(cls, v: float | tuple[float, float]) -> float | tuple[float, float]:
+        if isinstance(v, tuple) and v[1] < v[0]:
+            raise ValueError(f"dynamic_speed_mps needs low <= high, got {list(v)}")
+        return v
+
+
+class _SourceBase(_Strict):
+    """Keys every source has.
+
+    Attributes:
+        name: label of the source in the database and reports (default: its type; must be unique
+            within the campaign).
+        time_limit_s: simulated time limit (s); the campaign's ``time_limit_s`` overrides it.
+    """
+
+    name: str | None = None
+    time_limit_s: Positive | None = None
+
+
+class ScenarioSourceSpec(_SourceBase):
+    """Bundled scenarios (by name) and scenario YAML files (by path).
+
+    Each reference is a world; the seed is the scenario's own (start jitter, obstacle phases).
+
+    Attributes:
+        refs: bundled names or YAML paths.
+    """
+
+    type: Literal["scenario"]
+    refs: list[str] = Field(min_length=1)
+
+
+class _ConfigFields(_SourceBase):
+    """Robot, window and sensor overrides (RobotConfig, WindowConfig, SensorConfig fields)."""
+
+    robot: dict[str, Any] = {}
+    window: dict[str, Any] = {}
+    sensor: dict[str, Any] = {}
+
+
+class RandomSourceSpec(_ConfigFields, DynamicFields):
+    """Randomly generated worlds (seeded; see :mod:`fuzzydwa.campaign.generator`).
+
+    The world number (with ``seed``) draws the static map; the campaign seed draws the start,
+    the goal and the moving obstacles. Start and goal always have a free path between them on
+    the map inflated by the robot radius.
+
+    Attributes:
+        worlds: world numbers (a count ``n`` means 0 .. n-1).
+        seed: family seed: the same seed and world number give the same map.
+        size_m: ``[width, height]`` (m).
+        resolution_m: cell size (m).
+        density: fraction of the map covered by static obstacles (before the border).
+        obstacle_size_m: ``[low, high]`` side of boxes and diameter of discs (m).
+        unknown_fraction: share of the static obstacles the robot does not know at the start
+            (seen only by its sensor).
+        radius_m: robot disc radius (m), also the inflation of the connectivity check.
+        min_separation_m: smallest start-goal distance (m).
+        max_separation_m: largest start-goal distance (m), none when null.
+    """
+
+    type: Literal["random"]
+    worlds: Selection = 1
+    seed: int = 0
+    size_m: tuple[Positive, Positive] = (20.0, 20.0)
+    resolution_m: Positive = 0.1
+    density: Fraction = 0.1
+    obstacle_size_m: tuple[Positive, Positive] = (0.3, 1.2)
+    unknown_fraction: Annotated[float, Field(ge=0, le=1)] = 0.0
+    radius_m: Positive = 0.3
+    min_separation_m: NonNeg = 5.0
+    max_separation_m: Positive | None = None
+
+    @field_validator("worlds")
+    @classmethod
+    def _worlds(cls, v: Selection) -> Selection:
+        return _check_selection(v, "worlds")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> RandomSourceSpec:
+        lo, hi = self.obstacle_size_m
+        if hi < lo:
+            raise ValueError(f"obstacle_size_m needs low <= high, got {[lo, hi]}")
+        if self.max_separation_m is not None and self.max_separation_m < self.min_separation_m:
+            raise ValueError("max_separation_m is smaller than min_separation_m")
+        if min(self.size_m) < 4 * self.resolution_m:
+            raise ValueError(f"size_m {list(self.size_m)} is too small for resolution "
+                             f"{self.resolution_m}")
+        return self
+
+
+class BarnSourceSpec(_ConfigFields, DynamicFields):
+    """BARN worlds (see :mod:`fuzzydwa.campaign.barn` for the conventions).
+
+    Attributes:
+        dir: folder with ``world_NNN.npy`` and ``paths/path_NNN.npy``.
+        worlds: world numbers, or ``all`` (every world file in the folder).
+        radius_m: robot disc radius (m); 0.25 m stands for the Jackal (0.508 x 0.430 m).
+        goal_tolerance_m: success radius around the goal (m); BARN: 1 m.
+        map_known: the robot knows the field from the start (False: it sees the obstacles with
+            its range sensor only).
+    """
+
+    type: Literal["barn"]
+    dir: str
+    worlds: Selection = "all"
+    radius_m: Positive = 0.25
+    goal_tolerance_m: Positive = 1.0
+    map_known: bool = True
+
+    @field_validator("worlds")
+    @classmethod
+    def _worlds(cls, v: Selection) -> Selection:
+        return _check_selection(v, "worlds", allow_all=True)
+
+
+class MapSourceSpec(_ConfigFields, DynamicFields):
+    """Map files as worlds: ROS ``map_server`` YAML (``type: ros``) or Moving AI ``.map``.
+
+    ``type: movingai`` takes ``.map`` files. The seed draws a start-goal pair in free space with
+    a free path between them on the map inflated by the robot radius.
+
+    Attributes:
+        maps: map files.
+        radius_m: robot disc radius (m).
+        min_separation_m: smallest start-goal distance (m).
+        max_separation_m: largest start-goal distance (m), none when null.
+    """
+
+    type: Literal["ros", "movingai"]
+    maps: list[str] = Field(min_length=1)
+    radius_m: Positive = 0.3
+    min_separation_m: NonNeg = 5.0
+    max_separation_m: Positive | None = None
+
+    @model_validator(mode="after")
+    def _suffixes(self) -> MapSourceSpec:
+        want = (".yaml", ".yml") if self.type == "ros" else (".map",)
+        for m in self.maps:
+            if not m.lower().endswith(want):
+                raise ValueError(f"a {self.type} map must end with {' or '.join(want)}: {m!r}")
+        if self.max_separation_m is not None and self.max_separation_m < self.min_separation_m:
+            raise ValueError("max_separation_m is smaller than min_separation_m")
+        return self
+
+
+SourceSpec = Annotated[ScenarioSourceSpec | RandomSourceSpec | BarnSourceSpec | MapSourceSpec,
+                       Field(discriminator="type")]
+SOURCE_SPECS: dict[str, type[_SourceBase]] = {
+    "scenario": ScenarioSourceSpec, "random": RandomSourceSpec, "barn": BarnSourceSpec,
+    "ros": MapSourceSpec, "movingai": MapSourceSpec,
+}
+"""Source ``type`` -> its model."""
+
+
+class PlannerEntry(_Strict):
+    """One planner of a campaign (a bare name in the file is short for ``{name: NAME}``).
+
+    Attributes:
+        name: registered planner name.
+        label: name in the database and reports (default: ``name``); unique in the campaign.
+        params: planner parameters.
+        grid: parameter name -> list of values; one variant per combination, labelled
+            ``label[key=value,...]``.
+    """
+
+    name: str
+    label: str | None = None
+    params: dict[str, Any] = {}
+    grid: dict[str, list[Any]] = {}
+
+    @model_validator(mode="after")
+    def _grid(self) -> PlannerEntry:
+        for key, values in self.grid.items():
+            if not values:
+                raise ValueError(f"grid.{key} is an empty list")
+            if key in self.params:
+                raise ValueError(f"'{key}' is in both params and grid")
+        return self
+
+
+@dataclass(frozen=True)
+class PlannerVariant:
+    """A planner with concrete parameters.
+
+    Attributes:
+        label: name in the database.
+        name: registered planner name.
+        params: parameters (JSON-ready).
+        param_hash: :func:`stable_hash` of ``{name, params}``.
+        entry: index of the campaign's planner entry it comes from.
+    """
+
+    label: str
+    name: str
+    params: dict[str, Any]
+    param_hash: str
+    entry: int = 0
+
+
+def _compact(v: Any) -> str:
+    return json.dumps(v, separators=(",", ":")).strip("[]\"")
+
+
+class CampaignSpec(_Strict):
+    """A whole campaign file (see the module docstring)."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.\-]+$")]
+    description: str = ""
+    seeds: Selection = Field(default_factory=lambda: [0])
+    time_limit_s: Positive | None = None
+    chunk_target_s: Positive = 1.0
+    max_chunk: Annotated[int, Field(ge=1, le=10_000)] = 64
+    planners: list[PlannerEntry] = Field(min_length=1)
+    sources: list[SourceSpec] = Field(min_length=1)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _shorthands(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("planners"), list):
+            data = dict(data)
+            data["planners"] = [{"name": p} if isinstance(p, str) else p
+                                for p in data["planners"]]
+        return data
+
+    @field_validator("seeds")
+    @classmethod
+    def _seeds(cls, v: Selection) -> Selection:
+        return _check_selection(v, "seeds")
+
+    def seed_list(self) -> list[int]:
+        """The campaign's seeds."""
+        out = expand_selection(self.seeds, "seeds")
+        assert out is not None
+        return out
+
+    def variants(self) -> list[PlannerVariant]:
+        """Every planner variant (parameter grids expanded), in file order.
+
+        Raises:
+            ValueError: two variants share a label.
+        """
+        out: list[PlannerVariant] = []
+        for index, entry in enumerate(self.planners):
+            base = entry.label or entry.name
+            keys = list(entry.grid)
+            for combo in itertools.product(*(entry.grid[k] for k in keys)):
+                params = {**entry.params, **dict(zip(keys, combo, strict=True))}
+                label = base if not keys else base + "[" + ",".join(
+                    f"{k}={_compact(v)}" for k, v in zip(keys, combo, strict=True)) + "]"
+                out.append(PlannerVariant(label, entry.name, params,
+                                          stable_hash({"name": entry.name, "params": params}),
+                                          index))
+        labels = [v.label for v in out]
+        dup = sorted({x for x in labels if labels.count(x) > 1})
+        if dup:
+            raise ValueError(f"planner labels must be unique, '{dup[0]}' repeats (give each a "
+                             f"'label')")
+        return out
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A validated campaign file.
+
+    Attributes:
+        spec: the parsed file.
+        source: file path, for messages.
+        base_dir: directory that relative paths are resolved against.
+        spec_json: the file's content as canonical JSON (stored in the database).
+    """
+
+    spec: CampaignSpec
+    source: str
+    base_dir: Path
+    spec_json: str
+
+    @property
+    def name(self) -> str:
+        """The campaign's name."""
+        return self.spec.name
+
+
+def _source_error(exc: ValidationError, data: dict[str, Any], source: str,
+                  root: yaml.Node | None) -> FuzzyDWAError:
+    """Re-validate the failing source alone so the error path has no union tag in it."""
+    loc = exc.errors()[0]["loc"]
+    if len(loc) >= 3 and loc[0] == "sources" and isinstance(loc[1], int) and \
+            loc[2] in SOURCE_SPECS:
+        i = loc[1]
+        try:
+            SOURCE_SPECS[str(loc[2])].model_validate(data["sources"][i])
+        except ValidationError as sub:
+            e = _format_error(sub, source, _sub_node(root, ("sources", i)))
+            nested = bool(sub.errors()[0]["loc"])
+            return CampaignError(f"sources.{i}{'.' if nested else ': '}{e.message}", e.where)
+    return _format_error(exc, source, root)
+
+
+def _check_source_types(data: dict[str, Any], source: str, root: yaml.Node | None) -> None:
+    sources = data.get("sources")
+    if not isinstance(sources, list):
+        return
+    for i, s in enumerate(sources):
+        if not isinstance(s, dict):
+            continue
+        kind = s.get("type")
+        line = _line_of(root, ("sources", i, "type"))
+        where = f"{source}:{line}" if line else source
+        if kind is None:
+            raise CampaignError(f"sources.{i}: missing key 'type' (one of: "
+                                f"{', '.join(SOURCE_SPECS)})", where)
+        if kind not in SOURCE_SPECS:
+            close = difflib.get_close_matches(str(kind), SOURCE_SPECS, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else \
+                f" (one of: {', '.join(SOURCE_SPECS)})"
+            raise CampaignError(f"sources.{i}.type: unknown source type '{kind}'{hint}", where)
+
+
+def _sub_node(root: yaml.Node | None, loc: tuple[int | str, ...]) -> yaml.Node | None:
+    node = root
+    for part in loc:
+        if isinstance(node, yaml.MappingNode):
+            node = next((v for k, v in node.value if k.value == str(part)), None)
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) \
+                and part < len(node.value):
+            node = node.value[part]
+        else:
+            return None
+    return node
+
+
+def parse_campaign(data: Any, source: str = "<campaign>", root: yaml.Node | None = None,
+                   base_dir: Path | None = None, *, check_planners: bool = True) -> Campaign:
+    """Validate a parsed campaign document.
+
+    Args:
+        data: the YAML document.
+        source: file name for messages.
+        root: the composed YAML node tree (for line numbers).
+        base_dir: directory for relative paths (the current directory when None).
+        check_planners: build every planner variant once, so an unknown planner or parameter
+            fails here rather than in every run.
+
+    Raises:
+        CampaignError: the first problem, with its key path and line.
+        PlannerError: an unknown planner or parameter, with the line of the entry.
+    """
+    if not isinstance(data, dict):
+        raise CampaignError("a campaign must be a YAML mapping", source)
+    _check_source_types(data, source, root)
+    try:
+        spec = CampaignSpec.model_validate(data)
+    except ValidationError as exc:
+        e = _source_error(exc, data, source, root)
+        raise CampaignError(e.message, e.where) from None
+    labels: list[str] = []
+    for i, src in enumerate(spec.sources):
+        label = src.name or src.type
+        if label in labels:
+            line = _line_of(root, ("sources", i))
+            raise CampaignError(f"sources.{i}: source names must be unique, '{label}' repeats "
+                                f"(give each a 'name')", f"{source}:{line}" if line else source)
+        labels.append(label)
+    try:
+        variants = spec.variants()
+    except ValueError as exc:
+        line = _line_of(root, ("planners",))
+        raise CampaignError(str(exc), f"{source}:{line}" if line else source) from None
+    if check_planners:
+        _check_planners(spec, variants, source, root)
+    spec_json = json.dumps(spec.model_dump(mode="json"), sort_keys=True)
+    return Campaign(spec, source, base_dir if base_dir is not None else Path.cwd(), spec_json)
+
+
+def _check_planners(spec: CampaignSpec, variants: list[PlannerVariant], source: str,
+                    root: yaml.Node | None) -> None:
+    from fuzzydwa.config import RobotConfig, WindowConfig
+    from fuzzydwa.planning.base import make_planner
+
+    for v in variants:
+        try:
+            make_planner(v.name, RobotConfig(), WindowConfig(), v.params)
+        except PlannerError as exc:
+            line = _line_of(root, ("planners", v.entry))
+            raise PlannerError(f"planners.{v.entry}: {exc.message}",
+                               f"{source}:{line}" if line else source) from None
+
+
+def load_campaign_file(path: str | Path, *, check_planners: bool = True) -> Campaign:
+    """Read and validate a campaign YAML file.
+
+    Raises:
+        CampaignError: missing file, malformed YAML or an invalid campaign.
+        PlannerError: an unknown planner or parameter.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise CampaignError("campaign file not found", str(p))
+    text = p.read_text()
+    try:
+        root = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
+        raise CampaignError(f"malformed YAML: {exc.problem}", where) from None
+    except yaml.YAMLError as exc:
+        raise CampaignError(f"malformed YAML: {exc}", str(p)) from None
+    return parse_campaign(data, str(p), root, p.resolve().parent, check_planners=check_planners)
+

@@ -1,0 +1,103 @@
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from fuzzydwa.campaign.db import ResultsDB, RunRecord
+from fuzzydwa.campaign.report import ALL, report_from_db, summarise
+from fuzzydwa.campaign.spec import CampaignError
+from fuzzydwa.campaign.stats import wilson_interval
+from fuzzydwa.cli import cli
+
+
+def record(planner, world, seed, *, success=True, time_s=20.0, length=10.0, source="s",
+           kind="random", collisions=0, reached=None, score=None, status="ok"):
+    metrics = {} if status != "ok" else {
+        "success": success, "reached_goal": success if reached is None else reached,
+        "collisions": collisions, "time_s": time_s, "path_length_m": length}
+    if score is not None:
+        metrics["barn_score"] = score
+    return RunRecord("made-up", source, kind, "h" + source, world, planner, "dwa", {},
+                     "p" + planner, seed, status, "reached" if success else "timeout", metrics,
+                     None if status == "ok" else "Boom: x", None, 0.01, "test:1", "0.0")
+
+
+@pytest.fixture
+def made_up_db(tmp_path):
+    path = tmp_path / "made.sqlite"
+    with ResultsDB(path) as db:
+        for w in range(5):
+            for seed in (0, 1):
+                t = 30.0 + 3 * w + seed
+                db.insert(record("base", f"w{w}", seed, time_s=t, length=12.0 + w))
+                # 'fast' is 2 s faster and 0.5 m shorter on every paired problem, but fails
+                # (a timeout) on world 4.
+                ok = w != 4
+                db.insert(record("fast", f"w{w}", seed, success=ok, time_s=t - 2,
+                                 length=11.5 + w))
+        for seed in range(4):
+            db.insert(record("base", "world_000", seed, source="barn", kind="barn",
+                             success=seed < 2, score=0.25 if seed < 2 else 0.0))
+            db.insert(record("fast", "world_000", seed, source="barn", kind="barn",
+                             success=True, collisions=1 if seed == 0 else 0, score=0.4,
+                             reached=True))
+        db.insert(record("fast", "world_001", 0, source="barn", kind="barn", status="error"))
+    return path
+
+
+def test_summary_statistics_on_made_up_runs(made_up_db):
+    with ResultsDB(made_up_db, create=False) as db:
+        report = summarise(db.rows(), baseline="base", campaign="made-up")
+    g = {(x.source, x.planner): x for x in report.groups}
+    fast = g[("s", "fast")]
+    assert fast.runs == 10 and fast.errors == 0
+    assert fast.success == wilson_interval(8, 10)
+    assert fast.timeout == wilson_interval(2, 10)
+    assert fast.d_time_s.estimate == pytest.approx(-2.0)
+    assert (fast.d_time_s.low, fast.d_time_s.high) == pytest.approx((-2.0, -2.0))
+    assert fast.d_time_s.n == 8                   # pairs where both succeeded
+    assert fast.d_length_m.estimate == pytest.approx(-0.5)
+    assert g[("s", "base")].d_time_s is None      # the baseline has no difference
+    assert g[("s", "fast")].barn_score is None
+    barn_fast = g[("barn", "fast")]
+    assert barn_fast.errors == 1 and barn_fast.runs == 4
+    assert barn_fast.collision == wilson_interval(1, 4)
+    assert barn_fast.barn_score.estimate == pytest.approx(0.4)
+    assert g[("barn", "base")].barn_score.estimate == pytest.approx(0.125)
+    pooled = g[(ALL, "fast")]
+    assert pooled.runs == 14 and pooled.d_time_s.n == 8 + 2
+    assert report.planners == ["base", "fast"] and report.sources == ["barn", "s"]
+
+
+def test_report_files_and_defaults(made_up_db, tmp_path):
+    out = tmp_path / "rep"
+    report, files = report_from_db(made_up_db, out)
+    assert report.baseline == "base"              # no 'dwa': the first planner
+    names = {f.name for f in files}
+    assert {"report.md", "report.html", "summary.json", "success_rate.png", "time_diff.png",
+            "length_diff.png", "barn_score.png"} <= names
+    md = (out / "report.md").read_text()
+    assert "| s | fast | 10 | 0 | 0.80 [0.49, 0.94]" in md
+    assert "-2.0 [-2.0, -2.0] (n=8)" in md
+    assert "<table>" in (out / "report.html").read_text()
+    data = json.loads((out / "summary.json").read_text())
+    assert data["baseline"] == "base" and len(data["groups"]) == 6
+    again, _ = report_from_db(made_up_db, tmp_path / "rep2")
+    assert again == report                        # seeded bootstrap: same report
+    with pytest.raises(CampaignError, match="did you mean 'fast'"):
+        report_from_db(made_up_db, out, baseline="fats")
+
+
+def test_report_cli(made_up_db, tmp_path):
+    runner = CliRunner()
+    ok = runner.invoke(cli, ["report", str(made_up_db), "--out", str(tmp_path / "r"),
+                             "--baseline", "fast"])
+    assert ok.exit_code == 0, ok.output
+    assert "baseline fast" in ok.output
+    for args in (["report", str(tmp_path / "none.sqlite"), "--out", str(tmp_path / "x")],
+                 ["report", str(made_up_db), "--out", str(tmp_path / "x"), "--baseline", "zz"],
+                 ["report", str(made_up_db), "--out", str(tmp_path / "x"), "--campaign", "b"]):
+        bad = runner.invoke(cli, args)
+        assert bad.exit_code == 2, (args, bad.output)
+        lines = bad.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error:")

@@ -1,0 +1,201 @@
+import os
+import signal
+import socket
+import sqlite3
+import subprocess
+import time
+
+import pytest
+from campaign_testkit import BIN, COMPARED, keyed, tiny_campaign, write_campaign
+
+import fuzzydwa
+from fuzzydwa.campaign.db import RUN_KEY, ResultsDB
+from fuzzydwa.campaign.runner import plan_runs, run_campaign, run_chunk
+from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
+
+REQUIRED_COLUMNS = {"campaign", "planner", "source", "world", "seed", "status", "success",
+                    "collisions", "time_s", "path_length_m", "param_hash", "error", "wall_s",
+                    "package_version", "barn_score"}
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("local")
+    campaign = load_campaign_file(write_campaign(d / "tiny.yaml", tiny_campaign()))
+    with ResultsDB(d / "local.sqlite") as db:
+        summary = run_campaign(campaign, db, workers=2, progress=False)
+        rows = db.rows()
+    return campaign, summary, rows, d / "local.sqlite"
+
+
+def test_local_campaign_stores_every_run_once(local_run):
+    campaign, summary, rows, path = local_run
+    plan = plan_runs(campaign)
+    assert summary.total == len(plan) == len(rows) == summary.done
+    assert {tuple(r[k] for k in RUN_KEY) for r in rows} == {t.key for t in plan}
+    assert REQUIRED_COLUMNS <= set(rows[0])
+    assert {r["package_version"] for r in rows} == {fuzzydwa.__version__}
+    bad = [r for r in rows if r["source"] == "impossible"]
+    good = [r for r in rows if r["source"] != "impossible"]
+    # A run that raises is an error row with its exception, and the campaign goes on.
+    assert bad and all(r["status"] == "error" and "no start-goal pair" in r["error"]
+                       and r["success"] is None for r in bad)
+    assert summary.errors == len(bad)
+    assert good and all(r["status"] == "ok" and r["time_s"] > 0 for r in good)
+    assert all(r["time_limit_s"] == (3.0 if r["source"] == "scenario" else 6.0) for r in good)
+    assert max(summary.chunk_sizes) > 1   # short runs travel in chunks
+    with sqlite3.connect(path) as con:
+        assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+def test_rerun_needs_resume_and_resume_does_nothing_when_complete(local_run):
+    campaign, _, rows, path = local_run
+    with ResultsDB(path) as db:
+        with pytest.raises(CampaignError, match="--resume"):
+            run_campaign(campaign, db, workers=1, progress=False)
+        again = run_campaign(campaign, db, workers=1, progress=False, resume=True)
+        assert again.skipped == again.total == len(rows) and again.done == 0
+        assert db.count() == len(rows)
+
+
+def test_runs_are_deterministic_in_process(local_run):
+    campaign, _, rows, _ = local_run
+    by_key = keyed(rows)
+    tasks = [t for t in plan_runs(campaign) if t.source == "random"][:4]
+    for rec in run_chunk(tasks):
+        stored = by_key[rec.key]
+        assert rec.status == stored["status"] == "ok"
+        for k in ("time_s", "path_length_m", "collisions", "cycles"):
+            assert rec.metrics[k] == pytest.approx(stored[k], abs=0), k
+
+
+# -- Dask --------------------------------------------------------------------------------------
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def dask_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    dask = BIN / "dask"
+    if not dask.exists():
+        pytest.skip(f"no dask executable next to the interpreter ({dask})")
+    from distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = []
+    logs = []
+
+    def start(args, name):
+        log = open(tmp_path / f"{name}.log", "w")  # noqa: SIM115 - closed in teardown
+        logs.append(log)
+        procs.append(subprocess.Popen([str(dask), *args], stdout=log, stderr=subprocess.STDOUT,
+                                      cwd=tmp_path))
+
+    try:
+        start(["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+              "scheduler")
+        for i in (1, 2):
+            start(["worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                   "--memory-limit", "0", "--name", f"w{i}",
+                   "--local-directory", str(tmp_path / f"w{i}")], f"worker{i}")
+        deadline = time.monotonic() + 60
+        while True:
+            if any(p.poll() is not None for p in procs):
+                raise RuntimeError("a dask process exited: " + "".join(
+                    (tmp_path / f).read_text() for f in ("scheduler.log", "worker1.log")))
+            try:
+                with Client(address, timeout=2, set_as_default=False) as client:
+                    client.wait_for_workers(2, timeout=max(1.0, deadline - time.monotonic()))
+                break
+            except (OSError, TimeoutError):
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.3)
+        yield address
+    finally:
+        # Workers first (they say goodbye to the scheduler), then the scheduler.
+        for group in (procs[1:], procs[:1]):
+            for p in group:
+                p.terminate()
+            for p in group:
+                try:
+                    p.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait(timeout=5)
+        for log in logs:
+            log.close()
+
+
+def test_dask_cluster_gives_the_same_results(local_run, dask_cluster, tmp_path):
+    campaign, _, local_rows, _ = local_run
+    with ResultsDB(tmp_path / "dask.sqlite") as db:
+        summary = run_campaign(campaign, db, scheduler=dask_cluster, progress=False)
+        rows = db.rows()
+    assert summary.slots == 2 and summary.lost == 0
+    assert len({r["worker"] for r in rows}) == 2   # both workers took part
+    local, remote = keyed(local_rows), keyed(rows)
+    assert set(local) == set(remote)
+    for key, row in local.items():
+        assert {c: row[c] for c in COMPARED} == {c: remote[key][c] for c in COMPARED}, key
+
+
+def test_unreachable_scheduler_is_a_campaign_error(local_run, tmp_path):
+    campaign, *_ = local_run
+    with ResultsDB(tmp_path / "x.sqlite") as db, \
+            pytest.raises(CampaignError, match="cannot connect"):
+        run_campaign(campaign, db, scheduler=f"tcp://127.0.0.1:{_free_port()}",
+                     progress=False, connect_timeout_s=1.0)
+
+
+# -- kill and resume ---------------------------------------------------------------------------
+
+def _count(path):
+    try:
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=5) as con:
+            return con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    except sqlite3.OperationalError:
+        return 0
+
+
+def test_killed_campaign_resumes_with_every_run_exactly_once(tmp_path):
+    data = tiny_campaign("killme", seeds=[0, 1], worlds=3, bad_source=False,
+                         chunk_target_s=0.05)
+    path = write_campaign(tmp_path / "killme.yaml", data)
+    campaign = load_campaign_file(path)
+    total = len(plan_runs(campaign))
+    db = tmp_path / "k.sqlite"
+    proc = subprocess.Popen([str(BIN / "fuzzydwa"), "bench", str(path), "--db", str(db),
+                             "--workers", "1", "--no-progress"], start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 90
+        while _count(db) < 3:
+            assert proc.poll() is None, proc.stdout.read().decode()
+            assert time.monotonic() < deadline, "no rows appeared"
+            time.sleep(0.05)
+        assert proc.poll() is None
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)
+        proc.stdout.close()
+    assert proc.returncode == -signal.SIGKILL
+    kept = _count(db)
+    assert 3 <= kept < total
+    with sqlite3.connect(db) as con:
+        assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    with ResultsDB(db) as rdb:
+        summary = run_campaign(campaign, rdb, workers=2, progress=False, resume=True)
+        rows = rdb.rows()
+    assert summary.skipped == kept and summary.done == total - kept
+    keys = [tuple(r[k] for k in RUN_KEY) for r in rows]
+    assert len(keys) == len(set(keys)) == total
+    assert set(keys) == {t.key for t in plan_runs(campaign)}

@@ -1,0 +1,204 @@
+from collections import deque
+
+import numpy as np
+import pytest
+from campaign_testkit import BARN_DIR, MOVINGAI_DIR, ROS_DIR, need
+
+from fuzzydwa.campaign import barn
+from fuzzydwa.campaign.generator import (
+    connected,
+    free_components,
+    generate_static,
+    sample_start_goal,
+)
+from fuzzydwa.campaign.sources import is_reference, load_reference
+from fuzzydwa.errors import MapError, ScenarioError
+from fuzzydwa.scenario.build import load_scenario
+
+
+def bfs_connected(grid, radius, a, b):
+    """Independent check: 4-connected BFS over cells the disc can occupy."""
+    free = grid.distance.cell_centre_distance_m >= radius
+    (ax, ay), (bx, by) = grid.world_to_cell(np.array([a, b]))
+    seen = np.zeros_like(free)
+    todo = deque([(ay, ax)])
+    seen[ay, ax] = True
+    h, w = free.shape
+    while todo:
+        y, x = todo.popleft()
+        if (y, x) == (by, bx):
+            return True
+        for dy, dx in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            ny, nx = y + dy, x + dx
+            if 0 <= ny < h and 0 <= nx < w and free[ny, nx] and not seen[ny, nx]:
+                seen[ny, nx] = True
+                todo.append((ny, nx))
+    return False
+
+
+# -- BARN --------------------------------------------------------------------------------------
+
+def test_barn_cells_land_where_the_readme_says():
+    need(BARN_DIR)
+    world = barn.load_barn_world(BARN_DIR, 0)
+    grid = world.grid()
+    r, c = np.meshgrid(np.arange(30), np.arange(30), indexing="ij")
+    centres = np.column_stack([-4.425 + 0.15 * r.ravel(), 5.175 + 0.15 * c.ravel()])
+    assert np.array_equal(grid.is_occupied_at(centres), world.field.ravel())
+    xmin, xmax, ymin, ymax = grid.extent
+    assert (xmin, xmax) == pytest.approx((-4.5, 0.0))
+    assert ymin <= 3.0 - 1.0 and ymax >= 13.0 + 1.0
+    # Outside the field: open space inside a one-cell wall.
+    outside = (grid.cell_to_world(np.array([15, 5])), grid.cell_to_world(np.array([15, 80])))
+    assert not grid.is_occupied_at(np.array(outside)).any()
+    assert grid.occupied[0].all() and grid.occupied[-1].all() and grid.occupied[:, 0].all()
+
+
+def test_barn_reference_paths_fit_the_jackal_disc_in_every_world():
+    need(BARN_DIR)
+    numbers = barn.barn_numbers(BARN_DIR)
+    assert len(numbers) >= 100
+    for n in numbers:
+        w = barn.load_barn_world(BARN_DIR, n)
+        poly = barn.reference_polyline(w.path_cells)
+        clearance = w.grid().distance.lookup(poly)
+        assert clearance.min() >= barn.JACKAL_RADIUS_M, n
+
+
+def test_barn_t_opt_and_score():
+    need(BARN_DIR)
+    w = barn.load_barn_world(BARN_DIR, 0)
+    cells = np.load(BARN_DIR / "paths" / "path_000.npy")
+    pts = [(-2.25, 3.0)] + [(-4.425 + 0.15 * r, 5.175 + 0.15 * c) for r, c in cells] + \
+        [(-2.25, 13.0)]
+    length = sum(np.hypot(x1 - x0, y1 - y0) for (x0, y0), (x1, y1) in
+                 zip(pts[:-1], pts[1:], strict=True))
+    assert w.t_opt_s == pytest.approx(length / 2.0)
+    t = w.t_opt_s
+    assert barn.barn_score(True, 0.5 * t, t) == pytest.approx(0.5)     # clipped at 2 t_opt
+    assert barn.barn_score(True, 4 * t, t) == pytest.approx(0.25)
+    assert barn.barn_score(True, 100 * t, t) == pytest.approx(0.125)   # clipped at 8 t_opt
+    assert barn.barn_score(False, 3 * t, t) == 0.0
+
+
+def test_barn_reference_builds_the_barn_setup():
+    need(BARN_DIR)
+    ref = f"barn:{BARN_DIR}/world_004.npy"
+    assert is_reference(ref)
+    sc = load_scenario(ref)
+    setup = sc.setup(0)
+    assert setup.start_pose == (-2.25, 3.0, 1.57)
+    assert setup.goal_xy == (-2.25, 13.0)
+    assert setup.time_limit_s == 100.0
+    assert setup.window.goal_tolerance_m == 1.0
+    assert setup.robot.radius_m == 0.25
+    assert setup.world.dynamic == ()
+    extra = sc.extra_metrics({"success": True, "time_s": 30.0})
+    assert extra["barn_score"] == pytest.approx(
+        barn.barn_score(True, 30.0, extra["barn_t_opt_s"]))
+    moving = load_scenario(ref + "?dynamic=2&dynamic_speed_mps=0.4")
+    a, b, c = moving.setup(0), moving.setup(0), moving.setup(1)
+    assert len(a.world.dynamic) == 2
+    pa = a.world.obstacles_at(5.0).position
+    assert np.array_equal(pa, b.world.obstacles_at(5.0).position)
+    assert not np.array_equal(pa, c.world.obstacles_at(5.0).position)
+    assert np.all(np.hypot(*a.world.obstacles_at(0.0).velocity.T) == pytest.approx(0.4))
+
+
+@pytest.mark.parametrize(("ref", "error", "needle"), [
+    ("barn:/no/such/dir/world_000.npy", MapError, "not found"),
+    ("barn:/tmp/foo.npy", ScenarioError, "world_NNN"),
+    ("random:abc", ScenarioError, "world number"),
+    ("random:0?densty=0.1", ScenarioError, "did you mean 'density'"),
+    ("random:0?density", ScenarioError, "key=value"),
+    ("movingai:/no/such.map", MapError, "not found"),
+    ("ros:/no/such.pgm", ScenarioError, ".yaml"),
+])
+def test_bad_references_are_one_line_errors(ref, error, needle):
+    with pytest.raises(error) as info:
+        load_scenario(ref)
+    assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+# -- generator ---------------------------------------------------------------------------------
+
+def test_generator_is_seeded_and_guarantees_a_free_path():
+    for world in range(3):
+        sc = load_reference(f"random:{world}?size_m=12,12&density=0.2&resolution_m=0.1"
+                            f"&min_separation_m=6&dynamic=3")
+        for seed in range(4):
+            s = sc.setup(seed)
+            again = load_reference(f"random:{world}?size_m=12,12&density=0.2&resolution_m=0.1"
+                                   f"&min_separation_m=6&dynamic=3").setup(seed)
+            assert s.start_pose == again.start_pose and s.goal_xy == again.goal_xy
+            assert np.array_equal(s.world.true.occupied, again.world.true.occupied)
+            assert bfs_connected(s.world.true, s.robot.radius_m, s.start_pose[:2], s.goal_xy)
+            assert connected(s.world.known, s.robot.radius_m, s.start_pose[:2],
+                             s.goal_xy)
+            assert np.hypot(s.goal_xy[0] - s.start_pose[0], s.goal_xy[1] - s.start_pose[1]) >= 6
+            assert len(s.world.dynamic) == 3
+    a = load_reference("random:0?size_m=12,12").setup(0)
+    b = load_reference("random:1?size_m=12,12").setup(0)
+    assert not np.array_equal(a.world.true.occupied, b.world.true.occupied)
+
+
+def test_generator_density_and_unknown_obstacles():
+    layout = generate_static(np.random.default_rng(5), size_m=(20, 20), resolution_m=0.1,
+                             density=0.15, unknown_fraction=0.5, border=False)
+    assert 0.14 <= layout.true.occupied.mean() <= 0.2
+    assert not np.any(layout.known.occupied & ~layout.true.occupied)
+    assert 0 < layout.n_unknown < layout.n_obstacles
+    assert layout.known.occupied.sum() < layout.true.occupied.sum()
+
+
+def test_sampling_says_when_no_pair_exists():
+    layout = generate_static(np.random.default_rng(0), size_m=(4, 4), resolution_m=0.2,
+                             density=0.0)
+    with pytest.raises(ScenarioError, match="no start-goal pair"):
+        sample_start_goal(layout.true, 0.3, np.random.default_rng(0), min_separation_m=50)
+    # A wall splits the map: pairs are only drawn inside one component.
+    occ = np.zeros((40, 40), dtype=bool)
+    occ[:, 20] = True
+    grid = layout.true.with_occupied(occ)
+    labels, count = free_components(grid, 0.2)
+    assert count == 2
+    for seed in range(10):
+        a, b = sample_start_goal(grid, 0.2, np.random.default_rng(seed), min_separation_m=1.0)
+        assert (a[0] < 4.0) == (b[0] < 4.0)
+
+
+# -- map files ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("ref", "lo", "hi"), [
+    ("movingai:{MOVINGAI}/arena.map?min_separation_m=8&max_separation_m=15", 8, 15),
+    ("ros:{ROS}/turtlebot3_world/map.yaml?min_separation_m=2", 2, np.inf),
+])
+def test_map_sources_draw_connected_pairs(ref, lo, hi):
+    need(MOVINGAI_DIR)
+    need(ROS_DIR)
+    sc = load_scenario(ref.format(MOVINGAI=MOVINGAI_DIR, ROS=ROS_DIR))
+    starts = set()
+    for seed in range(5):
+        s = sc.setup(seed)
+        d = np.hypot(s.goal_xy[0] - s.start_pose[0], s.goal_xy[1] - s.start_pose[1])
+        assert lo <= d <= hi
+        assert bfs_connected(s.world.true, s.robot.radius_m, s.start_pose[:2], s.goal_xy)
+        assert sc.setup(seed).start_pose == s.start_pose
+        starts.add(s.start_pose)
+    assert len(starts) > 1
+
+
+def test_run_command_takes_a_barn_reference():
+    need(BARN_DIR)
+    from click.testing import CliRunner
+
+    from fuzzydwa.cli import cli
+
+    result = CliRunner().invoke(cli, ["run", f"barn:{BARN_DIR}/world_010.npy", "--planner",
+                                      "dwa", "--weights", "0.05,0.2,0.1"])
+    assert result.exit_code == 0, result.output
+    assert "barn-010" in result.output
+    bad = CliRunner().invoke(cli, ["run", "barn:/no/such/world_000.npy", "--planner", "dwa"])
+    assert bad.exit_code == 2
+    assert bad.stderr.strip().startswith("error:") and len(bad.stderr.strip().splitlines()) == 1
+

@@ -1,0 +1,97 @@
+import textwrap
+
+import pytest
+
+from fuzzydwa.campaign.runner import plan_runs
+from fuzzydwa.campaign.spec import CampaignError, expand_selection, load_campaign_file
+from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError
+
+
+def write(tmp_path, text, name="c.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+GOOD = """\
+name: t
+seeds: "0-2"
+planners:
+  - dwa
+  - {name: dwa, label: w, grid: {weights: [[0.8, 0.1, 0.1], [0.05, 0.2, 0.1]]}}
+sources:
+  - {type: random, worlds: 2, size_m: [6, 6], min_separation_m: 2}
+  - {type: scenario, refs: [open-field]}
+"""
+
+
+def test_selection_forms():
+    assert expand_selection([3, 1, 3]) == [3, 1]
+    assert expand_selection(3) == [0, 1, 2]
+    assert expand_selection("0-10:4") == [0, 4, 8]
+    assert expand_selection("2,5, 7-8") == [2, 5, 7, 8]
+    assert expand_selection("all", allow_all=True) is None
+    for bad in ("all", "5-2", "x", 0, [-1], "1:2"):
+        with pytest.raises(ValueError):
+            expand_selection(bad)
+
+
+def test_good_campaign_expands(tmp_path):
+    c = load_campaign_file(write(tmp_path, GOOD))
+    labels = [v.label for v in c.spec.variants()]
+    assert labels == ["dwa", "w[weights=0.8,0.1,0.1]", "w[weights=0.05,0.2,0.1]"]
+    assert len({v.param_hash for v in c.spec.variants()}) == 3
+    assert c.spec.seed_list() == [0, 1, 2]
+    runs = plan_runs(c)
+    assert len(runs) == (2 + 1) * 3 * 3
+    assert len({r.key for r in runs}) == len(runs)
+    assert {r.world for r in runs} == {"random-000", "random-001", "open-field"}
+
+
+@pytest.mark.parametrize(("text", "line", "needle"), [
+    (GOOD.replace("seeds:", "seedz:"), 2, "did you mean 'seeds'"),
+    (GOOD.replace("min_separation_m", "min_seperation_m"), 7, "did you mean 'min_separation_m'"),
+    (GOOD.replace("type: random", "type: randm"), 7, "did you mean 'random'"),
+    (GOOD.replace("size_m: [6, 6]", "size_m: [6, -6]"), 7, "sources.0.size_m"),
+    (GOOD.replace('"0-2"', '"2-0"'), 2, "seeds"),
+    (GOOD.replace("  - {type: scenario", "  - {type: random}\n  - {type: scenario"), 8,
+     "sources.1: source names must be unique"),
+    (GOOD.replace("label: w,", "label: dwa,").replace(", grid: {weights: [[0.8, 0.1, 0.1], "
+                                                       "[0.05, 0.2, 0.1]]}", ""), 3, "unique"),
+])
+def test_errors_name_file_line_and_suggest(tmp_path, text, line, needle):
+    p = write(tmp_path, text)
+    with pytest.raises(CampaignError) as info:
+        load_campaign_file(p)
+    assert info.value.where == f"{p}:{line}", str(info.value)
+    assert needle in info.value.message
+
+
+def test_unknown_planner_and_parameter_point_at_the_entry(tmp_path):
+    p = write(tmp_path, GOOD.replace("  - dwa\n", "  - dwaa\n"))
+    with pytest.raises(PlannerError) as info:
+        load_campaign_file(p)
+    assert info.value.where == f"{p}:4" and "did you mean 'dwa'" in info.value.message
+    p = write(tmp_path, GOOD.replace("grid: {weights", "grid: {weigths"))
+    with pytest.raises(PlannerError) as info:
+        load_campaign_file(p)
+    assert info.value.where == f"{p}:5" and "weights" in info.value.message
+
+
+def test_missing_files_fail_before_any_run(tmp_path):
+    with pytest.raises(CampaignError, match="not found"):
+        load_campaign_file(tmp_path / "nope.yaml")
+    bad_yaml = write(tmp_path, "name: [unclosed\n")
+    with pytest.raises(CampaignError, match="malformed YAML"):
+        load_campaign_file(bad_yaml)
+    barn = write(tmp_path, GOOD.replace("type: scenario, refs: [open-field]",
+                                        "type: barn, dir: no/such/dir, worlds: [0]"))
+    with pytest.raises(MapError, match="BARN folder not found"):
+        plan_runs(load_campaign_file(barn))
+    ros = write(tmp_path, GOOD.replace("type: scenario, refs: [open-field]",
+                                       "type: ros, maps: [missing.yaml]"))
+    with pytest.raises(MapError, match="map file not found"):
+        plan_runs(load_campaign_file(ros))
+    ref = write(tmp_path, GOOD.replace("refs: [open-field]", "refs: [no-such-scenario]"))
+    with pytest.raises(FuzzyDWAError, match="no-such-scenario"):
+        plan_runs(load_campaign_file(ref))
