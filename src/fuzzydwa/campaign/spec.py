@@ -40,7 +40,7 @@ import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from fuzzydwa.errors import FuzzyDWAError, PlannerError
-from fuzzydwa.scenario.schema import _format_error, _Strict
+from fuzzydwa.scenario.schema import _format_error, _Strict, read_yaml
 from fuzzydwa.scenario.schema import line_of as _line_of
 
 __all__ = [
@@ -562,17 +562,6 @@ def load_campaign_file(path: str | Path, *, check_planners: bool = True) -> Camp
         PlannerError: an unknown planner or parameter.
     """
     p = Path(path)
-    if not p.is_file():
-        raise CampaignError("campaign file not found", str(p))
-    text = p.read_text()
-    try:
-        root = yaml.compose(text)
-        data = yaml.safe_load(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark
-        where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
-        raise CampaignError(f"malformed YAML: {exc.problem}", where) from None
-    except yaml.YAMLError as exc:
-        raise CampaignError(f"malformed YAML: {exc}", str(p)) from None
+    data, root = read_yaml(p, CampaignError, "campaign")
     return parse_campaign(data, str(p), root, p.resolve().parent, check_planners=check_planners)
 

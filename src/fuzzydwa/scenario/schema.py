@@ -35,7 +35,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from fuzzydwa.errors import ScenarioError
+from fuzzydwa.errors import FuzzyDWAError, ScenarioError
 
 __all__ = [
     "ScenarioSpec",
@@ -44,6 +44,7 @@ __all__ = [
     "DynamicSpec",
     "load_scenario_file",
     "read_scenario_file",
+    "read_yaml",
     "parse_scenario",
     "line_of",
 ]
@@ -278,11 +279,16 @@ def load_scenario_file(path: str | Path) -> ScenarioSpec:
     return read_scenario_file(path)[0]
 
 
-def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None]:
-    """Like :func:`load_scenario_file`, also returning the YAML node tree (for line numbers)."""
+def read_yaml(path: str | Path, error: type[FuzzyDWAError], what: str
+              ) -> tuple[Any, yaml.Node | None]:
+    """Parse a YAML file into data and its node tree (for line numbers).
+
+    Raises:
+        error: the file is missing (``"<what> file not found"``) or malformed, with its line.
+    """
     p = Path(path)
     if not p.is_file():
-        raise ScenarioError("scenario file not found", str(p))
+        raise error(f"{what} file not found", str(p))
     text = p.read_text()
     try:
         root = yaml.compose(text)
@@ -290,10 +296,16 @@ def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
-        raise ScenarioError(f"malformed YAML: {exc.problem}", where) from None
+        raise error(f"malformed YAML: {exc.problem}", where) from None
     except yaml.YAMLError as exc:
-        raise ScenarioError(f"malformed YAML: {exc}", str(p)) from None
-    return parse_scenario(data, str(p), root), root
+        raise error(f"malformed YAML: {exc}", str(p)) from None
+    return data, root
+
+
+def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None]:
+    """Like :func:`load_scenario_file`, also returning the YAML node tree (for line numbers)."""
+    data, root = read_yaml(path, ScenarioError, "scenario")
+    return parse_scenario(data, str(path), root), root
 
 
 _line_of = line_of  # former private name, kept for callers inside the package
