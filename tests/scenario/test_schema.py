@@ -361,3 +361,20 @@ def test_parse_scenario_rejects_non_mapping():
         parse_scenario([1, 2, 3], "list.yaml")
     with pytest.raises(ScenarioError):
         parse_scenario(None, "empty.yaml")
+
+
+def test_unreachable_goal_is_refused_for_every_planner(tmp_path) -> None:
+    from fuzzydwa.errors import ScenarioError
+    from fuzzydwa.scenario import load_scenario
+
+    p = tmp_path / "walled.yaml"
+    p.write_text(
+        "name: walled\n"
+        "map: {size_m: [10, 6], resolution_m: 0.1}\n"
+        "start: {x: 1, y: 3}\n"
+        "goal: {x: 9, y: 3}\n"
+        "obstacles:\n"
+        "  static: [{rect: [4.5, 0, 5.5, 6]}]\n")
+    with pytest.raises(ScenarioError, match="unreachable") as info:
+        load_scenario(p).setup(0)
+    assert str(info.value).startswith(f"{p}:4:")  # the goal's line

@@ -339,6 +339,7 @@ def compare(scenario: str | Path | Scenario, planners: Sequence[str] | str | Non
         raise ConfigError("animate needs an output directory", "animate")
     for name in names:  # fail fast on unknown names and invalid parameters
         sc.planner(name, params.get(name))
+    sc.setup(seed_list[0])  # and on a scenario that cannot run at all (goal unreachable, ...)
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -65,6 +65,15 @@ class SimSetup:
         if float(self.world.true.distance.lookup(gxy)[0]) < r:
             raise ScenarioError(f"goal {tuple(self.goal_xy)} is inside an obstacle "
                                 f"(the footprint of radius {r} m overlaps it)", self.name)
+        # Reachability on the known map, with the most lenient inflation the global planners
+        # fall back to (half the footprint radius), so only a truly closed-off goal is refused.
+        from fuzzydwa.planning.astar import plan_path
+
+        route = plan_path(self.world.known, self.start_pose[:2], self.goal_xy, inflate_m=0.5 * r)
+        if not route.found:
+            raise ScenarioError(f"goal {tuple(self.goal_xy)} is unreachable from start "
+                                f"{tuple(self.start_pose[:2])} on the known map "
+                                f"({route.status.value})", self.name)
 
 
 class Simulator:
