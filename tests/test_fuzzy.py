@@ -219,7 +219,7 @@ def test_hand_derived_values(paper: FuzzyWeightController, dist_goal: float,
 
 def test_agrees_with_skfuzzy_control_random(paper: FuzzyWeightController,
                                             sk_paper: skctrl.ControlSystemSimulation) -> None:
-    pts = _random_points(200, 20230, paper)
+    pts = _random_points(1000, 20230, paper)  # the 1,000 inputs, all through control
     ref = _sk_control(sk_paper, pts)
     got = paper(pts[:, 0], pts[:, 1])
     assert np.max(np.abs(got - ref)) <= TOL
@@ -235,7 +235,7 @@ def test_agrees_with_skfuzzy_control_edges(paper: FuzzyWeightController,
 
 
 def test_agrees_with_skfuzzy_building_blocks_random(paper: FuzzyWeightController) -> None:
-    pts = _random_points(800, 8260, paper)  # with the 200 above: 1,000 random inputs
+    pts = _random_points(800, 8260, paper)  # more inputs, through skfuzzy's building blocks
     ref = _sk_lowlevel(paper, pts)
     got = paper(pts[:, 0], pts[:, 1])
     assert np.max(np.abs(got - ref)) <= TOL
