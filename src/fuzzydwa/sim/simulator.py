@@ -24,7 +24,13 @@ from fuzzydwa.sim.episode import Episode, compute_metrics
 from fuzzydwa.world.sensor import RangeSensor
 from fuzzydwa.world.world import World
 
-__all__ = ["Simulator", "SimSetup"]
+__all__ = ["Simulator", "SimSetup", "STATE_KEYS", "DECISION_KEYS"]
+
+STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
+"""Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
+DECISION_KEYS = ("target_x", "target_y", "alpha", "beta", "gamma", "compute_ms", "n_admissible",
+                 "status_ok", "dist_goal_in", "dist_obstacle_in")
+"""Series of what the planner decided in the cycle that led to each instant."""
 
 
 @dataclass(frozen=True)
@@ -103,37 +109,26 @@ class Simulator:
         gx, gy = s.goal_xy
         tol = window.goal_tolerance_m
 
-        cols: dict[str, list[float]] = {k: [] for k in (
-            "t", "x", "y", "theta", "v", "w", "target_x", "target_y", "alpha", "beta", "gamma",
-            "clearance", "compute_ms", "n_admissible", "status_ok", "dist_goal_in",
-            "dist_obstacle_in")}
+        states: dict[str, list[float]] = {k: [] for k in STATE_KEYS}
+        decisions: list[list[float]] = []  # one row of DECISION_KEYS per cycle
         term_rows: list[list[float]] = []
         term_names: tuple[str, ...] = ()
         obstacle_xy: list[np.ndarray] = []
         seen: list[np.ndarray] = []
 
-        def clearance_now() -> float:
-            return float(world.clearance(np.array([[x, y]]), t)[0]) - robot.radius_m
-
-        def push(decision_vals: dict[str, float]) -> None:
-            cols["t"].append(t)
-            cols["x"].append(x)
-            cols["y"].append(y)
-            cols["theta"].append(th)
-            cols["v"].append(v)
-            cols["w"].append(w)
-            cols["clearance"].append(clearance_now())
-            for k, val in decision_vals.items():
-                cols[k].append(val)
+        def record() -> float:
+            """Append the current state; return its footprint clearance."""
+            c = float(world.clearance(np.array([[x, y]]), t)[0]) - robot.radius_m
+            for k, val in zip(STATE_KEYS, (t, x, y, th, v, w, c), strict=True):
+                states[k].append(val)
             if self._record_obstacles and world.dynamic:
                 obstacle_xy.append(world.obstacles_at(t).position)
+            return c
 
+        in_collision = record() < 0  # state 0
         collisions = 0
-        in_collision = clearance_now() < 0
         no_admissible = 0
         reached = math.hypot(gx - x, gy - y) <= tol
-        first_vals: dict[str, float] | None = None
-        push({})  # state 0; decision values filled after the first cycle
         step = 0
         while not reached and step < n_max:
             new_cells = sensor.sense_static(np.array([x, y]))
@@ -157,34 +152,29 @@ class Simulator:
             if decision.terms:
                 term_names = tuple(ts.name for ts in decision.terms)
             term_rows.append([ts.weighted for ts in decision.terms])
-            vals = {
-                "target_x": decision.target_xy[0], "target_y": decision.target_xy[1],
-                "alpha": decision.weights[0], "beta": decision.weights[1],
-                "gamma": decision.weights[2], "compute_ms": compute_ms,
-                "n_admissible": float(decision.n_admissible),
-                "status_ok": float(decision.status is PlanStatus.OK),
-                "dist_goal_in": float(decision.info.get("dist_goal_in", math.nan)),
-                "dist_obstacle_in": float(decision.info.get("dist_obstacle_in", math.nan)),
-            }
-            if first_vals is None:
-                first_vals = vals
-                for k, val in vals.items():
-                    cols[k].append(val)
-            push(vals)
-            c = cols["clearance"][-1]
+            decisions.append([
+                decision.target_xy[0], decision.target_xy[1], *decision.weights, compute_ms,
+                float(decision.n_admissible), float(decision.status is PlanStatus.OK),
+                float(decision.info.get("dist_goal_in", math.nan)),
+                float(decision.info.get("dist_obstacle_in", math.nan))])
+            c = record()
             if c < 0 and not in_collision:
                 collisions += 1
             in_collision = c < 0
             reached = math.hypot(gx - x, gy - y) <= tol
-        if first_vals is None:  # already at the goal: no cycle ran
-            for k in ("target_x", "target_y", "alpha", "beta", "gamma", "compute_ms",
-                      "n_admissible", "status_ok", "dist_goal_in", "dist_obstacle_in"):
-                cols[k].append(math.nan if k != "compute_ms" else 0.0)
-        series = {k: np.asarray(vals, dtype=float) for k, vals in cols.items()}
+        series = {k: np.asarray(vals, dtype=float) for k, vals in states.items()}
+        # Decision values at index i are those of the cycle that led to state i; state 0 gets
+        # the first cycle's (NaN, and 0 ms, when no cycle ran: the start was at the goal).
+        if decisions:
+            dec = np.asarray([decisions[0], *decisions], dtype=float)
+        else:
+            dec = np.full((1, len(DECISION_KEYS)), math.nan)
+            dec[:, DECISION_KEYS.index("compute_ms")] = 0.0
+        series.update({k: dec[:, i] for i, k in enumerate(DECISION_KEYS)})
         if term_names:
             width = len(term_names)
             rows = [r if len(r) == width else [math.nan] * width for r in term_rows]
-            arr = np.asarray([rows[0]] + rows, dtype=float)
+            arr = np.asarray([rows[0], *rows], dtype=float)
             for i, name in enumerate(term_names):
                 series[f"term_{name}"] = arr[:, i]
         metrics = compute_metrics(series, reached=reached, collisions=collisions,
