@@ -128,52 +128,6 @@ class ConstantVelocity:
         return np.broadcast_to(np.asarray(self.velocity, dtype=float), t.shape + (2,)).copy()
 
 
-class _Polyline:
-    """A polyline walked at constant speed, either cyclically or back and forth."""
-
-    def __init__(self, points: FloatArray, speed: float, phase_s: float, *, closed: bool,
-                 pingpong: bool) -> None:
-        pts = np.asarray(points, dtype=float)
-        if closed:
-            pts = np.vstack([pts, pts[:1]])
-        seglen = np.hypot(*np.diff(pts, axis=0).T)
-        self.pts = pts
-        self.cum = np.concatenate([[0.0], np.cumsum(seglen)])
-        self.total = float(self.cum[-1])
-        self.speed = speed
-        self.phase_s = phase_s
-        self.pingpong = pingpong
-
-    def _geometry(self) -> tuple[FloatArray, FloatArray, float]:
-        return self.pts, self.cum, self.total
-
-    def _s_and_dir(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
-        _, _, total = self._geometry()
-        s = (np.asarray(t, dtype=float) + self.phase_s) * self.speed
-        if self.pingpong:
-            period = 2.0 * total
-            u = np.mod(s, period)
-            forward = u <= total
-            return np.where(forward, u, period - u), np.where(forward, 1.0, -1.0)
-        return np.mod(s, total), np.ones_like(s)
-
-    def position(self, t: FloatArray) -> FloatArray:
-        pts, cum, _ = self._geometry()
-        s, _ = self._s_and_dir(t)
-        x = np.interp(s, cum, pts[:, 0])
-        y = np.interp(s, cum, pts[:, 1])
-        return np.stack([x, y], axis=-1)
-
-    def velocity_at(self, t: FloatArray) -> FloatArray:
-        pts, cum, _ = self._geometry()
-        s, direction = self._s_and_dir(t)
-        idx = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(cum) - 2)
-        seg = pts[idx + 1] - pts[idx]
-        n = np.hypot(seg[..., 0], seg[..., 1])[..., None]
-        unit = np.divide(seg, n, out=np.zeros_like(seg), where=n > 0)
-        return unit * (self.speed * direction)[..., None]
-
-
 def _validate_path(points: FloatArray, speed: float, where: str) -> FloatArray:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
@@ -185,48 +139,67 @@ def _validate_path(points: FloatArray, speed: float, where: str) -> FloatArray:
     return pts
 
 
-class BackAndForth:
+class _PolylineMotion:
+    """A polyline walked at constant speed, cyclically or back and forth (shared by the two)."""
+
+    def __init__(self, points: FloatArray, speed: float, phase_s: float, *, closed: bool,
+                 pingpong: bool, where: str) -> None:
+        pts = _validate_path(points, speed, where)
+        self.speed = float(speed)
+        self.phase_s = float(phase_s)
+        self._pingpong = pingpong
+        self._pts = np.vstack([pts, pts[:1]]) if closed else pts
+        self._cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self._pts, axis=0).T))])
+        self._total = float(self._cum[-1])
+
+    def _s_and_dir(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        s = (np.asarray(t, dtype=float) + self.phase_s) * self.speed
+        if self._pingpong:
+            period = 2.0 * self._total
+            u = np.mod(s, period)
+            forward = u <= self._total
+            return np.where(forward, u, period - u), np.where(forward, 1.0, -1.0)
+        return np.mod(s, self._total), np.ones_like(s)
+
+    def position(self, t: FloatArray) -> FloatArray:
+        """Centre at times ``t`` (shape ``t.shape + (2,)``)."""
+        s, _ = self._s_and_dir(t)
+        x = np.interp(s, self._cum, self._pts[:, 0])
+        y = np.interp(s, self._cum, self._pts[:, 1])
+        return np.stack([x, y], axis=-1)
+
+    def velocity_at(self, t: FloatArray) -> FloatArray:
+        """Velocity at times ``t``."""
+        s, direction = self._s_and_dir(t)
+        idx = np.clip(np.searchsorted(self._cum, s, side="right") - 1, 0, len(self._cum) - 2)
+        seg = self._pts[idx + 1] - self._pts[idx]
+        n = np.hypot(seg[..., 0], seg[..., 1])[..., None]
+        unit = np.divide(seg, n, out=np.zeros_like(seg), where=n > 0)
+        return unit * (self.speed * direction)[..., None]
+
+
+class BackAndForth(_PolylineMotion):
     """Shuttles between ``a`` and ``b`` at constant ``speed`` (m/s), starting ``phase_s`` in."""
 
     def __init__(self, a: tuple[float, float], b: tuple[float, float], speed: float,
                  phase_s: float = 0.0) -> None:
-        pts = _validate_path(np.array([a, b], dtype=float), speed, "back_and_forth")
-        self.a = (float(pts[0, 0]), float(pts[0, 1]))
-        self.b = (float(pts[1, 0]), float(pts[1, 1]))
-        self.speed = float(speed)
-        self.phase_s = float(phase_s)
-        self._line = _Polyline(pts, self.speed, self.phase_s, closed=False, pingpong=True)
-
-    def position(self, t: FloatArray) -> FloatArray:
-        """Centre at times ``t``."""
-        return self._line.position(t)
-
-    def velocity_at(self, t: FloatArray) -> FloatArray:
-        """Velocity at times ``t``."""
-        return self._line.velocity_at(t)
+        super().__init__(np.array([a, b], dtype=float), speed, phase_s, closed=False,
+                         pingpong=True, where="back_and_forth")
+        self.a = (float(a[0]), float(a[1]))
+        self.b = (float(b[0]), float(b[1]))
 
     def __repr__(self) -> str:
         return f"BackAndForth(a={self.a}, b={self.b}, speed={self.speed}, phase_s={self.phase_s})"
 
 
-class WaypointLoop:
+class WaypointLoop(_PolylineMotion):
     """Follows a closed loop through ``waypoints`` at constant ``speed`` (m/s)."""
 
     def __init__(self, waypoints: list[tuple[float, float]], speed: float,
                  phase_s: float = 0.0) -> None:
-        pts = _validate_path(np.asarray(waypoints, dtype=float), speed, "waypoint_loop")
-        self.waypoints = [tuple(map(float, p)) for p in pts]
-        self.speed = float(speed)
-        self.phase_s = float(phase_s)
-        self._line = _Polyline(pts, self.speed, self.phase_s, closed=True, pingpong=False)
-
-    def position(self, t: FloatArray) -> FloatArray:
-        """Centre at times ``t``."""
-        return self._line.position(t)
-
-    def velocity_at(self, t: FloatArray) -> FloatArray:
-        """Velocity at times ``t``."""
-        return self._line.velocity_at(t)
+        super().__init__(np.asarray(waypoints, dtype=float), speed, phase_s, closed=True,
+                         pingpong=False, where="waypoint_loop")
+        self.waypoints = [(float(p[0]), float(p[1])) for p in waypoints]
 
     def __repr__(self) -> str:
         return f"WaypointLoop({self.waypoints}, speed={self.speed}, phase_s={self.phase_s})"
