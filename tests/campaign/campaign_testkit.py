@@ -9,8 +9,6 @@ from typing import Any
 import pytest
 import yaml
 
-from fuzzydwa.planning import planner_names
-
 REPO = Path(__file__).resolve().parents[2]
 SHARED_DATA = REPO.parent / "shared" / "data"
 BARN_DIR = SHARED_DATA / "barn"
@@ -27,13 +25,8 @@ COMPARED = ("status", "outcome", "error", "success", "reached_goal", "collisions
 
 
 def planner_entries() -> list[Any]:
-    """The three paper planners when registered, else dwa with three weight sets."""
-    names = planner_names()
-    if all(p in names for p in PAPER_PLANNERS):
-        return list(PAPER_PLANNERS)
-    return [{"name": "dwa", "label": "dwa"},
-            {"name": "dwa", "label": "dwa-matlab", "params": {"weights": [0.05, 0.2, 0.1]}},
-            {"name": "dwa", "label": "dwa-clear", "params": {"weights": [0.2, 0.3, 0.1]}}]
+    """The three paper planners, as campaign entries."""
+    return list(PAPER_PLANNERS)
 
 
 def tiny_campaign(name: str = "tiny", *, seeds: Any = (0, 1), worlds: int = 2,

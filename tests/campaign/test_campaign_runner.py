@@ -79,11 +79,11 @@ def _free_port():
 
 @pytest.fixture
 def dask_cluster(tmp_path):
-    pytest.importorskip("distributed")
-    dask = BIN / "dask"
-    if not dask.exists():
-        pytest.skip(f"no dask executable next to the interpreter ({dask})")
+    # Dask is part of the development install: its absence is a failure, not a skip.
     from distributed import Client
+
+    dask = BIN / "dask"
+    assert dask.exists(), f"no dask executable next to the interpreter ({dask})"
 
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"

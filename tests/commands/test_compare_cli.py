@@ -11,39 +11,16 @@ from PIL import Image
 from fuzzydwa.cli import cli
 from fuzzydwa.commands.compare import parse_planner_weights
 from fuzzydwa.errors import PlannerError
-from fuzzydwa.planning import planner_names
-
-TINY = """\
-name: tiny-cli
-map: {size_m: [10, 6], resolution_m: 0.1, border: true}
-planner_params: {dwa: {weights: [0.05, 0.2, 0.1]}}
-start: {x: 1.0, y: 1.5, theta_deg: 20}
-goal: {x: 8.5, y: 4.0}
-obstacles:
-  static: [{rect: [3.0, 4.0, 3.5, 6.0]}]
-  new: [{rect: [4.6, 1.0, 5.0, 1.6]}]
-  dynamic:
-    - {shape: square, size_m: 0.2,
-       motion: {type: back_and_forth, a: [6.5, 0.6], b: [6.5, 2.4], speed_mps: 0.4}}
-time_limit_s: 20
-"""
 
 
 @pytest.fixture
-def tiny(tmp_path):
-    p = tmp_path / "tiny.yaml"
-    p.write_text(TINY)
-    return p
-
-
-def one_planner() -> str:
-    names = planner_names()
-    return "dwa" if "dwa" in names else names[0]
+def tiny(tiny_room):
+    return tiny_room("tiny-cli")
 
 
 def test_compare_writes_report_and_gif(tiny, tmp_path):
     out = tmp_path / "out"
-    planner = one_planner()
+    planner = "dwa"
     res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", planner, "--seeds", "1",
                                    "--out", str(out), "--animate", "--no-progress"])
     assert res.exit_code == 0, res.output
@@ -61,10 +38,7 @@ def test_compare_writes_report_and_gif(tiny, tmp_path):
 
 
 def test_compare_prints_the_verdict(tiny, tmp_path):
-    names = planner_names()
-    if "fuzzy-dwa" not in names or len(names) < 2:
-        pytest.skip("needs fuzzy-dwa and a baseline")
-    base = "dwa" if "dwa" in names else next(n for n in names if n != "fuzzy-dwa")
+    base = "dwa"
     res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", f"{base},fuzzy-dwa",
                                    "--seeds", "1", "--no-progress"])
     assert res.exit_code == 0, res.output
@@ -73,8 +47,6 @@ def test_compare_prints_the_verdict(tiny, tmp_path):
 
 
 def test_weights_option_reaches_the_planner(tiny, tmp_path):
-    if "dwa" not in planner_names():
-        pytest.skip("needs dwa")
     out = tmp_path / "out"
     res = CliRunner().invoke(cli, ["compare", str(tiny), "--planners", "dwa", "--seeds", "1",
                                    "--weights", "dwa=0.8,0.1,0.1", "--out", str(out),

@@ -7,7 +7,6 @@ import json
 import math
 from html import escape as html_escape
 from html.parser import HTMLParser
-from pathlib import Path
 
 import pytest
 from PIL import Image
@@ -16,51 +15,20 @@ from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.experiments import compare as compare_mod
 from fuzzydwa.experiments.compare import RECORD_KEYS, compare, default_planners
 from fuzzydwa.experiments.runner import run_episode
-from fuzzydwa.planning import planner_names
 from fuzzydwa.sim.episode import METRIC_KEYS
-
-TINY = """\
-name: {name}
-description: "10 m x 6 m test room: one unseen box and one shuttling obstacle"
-map: {{size_m: [10, 6], resolution_m: 0.1, border: true}}
-planner: dwa
-planner_params: {{dwa: {{weights: [0.05, 0.2, 0.1]}}}}
-start: {{x: 1.0, y: 1.5, theta_deg: 20}}
-goal: {{x: 8.5, y: 4.0}}
-obstacles:
-  static:
-    - rect: [3.0, 4.0, 3.5, 6.0]
-  new:
-    - rect: [4.6, 1.0, 5.0, 1.6]
-  dynamic:
-    - {{shape: square, size_m: 0.2,
-       motion: {{type: back_and_forth, a: [6.5, 0.6], b: [6.5, 2.4], speed_mps: 0.4}}}}
-randomize: {{start_jitter_m: 0.1, heading_jitter_deg: 5, phase_jitter_s: 3.0}}
-time_limit_s: 20
-seed: 0
-"""
 
 SEEDS = 2
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
-def tiny_yaml(directory: Path, name: str = "tiny") -> Path:
-    p = directory / f"{name}.yaml"
-    p.write_text(TINY.format(name=name))
-    return p
-
-
-def chosen_planners() -> list[str]:
-    """The paper's planners that are registered, else the first registered one."""
-    names = planner_names()
-    return [p for p in ("dwa", "astar-dwa", "fuzzy-dwa") if p in names] or names[:1]
+PLANNERS = ["dwa", "astar-dwa", "fuzzy-dwa"]
 
 
 @pytest.fixture(scope="module")
-def result(tmp_path_factory):
+def result(tmp_path_factory, tiny_room):
     d = tmp_path_factory.mktemp("compare")
     out = d / "out"
-    res = compare(tiny_yaml(d), chosen_planners(), SEEDS, out_dir=out, progress=False)
+    res = compare(tiny_room(), PLANNERS, SEEDS, out_dir=out, progress=False)
     return res, out
 
 
@@ -207,8 +175,8 @@ def test_verdict_is_for_fuzzy_dwa_against_each_baseline(result):
         assert v.claims == () and v.notes
 
 
-def test_paper_scenario_gets_the_paper_claims(tmp_path):
-    res = compare(tiny_yaml(tmp_path, "paper-one-way-tiny"), chosen_planners(), 1,
+def test_paper_scenario_gets_the_paper_claims(tiny_room):
+    res = compare(tiny_room("paper-one-way-tiny"), PLANNERS, 1,
                   progress=False)
     v = res.verdict
     assert v.kind == "one-way"
@@ -220,7 +188,7 @@ def test_paper_scenario_gets_the_paper_claims(tmp_path):
         assert all(c.status.value == "cannot be checked" for c in v.claims)
 
 
-def test_a_failing_run_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch):
+def test_a_failing_run_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch, tiny_room):
     real = compare_mod.run_episode
 
     def flaky(scenario, planner=None, seed=None, **kw):
@@ -229,9 +197,9 @@ def test_a_failing_run_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch):
         return real(scenario, planner, seed, **kw)
 
     monkeypatch.setattr(compare_mod, "run_episode", flaky)
-    planner = chosen_planners()[0]
+    planner = PLANNERS[0]
     out = tmp_path / "out"
-    res = compare(tiny_yaml(tmp_path), [planner], 3, out_dir=out, progress=False,
+    res = compare(tiny_room(), [planner], 3, out_dir=out, progress=False,
                   figures=False)
     assert [r.status for r in res.runs] == ["ok", "error", "ok"]
     assert "boom on seed 1" in (res.runs[1].error or "")
@@ -246,18 +214,19 @@ def test_a_failing_run_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch):
         (records[0]["time_s"] + records[2]["time_s"]) / 2)
 
 
-def test_without_out_dir_nothing_is_written_and_seeds_default(tmp_path, monkeypatch):
+def test_without_out_dir_nothing_is_written_and_seeds_default(tmp_path, monkeypatch,
+                                                               tiny_room):
     monkeypatch.chdir(tmp_path)
-    yaml_path = tiny_yaml(tmp_path)
-    res = compare(yaml_path, chosen_planners()[:1], 2, progress=False)
+    yaml_path = tiny_room()
+    res = compare(yaml_path, PLANNERS[:1], 2, progress=False)
     assert res.seeds == (0, 1) and res.files == {}
-    assert sorted(p.name for p in tmp_path.iterdir()) == [yaml_path.name]
+    assert list(tmp_path.iterdir()) == []  # nothing written to the working directory
     assert res.showcase_seed() == 0
     assert math.isfinite(res.summary[res.planners[0]].mean["time_s"] or math.nan)
 
 
-def test_bad_input_fails_before_any_run(tmp_path):
-    y = tiny_yaml(tmp_path)
+def test_bad_input_fails_before_any_run(tmp_path, tiny_room):
+    y = tiny_room()
     with pytest.raises(PlannerError, match="unknown planner"):
         compare(y, ["no-such-planner"], 1, progress=False)
     with pytest.raises(PlannerError, match="repeat"):
@@ -270,7 +239,5 @@ def test_bad_input_fails_before_any_run(tmp_path):
         compare(y, ["dwa"], 1, progress=False, planner_params={"other": {"weights": (1, 1, 1)}})
 
 
-def test_default_planners_prefer_the_paper_three():
-    names = planner_names()
-    want = [p for p in ("dwa", "astar-dwa", "fuzzy-dwa") if p in names] or names
-    assert default_planners() == want
+def test_default_planners_are_the_paper_three_in_table_order():
+    assert default_planners() == ["dwa", "astar-dwa", "fuzzy-dwa"]

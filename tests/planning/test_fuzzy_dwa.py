@@ -3,14 +3,13 @@
 import numpy as np
 import pytest
 
-from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.fuzzy import FuzzyWeightController
 from fuzzydwa.planning import make_planner
 from fuzzydwa.planning.base import Observation, Problem
-from fuzzydwa.sim import SimSetup, Simulator
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import Rect, rasterise
-from fuzzydwa.world.world import ObstacleState, World
+from fuzzydwa.world.world import ObstacleState
 
 
 def _open(w: int = 150, h: int = 80) -> OccupancyGrid:
@@ -72,25 +71,26 @@ def test_predicts_moving_obstacles_along_rollouts() -> None:
     assert batches[True] < batches[False]
 
 
-def test_returns_to_the_global_path_after_a_detour() -> None:
-    """With position adjustment the robot ends nearer the A* path after an avoidance."""
-    grid = _open(200, 100)
-    occ = grid.occupied | rasterise(grid, [Rect(6.0, 3.5, 7.0, 6.5)])
-    g = grid.with_occupied(occ)
-    world = World(g, g)
-    setup = SimSetup(world, RobotConfig(), WindowConfig(), SensorConfig(), (1.0, 2.5, 0.0),
-                     (18.0, 2.5), 60.0)
-    lateral = {}
-    for rejoin in (True, False):
-        p = make_planner("fuzzy-dwa", setup.robot, setup.window, {"rejoin": rejoin})
-        ep = Simulator(setup).run(p)
-        assert ep.metrics["success"]
-        from fuzzydwa.planning.subgoals import PathTracker
+def test_off_the_path_it_aims_back_onto_the_path() -> None:
+    """Position adjustment: 1 m off the global path, the target lies on the path 2 m ahead."""
+    from fuzzydwa.planning.following import FollowerConfig, RouteFollower
+    from fuzzydwa.planning.subgoals import PathTracker
 
-        tr = PathTracker(ep.global_path)
-        pts = np.stack([ep.series["x"], ep.series["y"]], axis=1)
-        lateral[rejoin] = float(np.mean(tr.distance_to_path(pts)))
-    assert lateral[True] <= lateral[False]
+    grid = _open(200, 100)
+    on = RouteFollower(FollowerConfig(rejoin=True, lookahead_m=2.0), 0.3)
+    off = RouteFollower(FollowerConfig(rejoin=False), 0.3)
+    for f in (on, off):
+        f.start(grid, (1.0, 5.0), (18.0, 5.0))
+    robot = (5.2, 6.0)  # the straight route runs along y = 5
+    sub = off.target(robot)
+    tgt = on.target(robot)
+    path = PathTracker(on.path)
+    assert path.distance_to_path(np.array([tgt]))[0] < 1e-6      # on the path
+    assert tgt[0] == pytest.approx(7.2, abs=0.05)                 # 2 m past the projection
+    assert path.distance_to_path(np.array([sub]))[0] <= 0.05 + 1e-9  # key points: half a cell
+    assert sub[0] > tgt[0] + 0.5                                  # without: the sub-goal ahead
+    # close to the path (within the 0.3 m threshold) both aim at the sub-goal
+    assert on.target((5.3, 5.2)) == off.target((5.3, 5.2))
 
 
 def test_controller_from_yaml_path(tmp_path) -> None:

@@ -8,7 +8,6 @@ from PIL import Image
 
 from fuzzydwa.experiments.compare import RunRecord, summarise
 from fuzzydwa.experiments.runner import run_episode
-from fuzzydwa.planning import planner_names
 from fuzzydwa.scenario.build import load_scenario
 from fuzzydwa.viz import (
     animate_episode,
@@ -23,33 +22,13 @@ from fuzzydwa.viz import (
     save_png,
 )
 
-TINY = """\
-name: tiny-viz
-map: {size_m: [10, 6], resolution_m: 0.1, border: true}
-planner_params: {dwa: {weights: [0.05, 0.2, 0.1]}}
-start: {x: 1.0, y: 1.5, theta_deg: 20}
-goal: {x: 8.5, y: 4.0}
-obstacles:
-  static: [{rect: [3.0, 4.0, 3.5, 6.0]}]
-  new: [{rect: [4.6, 1.0, 5.0, 1.6]}]
-  dynamic:
-    - {shape: square, size_m: 0.2,
-       motion: {type: back_and_forth, a: [6.5, 0.6], b: [6.5, 2.4], speed_mps: 0.4}}
-    - {shape: disc, size_m: 0.2,
-       motion: {type: back_and_forth, a: [8.0, 0.6], b: [9.0, 0.6], speed_mps: 0.3}}
-time_limit_s: 20
-"""
 GOAL = (8.5, 4.0)
 
 
 @pytest.fixture(scope="module")
-def scene(tmp_path_factory):
-    p = tmp_path_factory.mktemp("viz") / "tiny.yaml"
-    p.write_text(TINY)
-    sc = load_scenario(p)
-    names = planner_names()
-    planners = [n for n in ("dwa", "astar-dwa", "fuzzy-dwa") if n in names] or names[:1]
-    episodes = [run_episode(sc, n, 0) for n in planners]
+def scene(tiny_room):
+    sc = load_scenario(tiny_room("tiny-viz"))
+    episodes = [run_episode(sc, n, 0) for n in ("dwa", "astar-dwa", "fuzzy-dwa")]
     return sc, sc.world(0), episodes
 
 

@@ -54,7 +54,7 @@ from fuzzydwa.campaign.spec import (
 )
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import MapError, ScenarioError
-from fuzzydwa.planning.base import Planner, make_planner, planner_names
+from fuzzydwa.planning.base import Planner, make_planner
 from fuzzydwa.scenario.build import ScenarioLike, make_config
 from fuzzydwa.scenario.schema import _format_error
 from fuzzydwa.sim.simulator import SimSetup
@@ -73,7 +73,7 @@ __all__ = [
     "build_source",
     "is_reference",
     "load_reference",
-    "default_planner",
+    "DEFAULT_PLANNER",
 ]
 
 
@@ -90,10 +90,8 @@ class Source(Protocol):
         """The scenario of one world."""
 
 
-def default_planner() -> str:
-    """``fuzzy-dwa`` when registered, else the first registered planner."""
-    names = planner_names()
-    return "fuzzy-dwa" if "fuzzy-dwa" in names else names[0]
+DEFAULT_PLANNER = "fuzzy-dwa"
+"""The planner a source scenario builds when none is named."""
 
 
 class SourceScenario:
@@ -134,8 +132,8 @@ class SourceScenario:
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
-        """The planner ``name`` (default: :func:`default_planner`) with ``overrides``."""
-        return make_planner(name or default_planner(), self.robot, self.window, overrides)
+        """The planner ``name`` (default: :data:`DEFAULT_PLANNER`) with ``overrides``."""
+        return make_planner(name or DEFAULT_PLANNER, self.robot, self.window, overrides)
 
     def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
         """Source-specific metrics of a finished run (none here)."""

@@ -43,8 +43,7 @@ def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
 @click.command("compare")
 @click.argument("scenario")
 @click.option("--planners", default=None, metavar="A,B,...",
-              help="Comma-separated planner names (default: dwa,astar-dwa,fuzzy-dwa where "
-                   "registered, else every registered planner).")
+              help="Comma-separated planner names (default: dwa,astar-dwa,fuzzy-dwa).")
 @click.option("--seeds", type=click.IntRange(min=1), default=5, show_default=True,
               help="Run seeds 0..N-1.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),

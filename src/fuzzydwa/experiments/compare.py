@@ -41,7 +41,6 @@ import numpy as np
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.experiments.verdict import SUBJECT, Verdict, compute_verdict
-from fuzzydwa.planning import planner_names
 from fuzzydwa.scenario.build import Scenario, load_scenario
 from fuzzydwa.sim.episode import METRIC_KEYS, Episode
 
@@ -219,10 +218,8 @@ def _clean(v: Any) -> Any:
 
 
 def default_planners() -> list[str]:
-    """The paper's planners that are registered (in the paper's table order), else all."""
-    names = planner_names()
-    paper = [p for p in ("dwa", "astar-dwa", SUBJECT) if p in names]
-    return paper or names
+    """The paper's three planners, in the paper's table order."""
+    return ["dwa", "astar-dwa", SUBJECT]
 
 
 def _seed_list(seeds: int | Sequence[int]) -> tuple[int, ...]:
