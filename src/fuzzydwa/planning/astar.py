@@ -7,7 +7,7 @@ free (no corner cutting). The heuristic is the octile distance, which is consist
 model, so A* with a closed set returns optimal paths.
 
 Why a hand-written numba kernel: a pure-Python ``heapq`` A* over the 262,144 cells of a 512 x 512
-map is far too slow (about 4 s for the longest ``maze512-32-0`` query, which expands ~240,000
+map is far too slow (seconds for the longest ``maze512-32-0`` query, which expands ~240,000
 cells, against ~60 ms for this kernel on the same machine), and no well-kept library offers this
 exact move model: :class:`skimage.graph.MCP` (Dijkstra on cost arrays) takes diagonal offsets
 without checking the orthogonal neighbours, so it cuts corners, and
