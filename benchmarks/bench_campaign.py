@@ -15,8 +15,6 @@ import argparse
 import json
 import os
 import platform
-import socket
-import subprocess
 import sys
 import tempfile
 import time
@@ -25,6 +23,7 @@ from pathlib import Path
 
 from fuzzydwa.campaign.barn import barn_numbers
 from fuzzydwa.campaign.db import ResultsDB
+from fuzzydwa.campaign.loopback import LoopbackCluster
 from fuzzydwa.campaign.runner import run_campaign
 from fuzzydwa.campaign.spec import parse_campaign
 from fuzzydwa.planning import planner_names
@@ -33,59 +32,6 @@ REPO = Path(__file__).resolve().parents[1]
 BARN = REPO.parent / "shared" / "data" / "barn"
 TARGET_RUNS = 150 * 3
 TARGET_MIN = 10.0
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class LoopbackCluster:
-    """A Dask scheduler and ``n`` single-threaded workers on 127.0.0.1 (killed on exit)."""
-
-    def __init__(self, n, workdir):
-        self.n = n
-        self.workdir = Path(workdir)
-        self.procs = []
-        self.address = f"tcp://127.0.0.1:{_free_port()}"
-
-    def __enter__(self):
-        from distributed import Client
-
-        dask = Path(sys.executable).parent / "dask"
-        port = self.address.rsplit(":", 1)[1]
-        log = subprocess.DEVNULL
-        self.procs.append(subprocess.Popen(
-            [str(dask), "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"],
-            stdout=log, stderr=log, cwd=self.workdir))
-        for i in range(self.n):
-            self.procs.append(subprocess.Popen(
-                [str(dask), "worker", self.address, "--nthreads", "1", "--no-nanny",
-                 "--no-dashboard", "--memory-limit", "0", "--local-directory",
-                 str(self.workdir / f"w{i}")], stdout=log, stderr=log, cwd=self.workdir))
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                with Client(self.address, timeout=2, set_as_default=False) as c:
-                    c.wait_for_workers(self.n, timeout=max(1.0, deadline - time.monotonic()))
-                return self
-            except (OSError, TimeoutError):
-                if time.monotonic() > deadline:
-                    self.__exit__()
-                    raise
-                time.sleep(0.3)
-
-    def __exit__(self, *exc):
-        for group in (self.procs[1:], self.procs[:1]):   # workers, then the scheduler
-            for p in group:
-                p.terminate()
-            for p in group:
-                try:
-                    p.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-                    p.wait()
 
 
 def campaign(worlds, planners, tmp):
@@ -101,9 +47,9 @@ def measure(mode, workers, camp, tmp):
         if mode == "local":
             summary = run_campaign(camp, db, workers=workers, progress=False)
         else:
-            with LoopbackCluster(workers, tmp) as cluster:
+            with LoopbackCluster(workers, Path(tmp) / f"dask-{workers}") as address:
                 t0 = time.perf_counter()   # the cluster's own start-up is not the campaign's
-                summary = run_campaign(camp, db, scheduler=cluster.address, progress=False)
+                summary = run_campaign(camp, db, scheduler=address, progress=False)
         wall = time.perf_counter() - t0
         rows = db.rows()
     per_planner = defaultdict(list)

@@ -1,6 +1,5 @@
 import os
 import signal
-import socket
 import sqlite3
 import subprocess
 import time
@@ -10,6 +9,7 @@ from campaign_testkit import BIN, COMPARED, keyed, tiny_campaign, write_campaign
 
 import fuzzydwa
 from fuzzydwa.campaign.db import RUN_KEY, ResultsDB
+from fuzzydwa.campaign.loopback import LoopbackCluster, free_port
 from fuzzydwa.campaign.runner import plan_runs, run_campaign, run_chunk
 from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
 
@@ -71,65 +71,12 @@ def test_runs_are_deterministic_in_process(local_run):
 
 # -- Dask --------------------------------------------------------------------------------------
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture
 def dask_cluster(tmp_path):
     # Dask is part of the development install: its absence is a failure, not a skip.
-    from distributed import Client
-
-    dask = BIN / "dask"
-    assert dask.exists(), f"no dask executable next to the interpreter ({dask})"
-
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    procs = []
-    logs = []
-
-    def start(args, name):
-        log = open(tmp_path / f"{name}.log", "w")  # noqa: SIM115 - closed in teardown
-        logs.append(log)
-        procs.append(subprocess.Popen([str(dask), *args], stdout=log, stderr=subprocess.STDOUT,
-                                      cwd=tmp_path))
-
-    try:
-        start(["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-              "scheduler")
-        for i in (1, 2):
-            start(["worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
-                   "--memory-limit", "0", "--name", f"w{i}",
-                   "--local-directory", str(tmp_path / f"w{i}")], f"worker{i}")
-        deadline = time.monotonic() + 60
-        while True:
-            if any(p.poll() is not None for p in procs):
-                raise RuntimeError("a dask process exited: " + "".join(
-                    (tmp_path / f).read_text() for f in ("scheduler.log", "worker1.log")))
-            try:
-                with Client(address, timeout=2, set_as_default=False) as client:
-                    client.wait_for_workers(2, timeout=max(1.0, deadline - time.monotonic()))
-                break
-            except (OSError, TimeoutError):
-                if time.monotonic() > deadline:
-                    raise
-                time.sleep(0.3)
+    assert (BIN / "dask").exists(), f"no dask executable next to the interpreter ({BIN})"
+    with LoopbackCluster(2, tmp_path) as address:
         yield address
-    finally:
-        # Workers first (they say goodbye to the scheduler), then the scheduler.
-        for group in (procs[1:], procs[:1]):
-            for p in group:
-                p.terminate()
-            for p in group:
-                try:
-                    p.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-                    p.wait(timeout=5)
-        for log in logs:
-            log.close()
 
 
 def test_dask_cluster_gives_the_same_results(local_run, dask_cluster, tmp_path):
@@ -149,7 +96,7 @@ def test_unreachable_scheduler_is_a_campaign_error(local_run, tmp_path):
     campaign, *_ = local_run
     with ResultsDB(tmp_path / "x.sqlite") as db, \
             pytest.raises(CampaignError, match="cannot connect"):
-        run_campaign(campaign, db, scheduler=f"tcp://127.0.0.1:{_free_port()}",
+        run_campaign(campaign, db, scheduler=f"tcp://127.0.0.1:{free_port()}",
                      progress=False, connect_timeout_s=1.0)
 
 
