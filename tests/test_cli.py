@@ -6,8 +6,10 @@ import json
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -98,13 +100,19 @@ def _bad_inputs(tmp_path: Path) -> dict[str, list[str]]:
         "weights-two": ["run", "open-field", "--planner", "dwa", "--weights", "0.5,0.5"],
         "weights-negative": ["run", "open-field", "--planner", "dwa", "--weights=-1,0.5,0.5"],
         "weights-zero": ["run", "open-field", "--planner", "dwa", "--weights", "0,0,0"],
+        "unknown-robot-preset": ["run", "open-field", "--robot", "nope"],
+        "compare-unknown-robot-preset": ["compare", "open-field", "--robot", "jackl",
+                                         "--no-progress"],
+        "huge-map": ["run", write("huge.yaml", BASE.replace(
+            "map: {size_m: [10, 10], resolution_m: 0.1}",
+            "map: {size_m: [1000000, 1000000], resolution_m: 0.01}"))],
     }
 
 
 CASES = ["bad-yaml", "unknown-key", "unknown-robot-key", "start-in-obstacle", "nan-limit",
          "negative-time-limit", "unknown-planner", "missing-map", "missing-scenario",
          "unknown-bundled", "weights-not-numbers", "weights-two", "weights-negative",
-         "weights-zero"]
+         "weights-zero", "unknown-robot-preset", "compare-unknown-robot-preset", "huge-map"]
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -134,6 +142,10 @@ def test_error_lines_say_what_is_wrong(tmp_path):
     assert "nothere.yaml" in err("missing-map")
     assert "--weights" in err("weights-not-numbers")
     assert str(tmp_path / "bad.yaml") in err("bad-yaml")
+    assert "--robot" in err("unknown-robot-preset") and "nope" in err("unknown-robot-preset")
+    assert "did you mean 'jackal'" in err("compare-unknown-robot-preset")
+    assert err("huge-map").startswith(f"error: {tmp_path / 'huge.yaml'}:2: map: ")
+    assert "map budget" in err("huge-map")
 
 
 def test_parse_weights():
@@ -155,3 +167,81 @@ def test_real_process_exit_code_and_no_traceback(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
     assert str(bad) in lines[0]
+
+
+BARN_DIR = REPO.parent / "shared" / "data" / "barn"
+
+
+def _run_json(tmp_path: Path, name: str, args: list[str]) -> dict:
+    out = tmp_path / name
+    result = CliRunner().invoke(cli, [*args, "--out", str(out)], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    return {"stdout": result.stdout, **json.loads((out / "run.json").read_text())}
+
+
+def test_run_robot_preset_on_a_barn_world(tmp_path):
+    if not BARN_DIR.is_dir():
+        pytest.skip(f"shared test data not found at {BARN_DIR}")
+    # A 5 s limit keeps the runs short; the first cycles show the robot's limits.
+    ref = f"barn:{BARN_DIR}/world_000.npy?time_limit_s=5"
+    args = ["run", ref, "--planner", "dwa", "--weights", "0.05,0.2,0.1"]
+    jackal = _run_json(tmp_path, "jackal", [*args, "--robot", "jackal"])
+    paper = _run_json(tmp_path, "paper", args)
+    assert "barn-000" in jackal["stdout"] and "barn_score" in jackal["stdout"]
+    dv_paper = np.abs(np.diff(paper["series"]["v"])).max()
+    dv_jackal = np.abs(np.diff(jackal["series"]["v"])).max()
+    # The paper robot changes speed by at most 0.2 m/s^2 x 0.1 s a cycle, the Jackal by more:
+    # the simulator and the planner both got the preset.
+    assert dv_paper <= 0.02 + 1e-9
+    assert dv_jackal > 0.05
+    assert jackal["path_length_m"] != paper["path_length_m"]
+    assert jackal["stdout"] != paper["stdout"]
+
+
+def test_no_recovery_runs_the_bare_planner(tmp_path):
+    # dwa with heading-heavy weights runs into the C in front of it and stalls there: the
+    # recovery layer steps in (after 6 s without progress) unless --no-recovery.
+    p = tmp_path / "stuck.yaml"
+    p.write_text(textwrap.dedent("""\
+        name: stuck
+        map: {size_m: [10, 8], resolution_m: 0.1}
+        planner: dwa
+        planner_params: {dwa: {weights: [0.8, 0.1, 0.1]}}
+        start: {x: 3.0, y: 4, theta_deg: 0}
+        goal: {x: 8, y: 4}
+        obstacles:
+          static: [{rect: [4.0, 2.5, 4.3, 5.5]}, {rect: [3.0, 5.2, 4.3, 5.5]},
+                   {rect: [3.0, 2.5, 4.3, 2.8]}]
+        time_limit_s: 15
+        """))
+    wrapped = _run_json(tmp_path, "wrapped", ["run", str(p)])
+    bare = _run_json(tmp_path, "bare", ["run", str(p), "--no-recovery"])
+    assert wrapped["recoveries"] >= 1
+    assert bare["recoveries"] == 0 and set(bare["series"]["mode"]) == {0}
+
+
+def test_compare_takes_robot_and_no_recovery(tmp_path, tiny_room):
+    out = tmp_path / "cmp"
+    result = CliRunner().invoke(cli, ["compare", str(tiny_room("tiny-robot")), "--planners",
+                                      "dwa", "--seeds", "1", "--robot", "jackal",
+                                      "--no-recovery", "--no-figures", "--no-progress",
+                                      "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    report = (out / "report.html").read_text()
+    assert "recovery={&#x27;enabled&#x27;: False}" in report   # html-escaped quotes
+    assert "radius 0.25 m" in report and "2] m/s" in report
+
+
+def test_huge_map_fails_at_once_in_a_real_process(tmp_path):
+    huge = tmp_path / "huge.yaml"
+    huge.write_text(BASE.replace("map: {size_m: [10, 10], resolution_m: 0.1}",
+                                 "map: {size_m: [1000000, 1000000], resolution_m: 0.01}"))
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", "from fuzzydwa.cli import main; main()", "run", str(huge)],
+        capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert time.perf_counter() - t0 < 30   # start-up and imports; nothing is allocated
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {huge}:2: "), proc.stderr
+    assert "Traceback" not in proc.stderr

@@ -7,7 +7,14 @@ import math
 
 import pytest
 
-from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.config import (
+    JACKAL_RADIUS_M,
+    ROBOT_PRESETS,
+    RobotConfig,
+    SensorConfig,
+    WindowConfig,
+    robot_preset,
+)
 from fuzzydwa.errors import ConfigError
 
 
@@ -70,3 +77,29 @@ def test_configs_are_frozen():
     r = RobotConfig()
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.v_max_mps = 2.0  # type: ignore[misc]
+
+
+def test_robot_presets_paper_and_jackal():
+    assert robot_preset("paper") == RobotConfig()
+    j = robot_preset("jackal")
+    assert j is ROBOT_PRESETS["jackal"]
+    assert (j.v_min_mps, j.v_max_mps) == (0.0, 2.0)
+    assert (j.a_v_mps2, j.a_w_radps2, j.w_max_radps) == (10.0, 20.0, 1.57)
+    assert j.radius_m == JACKAL_RADIUS_M == 0.25
+    # Fields the brief does not set are RobotConfig's defaults.
+    assert (j.safety_margin_m, j.margin_speed_mps) == (RobotConfig().safety_margin_m,
+                                                       RobotConfig().margin_speed_mps)
+    from fuzzydwa.campaign import barn
+
+    assert barn.JACKAL_RADIUS_M == JACKAL_RADIUS_M
+
+
+def test_unknown_robot_preset_suggests_and_names_the_place():
+    with pytest.raises(ConfigError) as info:
+        robot_preset("jackall", "--robot")
+    err = info.value
+    assert err.where == "--robot"
+    assert "unknown robot preset 'jackall'" in err.message
+    assert "did you mean 'jackal'" in err.message and "paper" in err.message
+    with pytest.raises(ConfigError, match="known: jackal, paper"):
+        robot_preset("zzz")

@@ -17,10 +17,11 @@ import click
 from rich.console import Console
 from rich.table import Table
 
+from fuzzydwa.config import RobotConfig, robot_preset
 from fuzzydwa.errors import FuzzyDWAError, PlannerError
 from fuzzydwa.sim.episode import METRIC_KEYS
 
-__all__ = ["main", "cli", "parse_weights"]
+__all__ = ["main", "cli", "parse_weights", "robot_option", "recovery_option", "NO_RECOVERY"]
 
 EXIT_USAGE = 2
 
@@ -64,6 +65,27 @@ def parse_weights(text: str | None) -> tuple[float, float, float] | None:
     return (parts[0], parts[1], parts[2])
 
 
+NO_RECOVERY: dict[str, Any] = {"recovery": {"enabled": False}}
+"""The planner override ``--no-recovery`` passes to every planner."""
+
+_ROBOT_HELP = ("Robot preset (paper, jackal) replacing the scenario's whole robot: nothing of "
+               "the file's robot section or a source's radius_m is kept.")
+
+
+def robot_option(name: str | None) -> RobotConfig | None:
+    """The :class:`~fuzzydwa.config.RobotConfig` of ``--robot NAME`` (None without it).
+
+    Raises:
+        ConfigError: an unknown preset name, with a suggestion.
+    """
+    return None if name is None else robot_preset(name, "--robot")
+
+
+def recovery_option(no_recovery: bool) -> dict[str, Any]:
+    """Planner overrides of ``--no-recovery`` (empty without it)."""
+    return {k: dict(v) for k, v in NO_RECOVERY.items()} if no_recovery else {}
+
+
 def _fmt(v: Any) -> str:
     if isinstance(v, bool):
         return "yes" if v else "no"
@@ -79,15 +101,21 @@ def _fmt(v: Any) -> str:
 @click.option("--seed", type=int, default=None, help="Seed (default: the scenario's).")
 @click.option("--weights", default=None, metavar="A,B,G",
               help="Fixed weights alpha,beta,gamma for dwa and astar-dwa.")
+@click.option("--robot", "robot_name", default=None, metavar="NAME", help=_ROBOT_HELP)
+@click.option("--no-recovery", is_flag=True,
+              help="Run the bare planner, without the stuck-detection and recovery layer.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
               default=None, help="Write DIR/run.json (metrics and time series).")
 def run_command(scenario: str, planner_name: str | None, seed: int | None,
-                weights: str | None, out_dir: Path | None) -> None:
-    """Simulate one episode of SCENARIO (a bundled name or a YAML path)."""
+                weights: str | None, robot_name: str | None, no_recovery: bool,
+                out_dir: Path | None) -> None:
+    """Simulate one episode of SCENARIO (a bundled name, a YAML path or a barn:... reference)."""
     from fuzzydwa.experiments.runner import run_episode
 
     w = parse_weights(weights)
-    episode = run_episode(scenario, planner_name, seed, weights=w)
+    robot = robot_option(robot_name)
+    episode = run_episode(scenario, planner_name, seed, weights=w,
+                          params=recovery_option(no_recovery), robot=robot)
     table = Table(title=f"{episode.scenario} / {episode.planner} / seed {episode.seed}")
     table.add_column("metric")
     table.add_column("value", justify="right")

@@ -3,16 +3,19 @@
 Defaults are the paper's Table 2 (Sun et al. 2023), which match the classic MATLAB DWA:
 v in [0, 1.0] m/s, |w| <= 20 deg/s, 0.2 m/s^2, 50 deg/s^2, resolutions 0.01 m/s and 1 deg/s,
 dt 0.1 s, horizon 3.0 s, R1 0.5 m, R2 1.5 m, goal tolerance 0.5 m.
+Named robots (``paper``, ``jackal``) are in :data:`ROBOT_PRESETS`.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, fields
 
 from fuzzydwa.errors import ConfigError
 
-__all__ = ["RobotConfig", "WindowConfig", "SensorConfig", "validate_finite"]
+__all__ = ["RobotConfig", "WindowConfig", "SensorConfig", "validate_finite", "ROBOT_PRESETS",
+           "JACKAL_RADIUS_M", "robot_preset"]
 
 
 def validate_finite(obj: object, where: str, *, positive: tuple[str, ...] = (),
@@ -41,6 +44,12 @@ class RobotConfig:
         a_w_radps2: angular acceleration and braking limit (rad/s^2); 50 deg/s.
         radius_m: footprint disc radius (m). The same disc decides a collision in the simulator
             and a rejected trajectory in the planner.
+        safety_margin_m: clearance the planners keep beyond the footprint where the free space
+            allows (m), like a costmap's inflation: a motion whose braking continuation comes
+            closer than this to an obstacle is rejected while any motion stays outside it; in
+            passages narrower than the footprint plus twice the margin the robot still passes,
+            at no more than ``margin_speed_mps``. 0 disables the margin.
+        margin_speed_mps: speed cap while only motions inside the margin are left (m/s).
     """
 
     v_min_mps: float = 0.0
@@ -49,10 +58,13 @@ class RobotConfig:
     a_v_mps2: float = 0.2
     a_w_radps2: float = math.radians(50.0)
     radius_m: float = 0.3
+    safety_margin_m: float = 0.1
+    margin_speed_mps: float = 0.3
 
     def __post_init__(self) -> None:
         validate_finite(self, "robot", positive=("v_max_mps", "w_max_radps", "a_v_mps2",
-                                                 "a_w_radps2", "radius_m"))
+                                                 "a_w_radps2", "radius_m", "margin_speed_mps"),
+                        non_negative=("safety_margin_m",))
         if self.v_min_mps > self.v_max_mps:
             raise ConfigError(f"v_min_mps ({self.v_min_mps}) exceeds v_max_mps "
                               f"({self.v_max_mps})", "robot", "v_min_mps")
@@ -114,3 +126,55 @@ class SensorConfig:
 
     def __post_init__(self) -> None:
         validate_finite(self, "sensor", positive=("range_m",))
+
+
+# ---------------------------------------------------------------------------------------------
+# Robot presets
+# ---------------------------------------------------------------------------------------------
+
+JACKAL_RADIUS_M = 0.25
+"""Disc radius standing for the Clearpath Jackal's 0.508 x 0.430 m footprint (m).
+
+Half the Jackal's length (Clearpath, Jackal UGV datasheet: 508 x 430 x 250 mm), between its
+inscribed (0.215 m) and circumscribed (0.333 m) radii; it stands for the rectangle until the
+simulator has polygon footprints.
+"""
+
+ROBOT_PRESETS: dict[str, RobotConfig] = {
+    "paper": RobotConfig(),
+    "jackal": RobotConfig(
+        v_min_mps=0.0,
+        v_max_mps=2.0,
+        w_max_radps=1.57,
+        a_v_mps2=10.0,
+        a_w_radps2=20.0,
+        radius_m=JACKAL_RADIUS_M,
+    ),
+}
+"""Named robots for scenario files (``robot: jackal``), campaign sources and ``--robot``.
+
+* ``paper``: the paper's robot, :class:`RobotConfig`'s defaults (Sun et al. 2023, Table 2).
+* ``jackal``: a Clearpath Jackal as BARN drives it. ``v_max_mps`` 2.0 is Clearpath's published
+  top speed (Jackal UGV datasheet), the speed BARN's optimal time assumes (Perille et al.,
+  SSRR 2020). ``a_v_mps2`` 10, ``a_w_radps2`` 20 and ``w_max_radps`` 1.57 are the limits of the
+  BARN organisers' ``move_base`` baseline (github.com/Daffan/the-barn-challenge,
+  ``jackal_helper/configs/params/base_local_planner_params.yaml``: ``acc_lim_x: 10.0``,
+  ``acc_lim_theta: 20.0``, ``max_vel_theta: 1.57``; that baseline caps ``max_vel_x`` at 0.5,
+  which is its tuning, not the robot's limit). Forward only (``v_min_mps`` 0), disc radius
+  :data:`JACKAL_RADIUS_M`. The safety margin and margin speed are :class:`RobotConfig`'s.
+"""
+
+
+def robot_preset(name: str, where: str = "robot") -> RobotConfig:
+    """The robot preset ``name`` (see :data:`ROBOT_PRESETS`).
+
+    Raises:
+        ConfigError: an unknown name, with the known ones and a "did you mean" suggestion.
+    """
+    preset = ROBOT_PRESETS.get(str(name))
+    if preset is None:
+        close = difflib.get_close_matches(str(name), ROBOT_PRESETS, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise ConfigError(f"unknown robot preset '{name}' (known: "
+                          f"{', '.join(sorted(ROBOT_PRESETS))}){hint}", where, "preset")
+    return preset

@@ -202,3 +202,63 @@ def test_run_command_takes_a_barn_reference():
     assert bad.exit_code == 2
     assert bad.stderr.strip().startswith("error:") and len(bad.stderr.strip().splitlines()) == 1
 
+
+
+# -- robot presets -----------------------------------------------------------------------------
+
+def _barn_robot(**entry):
+    from fuzzydwa.campaign.sources import build_source
+    from fuzzydwa.campaign.spec import BarnSourceSpec
+
+    spec = BarnSourceSpec.model_validate({"type": "barn", "dir": str(BARN_DIR), "worlds": [0],
+                                          **entry})
+    src = build_source(spec, BARN_DIR)
+    return src.scenario(src.worlds()[0]).setup(0).robot
+
+
+def test_barn_source_with_a_preset_gets_the_presets_robot():
+    need(BARN_DIR)
+    from fuzzydwa.config import ROBOT_PRESETS, RobotConfig
+
+    jackal = ROBOT_PRESETS["jackal"]
+    # The plain BARN robot: the paper's limits with the source's 0.25 m radius.
+    assert _barn_robot() == RobotConfig(radius_m=0.25)
+    # A preset: its limits and its radius (the source's default radius_m does not override it).
+    for form in ("jackal", {"preset": "jackal"}):
+        robot = _barn_robot(robot=form)
+        assert robot == jackal and robot.radius_m == 0.25 and robot.v_max_mps == 2.0
+    paper = _barn_robot(robot="paper")
+    assert paper.radius_m == 0.3   # the paper preset's radius, not BARN's default 0.25
+    # An explicit radius_m of the entry wins over the preset, robot.radius_m over both.
+    assert _barn_robot(robot="jackal", radius_m=0.2).radius_m == 0.2
+    assert _barn_robot(robot={"preset": "jackal", "radius_m": 0.22},
+                       radius_m=0.2).radius_m == 0.22
+    assert _barn_robot(robot={"preset": "jackal", "safety_margin_m": 0.05}).safety_margin_m == \
+        0.05
+
+
+def test_random_source_and_reference_take_a_preset():
+    sc = load_reference("random:0?size_m=8,8&min_separation_m=3&robot=jackal")
+    assert sc.setup(0).robot.radius_m == 0.25 and sc.robot.v_max_mps == 2.0
+    plain = load_reference("random:0?size_m=8,8&min_separation_m=3")
+    assert plain.robot.radius_m == 0.3
+    with pytest.raises(ScenarioError, match="did you mean 'jackal'"):
+        load_reference("random:0?robot=jackl")
+
+
+def test_with_robot_rebuilds_setups_and_planners_of_source_scenarios():
+    from fuzzydwa.config import ROBOT_PRESETS
+    from fuzzydwa.scenario.build import with_robot
+
+    jackal = ROBOT_PRESETS["jackal"]
+    sc = load_reference("random:0?size_m=8,8&min_separation_m=3&dynamic=1")
+    before = sc.setup(0)                       # caches the free components of the 0.3 m disc
+    other = with_robot(sc, jackal)
+    after = other.setup(0)
+    assert after.robot == jackal and sc.setup(0).robot == before.robot   # the original stays
+    assert other.planner("dwa").inner.robot == jackal
+    # The moving obstacle is timed for the new robot's speed, as in a source with robot: jackal.
+    direct = load_reference("random:0?size_m=8,8&min_separation_m=3&dynamic=1&robot=jackal")
+    assert after.start_pose == direct.setup(0).start_pose
+    assert np.array_equal(after.world.obstacles_at(1.0).position,
+                          direct.setup(0).world.obstacles_at(1.0).position)

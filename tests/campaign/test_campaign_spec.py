@@ -95,3 +95,51 @@ def test_missing_files_fail_before_any_run(tmp_path):
     ref = write(tmp_path, GOOD.replace("refs: [open-field]", "refs: [no-such-scenario]"))
     with pytest.raises(FuzzyDWAError, match="no-such-scenario"):
         plan_runs(load_campaign_file(ref))
+
+
+# -- recovery, robot presets and the map budget ---------------------------------------------------
+
+def test_campaign_recovery_reaches_the_planners_and_their_hash(tmp_path):
+    from fuzzydwa.campaign.sources import build_source
+    from fuzzydwa.planning.dwa import DWAPlanner
+    from fuzzydwa.planning.recovery import RecoveringPlanner
+
+    on = load_campaign_file(write(tmp_path, GOOD, "on.yaml"))
+    off = load_campaign_file(write(tmp_path, "recovery: {enabled: false}\n" + GOOD, "off.yaml"))
+    v_on, v_off = on.spec.variants(), off.spec.variants()
+    assert [v.label for v in v_on] == [v.label for v in v_off]
+    assert all("recovery" not in v.params for v in v_on)
+    assert all(v.params["recovery"] == {"enabled": False} for v in v_off)
+    # The stored parameters differ, so the runs are stored apart.
+    assert not {v.param_hash for v in v_on} & {v.param_hash for v in v_off}
+    assert {r.param_hash for r in plan_runs(off)} == {v.param_hash for v in v_off}
+    # What a worker builds for such a task is the bare planner; without the key, the wrapped one.
+    src = build_source(off.spec.sources[0], tmp_path)
+    sc = src.scenario(src.worlds()[0])
+    assert isinstance(sc.planner(v_off[0].name, dict(v_off[0].params)), DWAPlanner)
+    planner = sc.planner(v_on[0].name, dict(v_on[0].params))
+    assert isinstance(planner, RecoveringPlanner) and isinstance(planner.inner, DWAPlanner)
+
+
+def test_a_planner_entrys_own_recovery_wins(tmp_path):
+    text = "recovery: {enabled: false}\n" + GOOD.replace(
+        "  - dwa\n", "  - {name: dwa, params: {recovery: {stuck_time_s: 3.0}}}\n")
+    variants = load_campaign_file(write(tmp_path, text)).spec.variants()
+    assert variants[0].params["recovery"] == {"stuck_time_s": 3.0}
+    assert variants[1].params["recovery"] == {"enabled": False}
+
+
+@pytest.mark.parametrize(("text", "line", "needle"), [
+    ("recovery: {enabeld: false}\n" + GOOD, 1, "did you mean 'enabled'"),
+    ("recovery:\n  stuck_time_s: 0\n" + GOOD, 1, "stuck_time_s"),
+    (GOOD.replace("min_separation_m: 2}", "min_separation_m: 2, robot: jackall}"), 7,
+     "did you mean 'jackal'"),
+    (GOOD.replace("size_m: [6, 6]", "size_m: [1000000, 1000000], resolution_m: 0.01"), 7,
+     "map budget"),
+])
+def test_recovery_preset_and_budget_errors_name_file_and_line(tmp_path, text, line, needle):
+    p = write(tmp_path, text)
+    with pytest.raises(CampaignError) as info:
+        load_campaign_file(p)
+    assert info.value.where == f"{p}:{line}", str(info.value)
+    assert needle in info.value.message

@@ -7,6 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from braking_oracle import (
+    admissible_mask,
+    continuation_clearance,
+    continuation_steps,
+    margin_factor,
+)
 
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import PlannerError
@@ -70,6 +76,7 @@ class OracleResult:
     scores: list[float]
     raw: list[tuple[float, float, float]]
     best: int
+    factors: list[float]
 
     @property
     def command(self) -> tuple[float, float] | None:
@@ -88,46 +95,51 @@ def oracle_dwa(pose, velocity, grid: OccupancyGrid, obstacles: ObstacleState,
                min(robot.w_max_radps, w_c + robot.a_w_radps2 * dt), window.w_resolution_radps)
     values = grid.distance.values.tolist()
     r = robot.radius_m
-    commands, admissible, raw = [], [], []
+
+    def dyn(x: float, y: float, t: float, *, held: bool = False) -> float:
+        c = math.inf
+        for q in range(len(obstacles)):
+            cx, cy = obstacles.position[q]
+            if predict and not held:
+                cx += obstacles.velocity[q, 0] * t
+                cy += obstacles.velocity[q, 1] * t
+            c = min(c, _obstacle_distance(x, y, cx, cy, obstacles.size[q],
+                                          bool(obstacles.is_square[q])) - r)
+        return c
+
+    def stat(x: float, y: float) -> float:
+        return _static_clearance(values, grid, x, y) - r
+
+    commands, raw, conts = [], [], []
     for v in vs:
         for w in ws:
             x, y, th = pose
             min_clear = math.inf
-            first = None
             for k in range(steps):
                 x += v * math.cos(th) * dt
                 y += v * math.sin(th) * dt
                 th += w * dt
                 t = (k + 1) * dt
-                c = _static_clearance(values, grid, x, y) - r
-                for q in range(len(obstacles)):
-                    cx, cy = obstacles.position[q]
-                    if predict:
-                        cx += obstacles.velocity[q, 0] * t
-                        cy += obstacles.velocity[q, 1] * t
-                    d = _obstacle_distance(x, y, cx, cy, obstacles.size[q],
-                                           bool(obstacles.is_square[q])) - r
-                    c = min(c, d)
-                min_clear = min(min_clear, c)
-                if first is None and c < 0:
-                    first = k
+                min_clear = min(min_clear, stat(x, y), dyn(x, y, t))
             # Heading: 180 - |angle from the end heading to the target, seen from the end point|.
             bearing = math.atan2(goal[1] - y, goal[0] - x)
             diff = math.atan2(math.sin(bearing - th), math.cos(bearing - th))
             heading = 180.0 - math.degrees(abs(diff))
             clearance = min(max(min_clear, 0.0), window.clearance_cap_m)
-            # Braking admissibility: stop within the distance (and angle) travelled before the
-            # first pose that touches an obstacle.
-            if first is None:
-                ok = True
-            else:
-                dist = abs(v) * first * dt
-                ang = abs(w) * first * dt
-                ok = (abs(v) <= math.sqrt(2.0 * dist * robot.a_v_mps2) + 1e-9
-                      and abs(w) <= math.sqrt(2.0 * ang * robot.a_w_radps2) + 1e-9)
             commands.append((v, w))
-            admissible.append(ok)
             raw.append((heading, clearance, v))
+    # Braking admissibility along the motion the robot really follows when it brakes: the
+    # sample for one step, then both speeds scaled down together (the arc is kept).
+    t_b = max(abs(v_c) / robot.a_v_mps2, abs(w_c) / robot.a_w_radps2)
+    brake = (0.0, 0.0) if t_b <= dt else (v_c * (1 - dt / t_b), w_c * (1 - dt / t_b))
+    n = continuation_steps([*commands, brake], robot.a_v_mps2, robot.a_w_radps2, dt, steps)
+    for v, w in commands:
+        conts.append(continuation_clearance(pose, v, w, a_v=robot.a_v_mps2,
+                                            a_w=robot.a_w_radps2, dt=dt, n=n, static=stat,
+                                            dynamic=dyn))
+    now = (stat(pose[0], pose[1]), dyn(pose[0], pose[1], 0.0, held=True))
+    admissible = admissible_mask(conts, [abs(c[0]) for c in commands], now,
+                                 robot.safety_margin_m, robot.margin_speed_mps)
     sums = [sum(raw[i][j] for i in range(len(raw)) if admissible[i]) for j in range(3)]
     scores = []
     best = -1
@@ -136,10 +148,12 @@ def oracle_dwa(pose, velocity, grid: OccupancyGrid, obstacles: ObstacleState,
             scores.append(-math.inf)
             continue
         g = sum(weights[j] * (raw[i][j] / sums[j] if sums[j] > 0 else 0.0) for j in range(3))
+        g *= margin_factor(conts[i], robot.safety_margin_m)
         scores.append(g)
         if best < 0 or g > scores[best]:
             best = i
-    return OracleResult(commands, admissible, scores, raw, best)
+    factors = [margin_factor(c, robot.safety_margin_m) for c in conts]
+    return OracleResult(commands, admissible, scores, raw, best, factors)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -245,7 +259,8 @@ def test_dwa_plan_matches_oracle_on_random_worlds():
             assert by_name["clearance"].raw == pytest.approx(c, abs=1e-9)
             assert by_name["velocity"].raw == pytest.approx(v, abs=1e-12)
             total = sum(t.weighted for t in decision.terms)
-            assert total == pytest.approx(ref.scores[ref.best], abs=1e-12)
+            assert total == pytest.approx(ref.scores[ref.best] / ref.factors[ref.best],
+                                          abs=1e-12)
         assert decision.weights == pytest.approx(weights)
         assert decision.target_xy == goal
     # The random cases must exercise the admissibility check, not only open space.
@@ -279,7 +294,16 @@ def test_no_admissible_sample_brakes():
     assert d.n_admissible == 0 and d.best_index == -1 and d.terms == ()
     assert d.n_samples == 55
     assert d.rejected == {"collision": 55}
-    assert d.command == pytest.approx((0.48, 0.0))
+    # Not the blind straight brake (0.48, 0.0) of old: the candidate whose braking continuation
+    # touches latest, which here is the slowest one turning hardest away from the wall.
+    from fuzzydwa.planning.window import continuation_check, sample_window
+
+    cands = np.vstack([sample_window((0.5, 0.05), robot, window), [[0.5 * 0.96, 0.05 * 0.96]]])
+    check = continuation_check(pose, cands, grid.distance, ObstacleState.empty(), robot,
+                               window, predict=False)
+    chosen = check.first_contact[np.flatnonzero(np.all(np.isclose(cands, d.command), 1))[0]]
+    assert chosen == check.first_contact.max()
+    assert d.command[0] == pytest.approx(0.48) and abs(d.command[1]) > 0.1
     ref = oracle_dwa(pose, (0.5, 0.05), grid, ObstacleState.empty(), robot, window,
                      (0.8, 0.1, 0.1), (4.5, 2.5))
     assert not any(ref.admissible)

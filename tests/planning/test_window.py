@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from braking_oracle import admissible_mask, continuation_clearance, continuation_steps
 
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning.window import (
@@ -247,29 +248,74 @@ def test_evaluate_window_admissibility_matches_braking_rule():
     np.testing.assert_allclose(batch.times, 0.1 * np.arange(1, 31))
     np.testing.assert_allclose(batch.min_clearance, np.minimum(batch.min_static,
                                                                batch.min_dynamic))
-    for i, (v, w) in enumerate(cmds):
-        j = batch.first_contact[i]
-        if j >= window.steps:
-            want = True
-        else:
-            # Distance and angle travelled before the first step that touches an obstacle.
-            dist = abs(v) * j * window.dt_s
-            ang = abs(w) * j * window.dt_s
-            want = (abs(v) <= math.sqrt(2 * dist * robot.a_v_mps2) + 1e-9
-                    and abs(w) <= math.sqrt(2 * ang * robot.a_w_radps2) + 1e-9)
-        assert bool(batch.admissible[i]) is bool(want), (i, v, w, j)
+    # Va along the motion the robot follows when it brakes (the plain reference of
+    # braking_oracle), with the obstacles predicted over the whole continuation.
+    field = grid.distance
+
+    def stat(x, y):
+        return float(field.lookup(np.array([[x, y]]))[0]) - robot.radius_m
+
+    def dyn(x, y, t):
+        xy = obstacles.position + obstacles.velocity * t
+        moved = ObstacleState(xy, obstacles.velocity, obstacles.size, obstacles.is_square,
+                              obstacles.index)
+        return float(moved.clearance(np.array([[x, y]]))[0]) - robot.radius_m
+
+    t_b = max(0.5 / robot.a_v_mps2, 0.0)
+    brake = (0.5 * (1 - window.dt_s / t_b), 0.0)
+    n = continuation_steps([*map(tuple, cmds), brake], robot.a_v_mps2, robot.a_w_radps2,
+                           window.dt_s, window.steps)
+    conts = [continuation_clearance(pose, float(v), float(w), a_v=robot.a_v_mps2,
+                                    a_w=robot.a_w_radps2, dt=window.dt_s, n=n, static=stat,
+                                    dynamic=dyn) for v, w in cmds]
+    now = (stat(*pose[:2]), dyn(*pose[:2], 0.0))
+    want = admissible_mask(conts, list(np.abs(cmds[:, 0])), now, robot.safety_margin_m,
+                           robot.margin_speed_mps)
+    np.testing.assert_array_equal(batch.admissible, want)
+    np.testing.assert_allclose(batch.continuation.min_static[:-1], [c[0] for c in conts],
+                               atol=1e-9)
     assert batch.admissible.any() and not batch.admissible.all()
 
 
-@pytest.mark.parametrize(("vel", "expected"), [
-    ((0.5, 0.2), (0.48, 0.2 - math.radians(5.0))),
-    ((0.01, -0.05), (0.0, 0.0)),
-    ((0.0, 0.0), (0.0, 0.0)),
-    ((-0.3, 0.5), (-0.28, 0.5 - math.radians(5.0))),
-])
-def test_brake_command_moves_toward_zero_by_one_step(vel, expected):
-    cmd = brake_command(vel, RobotConfig(), WindowConfig())
-    assert cmd == pytest.approx(expected)
+@pytest.mark.parametrize("vel", [(0.5, 0.2), (0.01, -0.05), (0.0, 0.0), (-0.3, 0.5),
+                                 (0.2, 0.349)])
+def test_brake_command_keeps_the_arc_and_the_limits(vel):
+    robot, window = RobotConfig(), WindowConfig()
+    v, w = brake_command(vel, robot, window)
+    dt = window.dt_s
+    # Within one step of deceleration on each axis, toward zero, never past it.
+    assert abs(v - vel[0]) <= robot.a_v_mps2 * dt + 1e-12
+    assert abs(w - vel[1]) <= robot.a_w_radps2 * dt + 1e-12
+    assert abs(v) <= abs(vel[0]) and abs(w) <= abs(vel[1])
+    assert v * vel[0] >= 0 and w * vel[1] >= 0
+    # The curvature w / v is kept, so the robot stops on the arc it was on.
+    if abs(v) > 0:
+        assert w / v == pytest.approx(vel[1] / vel[0])
+    # The limiting axis brakes at its full rate (the stop is as early as the limits allow).
+    t_stop = max(abs(vel[0]) / robot.a_v_mps2, abs(vel[1]) / robot.a_w_radps2)
+    if t_stop > dt:
+        assert max(abs(vel[0] - v) / robot.a_v_mps2,
+                   abs(vel[1] - w) / robot.a_w_radps2) == pytest.approx(dt)
+    else:
+        assert (v, w) == (0.0, 0.0)
+
+
+def test_straight_brake_of_old_would_leave_the_arc():
+    # Turning at 20 deg/s with 0.5 m/s: braking each axis at its own limit stops the turn in
+    # 0.4 s but the forward motion only after 2.5 s, a straight coast of about 0.4 m that the
+    # admissibility check never looked at. The arc-keeping brake turns all the way down.
+    robot, window = RobotConfig(), WindowConfig()
+    v, w = 0.5, robot.w_max_radps
+    heading_change = 0.0
+    while v > 0:
+        v, w = brake_command((v, w), robot, window)
+        heading_change += w * window.dt_s
+    # Kept curvature: the heading turns by (w / v) * stop distance, with the stop distance
+    # v T / 2 = 0.5 * 2.5 / 2 m (discretised: within 5 %). Braking w alone at 50 deg/s^2
+    # would turn it by w^2 / (2 a_w) = 0.07 rad only.
+    curvature = robot.w_max_radps / 0.5
+    assert heading_change == pytest.approx(curvature * 0.5 * 2.5 / 2, rel=0.05)
+    assert heading_change > 5 * robot.w_max_radps ** 2 / (2 * robot.a_w_radps2)
 
 
 def test_window_config_validation():

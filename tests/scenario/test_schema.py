@@ -9,8 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzydwa.errors import PlannerError, ScenarioError
+from fuzzydwa.config import ROBOT_PRESETS, RobotConfig
+from fuzzydwa.errors import ConfigError, PlannerError, ScenarioError
 from fuzzydwa.planning.dwa import DWAPlanner
+from fuzzydwa.planning.recovery import RecoveringPlanner
 from fuzzydwa.scenario import (
     bundled_scenarios,
     load_scenario,
@@ -81,7 +83,10 @@ def test_every_bundled_scenario_loads_and_builds():
         assert setup.world.true.shape == setup.world.known.shape
         assert float(setup.world.true.distance.lookup(np.array(setup.start_pose[:2]))) >= \
             setup.robot.radius_m
-        assert isinstance(sc.planner("dwa"), DWAPlanner)
+        # Every planner runs inside the recovery layer unless the file says otherwise.
+        planner = sc.planner("dwa")
+        assert isinstance(planner, RecoveringPlanner), name
+        assert isinstance(planner.inner, DWAPlanner)
         # The scenario's own planner (and its planner_params) builds too.
         assert sc.planner().name == sc.spec.planner
 
@@ -378,3 +383,133 @@ def test_unreachable_goal_is_refused_for_every_planner(tmp_path) -> None:
     with pytest.raises(ScenarioError, match="unreachable") as info:
         load_scenario(p).setup(0)
     assert str(info.value).startswith(f"{p}:4:")  # the goal's line
+
+
+# ---------------------------------------------------------------------------------------------
+# Robot presets
+# ---------------------------------------------------------------------------------------------
+
+ROOM = """\
+name: t
+map: {size_m: [10, 10]}
+start: {x: 1, y: 1}
+goal: {x: 8, y: 8}
+"""
+
+
+def test_robot_preset_name(tmp_path):
+    p = _write(tmp_path, ROOM + "robot: jackal\n")
+    sc = load_scenario(p)
+    assert sc.robot == ROBOT_PRESETS["jackal"]
+    setup = sc.setup()
+    assert setup.robot.v_max_mps == 2.0 and setup.robot.radius_m == 0.25
+    # The planner gets the same robot as the simulator.
+    planner = sc.planner("dwa")
+    assert planner.inner.robot == setup.robot
+
+
+def test_robot_preset_with_overrides(tmp_path):
+    p = _write(tmp_path, ROOM + "robot:\n  preset: jackal\n  safety_margin_m: 0.05\n"
+                                "  v_max_mps: 1.5\n")
+    robot = load_scenario(p).robot
+    assert robot.safety_margin_m == 0.05 and robot.v_max_mps == 1.5
+    assert robot.a_v_mps2 == 10.0 and robot.radius_m == 0.25   # the rest is the preset's
+    # Without a preset the keys override RobotConfig's defaults, as before.
+    p = _write(tmp_path, ROOM + "robot: {v_max_mps: 1.5}\n", "plain.yaml")
+    assert load_scenario(p).robot == RobotConfig(v_max_mps=1.5)
+
+
+@pytest.mark.parametrize(("robot", "needle", "key"), [
+    ("robot: jackall", "did you mean 'jackal'", "robot:"),
+    ("robot:\n  preset: jackall\n  v_max_mps: 1.0", "did you mean 'jackal'", "robot:"),
+    ("robot: 3", "preset name", "robot:"),
+    ("robot:\n  preset: jackal\n  v_max_mps: -1", "v_max_mps", "v_max_mps"),
+    ("robot:\n  preset: jackal\n  radus_m: 0.3", "did you mean 'radius_m'", "radus_m"),
+])
+def test_bad_robot_preset_names_file_and_line(tmp_path, robot, needle, key):
+    text = ROOM + robot + "\n"
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert needle in str(err), str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, key))
+    assert "\n" not in str(err)
+
+
+def test_with_robot_replaces_the_whole_robot_section(tmp_path):
+    p = _write(tmp_path, GOOD)
+    sc = load_scenario(p).with_robot(ROBOT_PRESETS["jackal"])
+    setup = sc.setup()
+    assert setup.robot == ROBOT_PRESETS["jackal"]   # not the file's radius 0.25 / v_max 0.8 mix
+    assert sc.planner("dwa").inner.robot == ROBOT_PRESETS["jackal"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Recovery settings
+# ---------------------------------------------------------------------------------------------
+
+def test_recovery_key_reaches_the_planner(tmp_path):
+    off = load_scenario(_write(tmp_path, ROOM + "recovery: {enabled: false}\n"))
+    assert off.spec.recovery == {"enabled": False}
+    assert isinstance(off.planner("dwa"), DWAPlanner)
+    tuned = load_scenario(_write(tmp_path, ROOM + "recovery:\n  stuck_time_s: 3.0\n"
+                                              "  behaviours: [wait]\n", "tuned.yaml"))
+    planner = tuned.planner("fuzzy-dwa")
+    assert isinstance(planner, RecoveringPlanner)
+    assert planner.config.stuck_time_s == 3.0 and planner.config.behaviours == ("wait",)
+    # Explicit overrides win over the file, and a planner_params entry over the top-level key.
+    assert isinstance(tuned.planner("dwa", {"recovery": {"enabled": False}}), DWAPlanner)
+    p = _write(tmp_path, ROOM + "recovery: {enabled: false}\n"
+                                "planner_params: {dwa: {recovery: {}}}\n", "mixed.yaml")
+    mixed = load_scenario(p)
+    assert isinstance(mixed.planner("dwa"), RecoveringPlanner)
+    assert not isinstance(mixed.planner("fuzzy-dwa"), RecoveringPlanner)
+
+
+@pytest.mark.parametrize(("recovery", "needle", "key"), [
+    ("recovery: {enabeld: false}", "did you mean 'enabled'", "recovery:"),
+    ("recovery:\n  enabled: false\n  stuck_tim_s: 2", "did you mean 'stuck_time_s'",
+     "stuck_tim_s"),
+    ("recovery:\n  stuck_time_s: -1", "stuck_time_s", "recovery:"),
+    ("recovery:\n  behaviours: [spin]", "spin", "recovery:"),
+    ("recovery: false", "mapping", "recovery:"),
+    ("recovery: {enabled: 'no'}", "true or false", "recovery:"),
+])
+def test_bad_recovery_key_names_file_and_line(tmp_path, recovery, needle, key):
+    text = ROOM + recovery + "\n"
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    assert needle in str(err), str(err)
+    assert "recovery" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, key))
+
+
+# ---------------------------------------------------------------------------------------------
+# Map budget
+# ---------------------------------------------------------------------------------------------
+
+def test_huge_empty_map_is_refused_before_allocation(tmp_path):
+    text = """\
+        name: t
+        map:
+          size_m: [1000000, 1000000]
+          resolution_m: 0.01
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        """
+    p = _write(tmp_path, text)
+    err = _error(p)
+    assert "map budget" in str(err) and "FUZZYDWA_MAX_MAP_CELLS" in str(err)
+    _assert_names_file_and_line(err, p, _line_of(text, "size_m"))
+
+
+def test_map_budget_comes_from_the_environment(tmp_path, monkeypatch):
+    p = _write(tmp_path, ROOM)   # 100 x 100 cells
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "9999")
+    err = _error(p)
+    assert "10,000 cells exceed the map budget of 9,999" in str(err)
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "10000")
+    load_scenario(p).setup()
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "lots")
+    with pytest.raises(ConfigError, match="positive integer") as info:
+        load_scenario(p).setup()
+    assert info.value.where == "FUZZYDWA_MAX_MAP_CELLS"

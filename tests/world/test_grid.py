@@ -399,3 +399,62 @@ def test_unknown_extension_and_bad_grid_values(tmp_path):
     with pytest.raises(MapError) as info:
         load_image(not_an_image)
     assert str(not_an_image) in str(info.value)
+
+
+# ---------------------------------------------------------------------------------------------
+# Map budget
+# ---------------------------------------------------------------------------------------------
+
+def test_check_map_cells_and_its_budget(monkeypatch):
+    from fuzzydwa.errors import ConfigError
+    from fuzzydwa.world.grid import MAX_MAP_CELLS, check_map_cells, max_map_cells
+
+    monkeypatch.delenv("FUZZYDWA_MAX_MAP_CELLS", raising=False)
+    assert max_map_cells() == MAX_MAP_CELLS == 25_000_000
+    check_map_cells(5000, 5000, "here")   # exactly the budget
+    with pytest.raises(MapError) as info:
+        check_map_cells(5000, 5001, "here")
+    assert info.value.where == "here" and "25,005,000 cells" in info.value.message
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "100")
+    assert max_map_cells() == 100
+    check_map_cells(10, 10, "here")
+    with pytest.raises(MapError):
+        check_map_cells(10, 11, "here")
+    for bad in ("0", "-5", "many"):
+        monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", bad)
+        with pytest.raises(ConfigError, match="positive integer"):
+            max_map_cells()
+
+
+def test_huge_pgm_is_refused_from_its_header(tmp_path):
+    # 6000 x 6000 pixels claimed, no pixel data: the size is all the loader may read.
+    pgm = tmp_path / "huge.pgm"
+    pgm.write_bytes(b"P5\n6000 6000\n255\n")
+    with pytest.raises(MapError, match="map budget") as info:
+        load_map(pgm)
+    assert info.value.where == str(pgm)
+    # Beyond Pillow's own limit its refusal is a MapError too (one line, no traceback).
+    bomb = tmp_path / "bomb.pgm"
+    bomb.write_bytes(b"P5\n100000 100000\n255\n")
+    with pytest.raises(MapError, match="too large"):
+        load_map(bomb)
+    yml = tmp_path / "huge.yaml"
+    yml.write_text("image: huge.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    with pytest.raises(MapError, match="map budget"):
+        load_ros_yaml(yml)
+
+
+def test_loaders_check_the_budget_before_building(tmp_path, monkeypatch):
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "99")
+    png = tmp_path / "a.png"
+    Image.fromarray(np.full((10, 10), 255, dtype=np.uint8)).save(png)
+    npy = tmp_path / "a.npy"
+    np.save(npy, np.zeros((10, 10), dtype=np.uint8))
+    movingai = tmp_path / "a.map"
+    movingai.write_text("type octile\nheight 10000\nwidth 10000\nmap\n")
+    for path in (png, npy, movingai):
+        with pytest.raises(MapError, match="map budget") as info:
+            load_map(path)
+        assert info.value.where == str(path)
+    monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "100")
+    assert load_map(png).shape == load_map(npy).shape == (10, 10)

@@ -16,13 +16,16 @@ How fuzzydwa embeds it (choices of this module):
   closed by one cell of wall along its edge (so the side walls, rows 0 and 29, continue past the
   field). The robot cannot drive around the field; it has to cross it. ``side_margin_m`` adds
   free space beside the side walls (inside the border), which opens a way around the field.
-* Robot: a disc of radius 0.25 m (:data:`JACKAL_RADIUS_M`) for the Clearpath Jackal
-  (0.508 x 0.430 m: half its length; between its inscribed 0.215 m and circumscribed 0.333 m).
-  The generator keeps a 5 x 5-cell C-space free around the reference path, so every path cell
-  has at least 0.45 - 0.075 = 0.375 m of clearance: the 0.25 m disc fits with 0.125 m to spare.
+* Robot: a disc of radius 0.25 m (:data:`JACKAL_RADIUS_M`, defined with the robot presets in
+  :mod:`fuzzydwa.config`) for the Clearpath Jackal (0.508 x 0.430 m: half its length; between
+  its inscribed 0.215 m and circumscribed 0.333 m). The generator keeps a 5 x 5-cell C-space
+  free around the reference path, so every path cell has at least 0.45 - 0.075 = 0.375 m of
+  clearance: the 0.25 m disc fits with 0.125 m to spare.
 * Start ``(-2.25, 3.0)`` facing +y (yaw 1.57), goal ``(-2.25, 13.0)``; success within 1 m of the
-  goal with no collision within 100 s. The speed limits are the paper's robot (1 m/s, 20 deg/s),
-  not a Jackal's 2 m/s; since BARN's optimal time assumes 2 m/s, the best reachable score is 0.5.
+  goal with no collision within 100 s. By default the speed limits are the paper's robot
+  (1 m/s, 20 deg/s), not a Jackal's 2 m/s; since BARN's optimal time assumes 2 m/s, the best
+  reachable score is 0.5. The ``jackal`` robot preset (``robot: jackal`` in a source,
+  ``--robot jackal``) has the Jackal's limits.
 * Score per run: ``success * t_opt / clip(t, 2 t_opt, 8 t_opt)``, ``t_opt`` = length of the
   polyline start -> reference path cell centres -> goal, over 2 m/s.
 """
@@ -37,8 +40,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.config import JACKAL_RADIUS_M
 from fuzzydwa.errors import MapError
-from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.grid import OccupancyGrid, check_map_cells
 
 __all__ = [
     "BARN_CELL_M",
@@ -73,8 +77,6 @@ BARN_GOAL_TOLERANCE_M = 1.0
 """Success radius around the goal (m)."""
 BARN_REFERENCE_SPEED_MPS = 2.0
 """Speed the optimal time assumes (m/s)."""
-JACKAL_RADIUS_M = 0.25
-"""Disc radius standing for the Jackal's 0.508 x 0.430 m footprint (m)."""
 
 _WORLD_RE = re.compile(r"^world_(\d+)\.npy$")
 
@@ -138,12 +140,13 @@ def load_barn_world(directory: str | Path, number: int) -> BarnWorld:
     if not ppath.is_file():
         raise MapError(f"BARN reference path of world {number} not found", str(ppath))
     try:
-        arr = np.load(wpath, allow_pickle=False)
+        arr = np.load(wpath, allow_pickle=False, mmap_mode="r")  # the shape, before reading
         cells = np.load(ppath, allow_pickle=False)
     except (OSError, ValueError) as exc:
         raise MapError(f"cannot read numpy array: {exc}", str(wpath)) from None
     if arr.ndim != 2 or arr.shape[0] < 3 or arr.shape[1] < 3:
         raise MapError(f"a BARN world is a 2-D array, got shape {arr.shape}", str(wpath))
+    check_map_cells(arr.shape[0], arr.shape[1], str(wpath))
     cells = np.asarray(cells)
     if cells.ndim != 2 or cells.shape[1] != 2 or len(cells) < 1 or cells.dtype.kind not in "iu":
         raise MapError(f"a BARN path is an (n, 2) integer array, got {cells.dtype} "

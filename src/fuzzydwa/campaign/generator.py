@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from fuzzydwa.errors import ScenarioError
-from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.grid import OccupancyGrid, check_map_cells
 from fuzzydwa.world.obstacles import (
     BackAndForth,
     ConstantVelocity,
@@ -31,6 +31,7 @@ from fuzzydwa.world.obstacles import (
 
 __all__ = [
     "StaticLayout",
+    "grid_cells",
     "generate_static",
     "free_components",
     "sample_start_goal",
@@ -59,6 +60,12 @@ class StaticLayout:
     n_unknown: int
 
 
+def grid_cells(size_m: tuple[float, float], resolution_m: float) -> tuple[int, int]:
+    """``(width, height)`` in cells of a generated map (at least 4 x 4)."""
+    return (max(4, int(round(size_m[0] / resolution_m))),
+            max(4, int(round(size_m[1] / resolution_m))))
+
+
 def generate_static(rng: np.random.Generator, *, size_m: tuple[float, float] = (20.0, 20.0),
                     resolution_m: float = 0.1, density: float = 0.1,
                     obstacle_size_m: tuple[float, float] = (0.3, 1.2),
@@ -75,9 +82,13 @@ def generate_static(rng: np.random.Generator, *, size_m: tuple[float, float] = (
         unknown_fraction: each obstacle is unknown to the robot with this probability.
         border: one cell of wall round the map.
         source: name for messages.
+
+    Raises:
+        MapError: the map would need more cells than the budget
+            (:func:`fuzzydwa.world.grid.check_map_cells`).
     """
-    w = max(4, int(round(size_m[0] / resolution_m)))
-    h = max(4, int(round(size_m[1] / resolution_m)))
+    w, h = grid_cells(size_m, resolution_m)
+    check_map_cells(w, h, source)
     owner = np.full((h, w), -1, dtype=np.int64)
     xs = (np.arange(w) + 0.5) * resolution_m
     ys = (np.arange(h) + 0.5) * resolution_m

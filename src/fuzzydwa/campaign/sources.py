@@ -25,6 +25,7 @@ keys of that kind's campaign entry (a comma makes a list: ``size_m=10,10``).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Callable, Mapping
@@ -55,7 +56,7 @@ from fuzzydwa.campaign.spec import (
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import MapError, ScenarioError
 from fuzzydwa.planning.base import Planner, make_planner
-from fuzzydwa.scenario.build import ScenarioLike, make_config
+from fuzzydwa.scenario.build import ScenarioLike, make_config, make_robot, with_robot
 from fuzzydwa.scenario.schema import _format_error
 from fuzzydwa.sim.simulator import SimSetup
 from fuzzydwa.world.grid import OccupancyGrid, load_map
@@ -132,8 +133,24 @@ class SourceScenario:
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
-        """The planner ``name`` (default: :data:`DEFAULT_PLANNER`) with ``overrides``."""
-        return make_planner(name or DEFAULT_PLANNER, self.robot, self.window, overrides)
+        """The planner ``name`` (default: :data:`DEFAULT_PLANNER`) with ``overrides``.
+
+        The planner runs inside the recovery layer with its default settings unless
+        ``overrides`` has a ``recovery`` entry of its own (``{"enabled": False}``: the bare
+        planner; a campaign's ``recovery`` key arrives this way).
+        """
+        params: dict[str, Any] = {"recovery": {}, **(overrides or {})}
+        return make_planner(name or DEFAULT_PLANNER, self.robot, self.window, params)
+
+    def with_robot(self, robot: RobotConfig) -> SourceScenario:
+        """A copy of this scenario with ``robot`` (setups and planners alike)."""
+        out = copy.copy(self)
+        out._robot = robot
+        out._forget_robot()
+        return out
+
+    def _forget_robot(self) -> None:
+        """Drop what was cached for the old robot (subclasses that cache such things)."""
 
     def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
         """Source-specific metrics of a finished run (none here)."""
@@ -174,6 +191,9 @@ class GridScenario(SourceScenario):
         self._salt = salt
         self._grids: tuple[OccupancyGrid, OccupancyGrid] | None = None
         self._labels: NDArray[np.int32] | None = None
+
+    def _forget_robot(self) -> None:
+        self._labels = None  # the free components depend on the robot radius
 
     @property
     def grids(self) -> tuple[OccupancyGrid, OccupancyGrid]:
@@ -264,7 +284,7 @@ class BarnScenario(SourceScenario):
 
 
 class _TimeLimited:
-    """A scenario whose setups get another time limit."""
+    """A scenario whose setups get another time limit (planners: the inner scenario's)."""
 
     def __init__(self, inner: ScenarioLike, time_limit_s: float) -> None:
         self._inner = inner
@@ -287,7 +307,13 @@ class _TimeLimited:
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
+        # The inner scenario (a file or a bundled one) adds its ``recovery`` settings (on by
+        # default) under ``overrides``.
         return self._inner.planner(name, overrides)
+
+    def with_robot(self, robot: RobotConfig) -> _TimeLimited:
+        """This scenario with ``robot`` (see :func:`fuzzydwa.scenario.build.with_robot`)."""
+        return _TimeLimited(with_robot(self._inner, robot), self._limit)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -319,7 +345,11 @@ def _resolve(base_dir: Path, text: str) -> Path:
 
 def _configs(spec: Any, where: str, **window_defaults: Any
              ) -> tuple[RobotConfig, WindowConfig, SensorConfig]:
-    robot = make_config(RobotConfig, {"radius_m": spec.radius_m, **spec.robot}, f"{where}: robot")
+    # The entry's own radius_m (default or set) applies to a robot without preset; with a
+    # preset only when the entry sets it; robot.radius_m wins over both.
+    base = {"radius_m": spec.radius_m} \
+        if "preset" not in spec.robot or "radius_m" in spec.model_fields_set else {}
+    robot = make_robot(spec.robot, f"{where}: robot", base=base)
     window = make_config(WindowConfig, {**window_defaults, **spec.window}, f"{where}: window")
     sensor = make_config(SensorConfig, dict(spec.sensor), f"{where}: sensor")
     return robot, window, sensor

@@ -8,16 +8,22 @@ mean" suggestion, and every error names the file and the line)::
     seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2) or an inclusive "A-B[:STEP]"
     time_limit_s: 30                  # optional: for sources that set none (s)
     chunk_target_s: 1.0               # wall seconds of work per task sent to a worker
+    recovery: {enabled: false}        # optional: recovery settings for every planner
     planners:
       - fuzzy-dwa                                         # a registered planner name
       - {name: dwa, label: dwa-matlab, params: {weights: [0.05, 0.2, 0.1]}}
       - {name: dwa, label: dwa-w, grid: {weights: [[0.8, 0.1, 0.1], [0.2, 0.2, 0.1]]}}
     sources:
       - {type: scenario, refs: [open-field, ../scenarios/mine.yaml]}
-      - {type: barn, dir: ../../../shared/data/barn, worlds: "0-10:2"}
+      - {type: barn, dir: ../../../shared/data/barn, worlds: "0-10:2", robot: jackal}
       - {type: random, worlds: 3, size_m: [10, 10], density: 0.1, dynamic: 2}
       - {type: ros, maps: [../../../shared/data/ros_maps/turtlebot3_world/map.yaml]}
       - {type: movingai, maps: [arena.map], max_separation_m: 15}
+
+A source's ``robot`` may name a robot preset (``robot: jackal``, see
+:class:`_ConfigFields`). Every planner runs inside the recovery layer
+(:mod:`fuzzydwa.planning.recovery`) unless the campaign's ``recovery`` or a planner entry's
+``params: {recovery: ...}`` says ``enabled: false``.
 
 Relative paths are resolved against the campaign file's directory. A source's own
 ``time_limit_s`` wins over the campaign's, which wins over the kind's default (BARN 100 s, random
@@ -39,8 +45,14 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from fuzzydwa.errors import FuzzyDWAError, PlannerError
-from fuzzydwa.scenario.schema import _format_error, _Strict, read_yaml
+from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError
+from fuzzydwa.scenario.schema import (
+    RecoverySection,
+    RobotSection,
+    _format_error,
+    _Strict,
+    read_yaml,
+)
 from fuzzydwa.scenario.schema import line_of as _line_of
 
 __all__ = [
@@ -198,9 +210,16 @@ class ScenarioSourceSpec(_SourceBase):
 
 
 class _ConfigFields(_SourceBase):
-    """Robot, window and sensor overrides (RobotConfig, WindowConfig, SensorConfig fields)."""
+    """Robot, window and sensor overrides (RobotConfig, WindowConfig, SensorConfig fields).
 
-    robot: dict[str, Any] = {}
+    ``robot`` is a mapping of RobotConfig fields, a preset name (``robot: jackal``, see
+    :data:`fuzzydwa.config.ROBOT_PRESETS`) or a preset with overrides (``robot: {preset:
+    jackal, safety_margin_m: 0.05}``). The robot's radius is, in order of precedence: the
+    entry's ``robot.radius_m``; the entry's own ``radius_m`` when the file sets it; the preset's;
+    the ``radius_m`` default of the source kind.
+    """
+
+    robot: RobotSection = {}
     window: dict[str, Any] = {}
     sensor: dict[str, Any] = {}
 
@@ -253,6 +272,14 @@ class RandomSourceSpec(_ConfigFields, DynamicFields):
         if min(self.size_m) < 4 * self.resolution_m:
             raise ValueError(f"size_m {list(self.size_m)} is too small for resolution "
                              f"{self.resolution_m}")
+        from fuzzydwa.campaign.generator import grid_cells  # lazy: keeps parsing light
+        from fuzzydwa.world.grid import check_map_cells
+
+        try:
+            check_map_cells(*grid_cells(self.size_m, self.resolution_m), "size_m")
+        except MapError as exc:
+            raise ValueError(f"size_m {list(self.size_m)} at resolution_m "
+                             f"{self.resolution_m:g}: {exc.message}") from None
         return self
 
 
@@ -370,7 +397,13 @@ def _compact(v: Any) -> str:
 
 
 class CampaignSpec(_Strict):
-    """A whole campaign file (see the module docstring)."""
+    """A whole campaign file (see the module docstring).
+
+    ``recovery`` (RecoveryConfig fields, e.g. ``{enabled: false}``) applies to every planner
+    whose entry's ``params`` (or ``grid``) has no ``recovery`` of its own; it becomes part of
+    each such variant's parameters, so of its ``param_hash``. Empty (the default), every planner
+    runs with the recovery layer's defaults (on).
+    """
 
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.\-]+$")]
     description: str = ""
@@ -378,6 +411,7 @@ class CampaignSpec(_Strict):
     time_limit_s: Positive | None = None
     chunk_target_s: Positive = 1.0
     max_chunk: Annotated[int, Field(ge=1, le=10_000)] = 64
+    recovery: RecoverySection = {}
     planners: list[PlannerEntry] = Field(min_length=1)
     sources: list[SourceSpec] = Field(min_length=1)
 
@@ -413,6 +447,8 @@ class CampaignSpec(_Strict):
             keys = list(entry.grid)
             for combo in itertools.product(*(entry.grid[k] for k in keys)):
                 params = {**entry.params, **dict(zip(keys, combo, strict=True))}
+                if self.recovery and "recovery" not in params:
+                    params["recovery"] = dict(self.recovery)
                 label = base if not keys else base + "[" + ",".join(
                     f"{k}={_compact(v)}" for k, v in zip(keys, combo, strict=True)) + "]"
                 out.append(PlannerVariant(label, entry.name, params,

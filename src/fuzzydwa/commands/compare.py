@@ -51,22 +51,30 @@ def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
 @click.option("--animate", is_flag=True, help="Also write a GIF per planner (needs --out).")
 @click.option("--weights", "weights", multiple=True, metavar="PLANNER=A,B,G",
               help="Fixed weights for one planner, e.g. dwa=0.05,0.2,0.1 (repeatable).")
+@click.option("--robot", "robot_name", default=None, metavar="NAME",
+              help="Robot preset (paper, jackal) replacing the scenario's whole robot: nothing "
+                   "of the file's robot section is kept.")
+@click.option("--no-recovery", is_flag=True,
+              help="Run every planner bare, without the stuck-detection and recovery layer.")
 @click.option("--figures/--no-figures", default=True, show_default=True,
               help="Render figures into DIR (tables and report.html are always written).")
 @click.option("--progress/--no-progress", default=True, show_default=True,
               help="Show a progress bar on stderr.")
 def compare_command(scenario: str, planners: str | None, seeds: int, out_dir: Path | None,
-                    animate: bool, weights: tuple[str, ...], figures: bool,
-                    progress: bool) -> None:
+                    animate: bool, weights: tuple[str, ...], robot_name: str | None,
+                    no_recovery: bool, figures: bool, progress: bool) -> None:
     """Compare planners on SCENARIO (a bundled name or a YAML path) over several seeds."""
+    from fuzzydwa.cli import recovery_option, robot_option
     from fuzzydwa.experiments.compare import TABLE_COLUMNS, compare
 
     if animate and out_dir is None:
         raise click.UsageError("--animate needs --out DIR")
     if animate and not figures:
         raise click.UsageError("--animate cannot be combined with --no-figures")
+    robot = robot_option(robot_name)
     result = compare(scenario, planners, seeds, out_dir=out_dir, animate=animate,
                      progress=progress, planner_params=parse_planner_weights(weights),
+                     common_params=recovery_option(no_recovery), robot=robot,
                      figures=figures)
     console = Console()
     table = Table(title=f"{result.scenario.name}: mean ± std over {len(result.seeds)} seed(s)")

@@ -38,10 +38,11 @@ from typing import Any
 
 import numpy as np
 
+from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.experiments.verdict import SUBJECT, Verdict, compute_verdict
-from fuzzydwa.scenario.build import Scenario, load_scenario
+from fuzzydwa.scenario.build import Scenario, load_scenario, with_robot
 from fuzzydwa.sim.episode import METRIC_KEYS, Episode
 
 __all__ = [
@@ -299,6 +300,7 @@ def compare(scenario: str | Path | Scenario, planners: Sequence[str] | str | Non
             seeds: int | Sequence[int] = 5, *, out_dir: str | Path | None = None,
             animate: bool = False, progress: bool = True,
             planner_params: Mapping[str, Mapping[str, Any]] | None = None,
+            common_params: Mapping[str, Any] | None = None, robot: RobotConfig | None = None,
             subject: str = SUBJECT, figures: bool = True) -> CompareResult:
     """Run every planner on every seed of ``scenario`` and judge the paper's claims.
 
@@ -312,6 +314,11 @@ def compare(scenario: str | Path | Scenario, planners: Sequence[str] | str | Non
         progress: show a progress bar on stderr.
         planner_params: per-planner parameter overrides, e.g. ``{"dwa": {"weights": (0.05,
             0.2, 0.1)}}``, on top of the scenario's ``planner_params``.
+        common_params: parameter overrides for every planner, under ``planner_params``
+            (``{"recovery": {"enabled": False}}`` runs every planner without the recovery
+            layer).
+        robot: replaces the scenario's whole robot (e.g. a preset of
+            :data:`fuzzydwa.config.ROBOT_PRESETS`).
         subject: the planner the claims are about (the paper's ``fuzzy-dwa``).
         figures: render figures (and GIFs) when writing; tables, summaries and the report are
             always written.
@@ -325,6 +332,7 @@ def compare(scenario: str | Path | Scenario, planners: Sequence[str] | str | Non
         ConfigError: invalid seeds, or ``animate`` without ``out_dir``.
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    sc = with_robot(sc, robot)
     names = _planner_list(planners)
     seed_list = _seed_list(seeds)
     params = {k: dict(v) for k, v in (planner_params or {}).items()}
@@ -332,6 +340,8 @@ def compare(scenario: str | Path | Scenario, planners: Sequence[str] | str | Non
         if k not in names:
             raise PlannerError(f"parameters given for '{k}', which is not among the planners "
                                f"({', '.join(names)})", "planner_params")
+    if common_params:
+        params = {n: {**common_params, **params.get(n, {})} for n in names}
     if animate and out_dir is None:
         raise ConfigError("animate needs an output directory", "animate")
     for name in names:  # fail fast on unknown names and invalid parameters

@@ -172,16 +172,22 @@ def _setup_section(result: CompareResult) -> str:
     size = f"{m.size_m[0]:g} m × {m.size_m[1]:g} m" if m.size_m else f"file {m.file}"
     params = []
     for p in result.planners:
-        merged = dict(spec.planner_params.get(p, {}))
+        merged = {"recovery": dict(spec.recovery)} if spec.recovery else {}
+        merged.update(spec.planner_params.get(p, {}))
         merged.update(result.planner_params.get(p, {}))
         txt = ", ".join(f"{k}={v}" for k, v in merged.items()) or "defaults"
         params.append(f"<li><code>{_e(p)}</code>: {_e(txt)}</li>")
     r = spec.randomize
+    rb = sc.robot
+    robot = (f"robot: disc of radius {rb.radius_m:g} m, v in [{rb.v_min_mps:g}, {rb.v_max_mps:g}]"
+             f" m/s, |ω| ≤ {rb.w_max_radps:g} rad/s, accelerations {rb.a_v_mps2:g} m/s² and "
+             f"{rb.a_w_radps2:g} rad/s²")
     return (
         f"<p>Scenario <code>{_e(sc.name)}</code> ({_e(sc.source)}): {_e(spec.description)}</p>"
         f"<ul><li>map {_e(size)} at {m.resolution_m:g} m/cell; start ({spec.start.x:g}, "
         f"{spec.start.y:g}), goal ({spec.goal.x:g}, {spec.goal.y:g}); time limit "
         f"{spec.time_limit_s:g} s</li>"
+        f"<li>{_e(robot)}</li>"
         f"<li>{len(ob.static)} known static, {len(ob.new)} new static, {len(ob.dynamic)} moving "
         f"obstacle(s)</li>"
         f"<li>per seed: start moved by up to {r.start_jitter_m:g} m, heading by up to "

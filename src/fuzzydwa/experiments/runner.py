@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from fuzzydwa.scenario.build import ScenarioLike, load_scenario
+from fuzzydwa.config import RobotConfig
+from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_robot
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import Simulator
 
@@ -14,7 +15,8 @@ __all__ = ["run_episode"]
 
 def run_episode(scenario: str | Path | ScenarioLike, planner: str | None = None,
                 seed: int | None = None, *, weights: tuple[float, float, float] | None = None,
-                params: dict[str, Any] | None = None, record_obstacles: bool = True) -> Episode:
+                params: dict[str, Any] | None = None, robot: RobotConfig | None = None,
+                record_obstacles: bool = True) -> Episode:
     """Simulate one episode.
 
     Args:
@@ -23,12 +25,16 @@ def run_episode(scenario: str | Path | ScenarioLike, planner: str | None = None,
         planner: planner name (the scenario's when None).
         seed: episode seed (the scenario's when None).
         weights: fixed ``(alpha, beta, gamma)`` override (for planners with fixed weights).
-        params: other planner parameters, overriding the scenario's.
+        params: other planner parameters, overriding the scenario's (``{"recovery":
+            {"enabled": False}}`` runs the bare planner, without the recovery layer).
+        robot: replaces the scenario's whole robot (setup and planner; e.g. a preset of
+            :data:`fuzzydwa.config.ROBOT_PRESETS`).
         record_obstacles: keep moving-obstacle positions per cycle (for plots and animations).
     """
     # Anything with ``setup`` and ``planner`` (a Scenario, or a campaign source's scenario such
     # as a BARN world) runs the same way.
     sc: ScenarioLike = load_scenario(scenario) if isinstance(scenario, str | Path) else scenario
+    sc = with_robot(sc, robot)
     overrides = dict(params or {})
     if weights is not None:
         overrides["weights"] = weights

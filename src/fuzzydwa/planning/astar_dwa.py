@@ -41,7 +41,7 @@ class AStarDWAPlanner(DWAPlanner):
         super().__init__(robot=robot, window=window, weights=weights,
                          predict_obstacles=predict_obstacles)
         self.follower = RouteFollower(self._follower_config(replan, inflation_margin_m),
-                                      robot.radius_m)
+                                      robot.radius_m, robot.safety_margin_m)
 
     def _follower_config(self, replan: bool, margin: float) -> FollowerConfig:
         return FollowerConfig(subgoal_radius_m=self.window.subgoal_radius_m,
@@ -62,6 +62,13 @@ class AStarDWAPlanner(DWAPlanner):
     def subgoals(self) -> FloatArray | None:
         """The key sub-goals in use."""
         return self.follower.subgoals
+
+    def replan_route(self, obs: Observation, margin_m: float) -> bool:
+        """Replan the global path from the robot with A* inflated by radius + ``margin_m``.
+
+        The recovery layer's ``replan`` behaviour; True when a route was found.
+        """
+        return self.follower.replan(obs.known_grid, (obs.pose[0], obs.pose[1]), margin_m)
 
     def target(self, obs: Observation) -> tuple[float, float]:
         """The current key sub-goal (after replanning if new obstacles block the path)."""

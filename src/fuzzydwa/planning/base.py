@@ -128,6 +128,11 @@ class Decision:
         rejected: samples rejected, per reason.
         best_index: index of the chosen sample, or -1.
         info: planner-specific scalars for records (e.g. fuzzy inputs).
+        mode: what produced the command: ``"nominal"`` (the planner) or a recovery behaviour
+            (``"rotate"``, ``"backup"``, ``"replan"``, ``"wait"``; see
+            :mod:`fuzzydwa.planning.recovery`).
+        reverse_mps: largest reverse speed this command may use (m/s); 0 outside a back-up
+            recovery, so the simulator keeps the robot's own ``v_min_mps`` then.
     """
 
     command: tuple[float, float]
@@ -140,6 +145,8 @@ class Decision:
     rejected: Mapping[str, int] = field(default_factory=dict)
     best_index: int = -1
     info: Mapping[str, float] = field(default_factory=dict)
+    mode: str = "nominal"
+    reverse_mps: float = 0.0
 
 
 class Planner(Protocol):
@@ -197,13 +204,24 @@ def make_planner(name: str, robot: RobotConfig, window: WindowConfig,
         PlannerError: unknown name (with a suggestion) or invalid parameters.
     """
     _load_builtin()
+    params = dict(params or {})
+    # The recovery layer wraps any planner (see fuzzydwa.planning.recovery); it is on unless
+    # the parameters say ``recovery: {enabled: false}`` (or ``recovery: false``).
+    from fuzzydwa.planning.recovery import recovery_config, with_recovery
+
+    recovery = recovery_config(params.pop("recovery", None)) if "recovery" in params else None
+    planner = _make_bare(name, robot, window, params)
+    return with_recovery(planner, recovery) if recovery is not None else planner
+
+
+def _make_bare(name: str, robot: RobotConfig, window: WindowConfig,
+               params: dict[str, Any]) -> Planner:
     if name not in PLANNERS:
         close = difflib.get_close_matches(name, PLANNERS, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         raise PlannerError(f"unknown planner '{name}' (known: {', '.join(sorted(PLANNERS))})"
                            f"{hint}", "planner")
     factory = PLANNERS[name]
-    params = dict(params or {})
     accepted = inspect.signature(factory).parameters
     for key in params:
         if key not in accepted:

@@ -20,7 +20,7 @@ from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning import critics
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem, register_planner
 from fuzzydwa.planning.scoring import score
-from fuzzydwa.planning.window import RolloutBatch, brake_command, evaluate_window
+from fuzzydwa.planning.window import RolloutBatch, evaluate_window, fallback_command
 
 __all__ = ["DWAPlanner", "validate_weights"]
 
@@ -118,13 +118,12 @@ class DWAPlanner:
         target = self.target(obs)
         weights, info = self.weights_for(obs, target)
         terms = self.terms(obs, batch, target)
-        best, _, breakdown = score(terms, weights, batch.admissible)
-        n_bad = int(len(batch) - batch.admissible.sum())
-        rejected = {"collision": n_bad} if n_bad else {}
+        best, _, breakdown = score(terms, weights, batch.admissible, batch.margin_factor)
+        rejected = dict(batch.rejected)
+        n_ok = int(batch.admissible.sum())
         if best < 0:
-            return Decision(brake_command(obs.velocity, self.robot, self.window),
-                            PlanStatus.NO_ADMISSIBLE, target, weights, (), len(batch), 0,
-                            rejected, -1, info)
+            return Decision(fallback_command(batch), PlanStatus.NO_ADMISSIBLE, target, weights,
+                            (), len(batch), 0, rejected, -1, info)
         cmd = batch.commands[best]
         return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
-                        breakdown, len(batch), len(batch) - n_bad, rejected, best, info)
+                        breakdown, len(batch), n_ok, rejected, best, info)

@@ -52,9 +52,11 @@ class FollowerConfig:
 class RouteFollower:
     """Holds the global path, the key sub-goals and the index of the current one."""
 
-    def __init__(self, config: FollowerConfig, radius_m: float) -> None:
+    def __init__(self, config: FollowerConfig, radius_m: float, margin_m: float = 0.0) -> None:
         self.config = config
         self.radius_m = radius_m
+        self.margin_m = float(margin_m)
+        self.inflation_m = radius_m
         self.path: FloatArray | None = None
         self.subgoals: FloatArray | None = None
         self.replans = 0
@@ -66,12 +68,24 @@ class RouteFollower:
         self._goal: tuple[float, float] = (0.0, 0.0)
 
     # -- planning ---------------------------------------------------------------------------
-    def _plan(self, grid: OccupancyGrid, start: tuple[float, float]) -> WorldPath:
+    def inflations(self) -> list[float]:
+        """A* inflations tried in turn, widest first (m).
+
+        Radius + the route margin; radius + the robot's safety margin and + half of it (when
+        the route margin closes every way); the radius; half the radius (a start or goal
+        near a wall).
+        """
         r = self.radius_m
+        m = self.margin_m
+        out = [r + self.config.inflation_margin_m, r + m, r + 0.5 * m, r, 0.5 * r]
+        return sorted({round(x, 9) for x in out if x > 0}, reverse=True)
+
+    def _plan(self, grid: OccupancyGrid, start: tuple[float, float]) -> WorldPath:
         result: WorldPath | None = None
-        for inflate in (r + self.config.inflation_margin_m, r, 0.5 * r):
+        for inflate in self.inflations():
             result = plan_path(grid, start, self._goal, inflate_m=inflate)
             if result.found:
+                self.inflation_m = inflate
                 return result
         assert result is not None
         return result
@@ -79,7 +93,9 @@ class RouteFollower:
     def _set_path(self, path: WorldPath, grid: OccupancyGrid) -> None:
         pts = np.asarray(path.points, dtype=float)
         self.path = pts
-        self.subgoals = key_subgoals(pts, grid, inflate_m=self.radius_m)
+        # Shortcuts between key sub-goals keep the clearance the path was planned with (at
+        # least the footprint), so the local planner is not led along the walls.
+        self.subgoals = key_subgoals(pts, grid, inflate_m=max(self.inflation_m, self.radius_m))
         self._tracker = PathTracker(pts)
         self._sub_s = np.array([self._tracker.project(p)[0] for p in self.subgoals])
         self._index = 0
@@ -120,6 +136,24 @@ class RouteFollower:
         if not path.found:
             log.info("replanning failed (%s); keeping the old route", path.status.value)
             return False
+        self._set_path(path, grid)
+        self.replans += 1
+        return True
+
+    def replan(self, grid: OccupancyGrid, xy: tuple[float, float], margin_m: float) -> bool:
+        """Plan the route again from ``xy`` with A* inflated by radius + ``margin_m``.
+
+        Used by the recovery layer when the robot is stuck: a wider inflation routes around a
+        passage the robot cannot get through, a narrower one opens one the default closed.
+        Returns whether a route was found (the old one is kept otherwise).
+        """
+        if self.path is None:
+            return False
+        inflate = self.radius_m + float(margin_m)
+        path = plan_path(grid, xy, self._goal, inflate_m=inflate)
+        if not path.found:
+            return False
+        self.inflation_m = inflate
         self._set_path(path, grid)
         self.replans += 1
         return True

@@ -27,13 +27,16 @@ def normalise(raw: FloatArray, admissible: NDArray[np.bool_]) -> FloatArray:
 
 
 def score(terms: Mapping[str, FloatArray], weights: Sequence[float],
-          admissible: NDArray[np.bool_]) -> tuple[int, FloatArray, tuple[TermScore, ...]]:
-    """``G = sum_i w_i * normalise(term_i)``; the admissible argmax and its per-term breakdown.
+          admissible: NDArray[np.bool_], scale: FloatArray | None = None
+          ) -> tuple[int, FloatArray, tuple[TermScore, ...]]:
+    """``G = scale * sum_i w_i * normalise(term_i)``; the admissible argmax and its breakdown.
 
     Args:
         terms: raw ``(B,)`` values, larger is better, in the order the weights apply.
         weights: one weight per term.
         admissible: ``(B,)`` mask; inadmissible samples cannot be chosen.
+        scale: optional ``(B,)`` factor in [0, 1] on each sample's total (the safety-margin
+            penalty, :attr:`~fuzzydwa.planning.window.RolloutBatch.margin_factor`).
 
     Returns:
         ``(best_index, total, breakdown)``; ``best_index`` is -1 when nothing is admissible.
@@ -51,6 +54,8 @@ def score(terms: Mapping[str, FloatArray], weights: Sequence[float],
         total += w * n
     if not admissible.any():
         return -1, np.full(b, -np.inf), ()
+    if scale is not None:
+        total = total * scale
     masked = np.where(admissible, total, -np.inf)
     best = int(np.argmax(masked))
     breakdown = tuple(TermScore(name, float(terms[name][best]), float(n[best]), float(w))

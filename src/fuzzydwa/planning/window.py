@@ -28,7 +28,12 @@ from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["sample_window", "rollout", "RolloutBatch", "clearance_along", "evaluate_window",
-           "brake_command"]
+           "brake_command", "continuation_check", "ContinuationCheck", "fallback_command",
+           "current_clearance", "CONTACT_TOLERANCE_M"]
+
+CONTACT_TOLERANCE_M = 1e-6
+"""Slack of the "does not reduce clearance" rule: a motion that keeps the footprint's clearance
+within this of the clearance it has now counts as not coming closer (m)."""
 
 FloatArray = NDArray[np.float64]
 
@@ -156,7 +161,17 @@ class RolloutBatch:
         min_static: ``(B,)`` smallest footprint clearance to the static map along the rollout (m).
         min_dynamic: ``(B,)`` smallest footprint clearance to moving obstacles (m; inf if none).
         first_contact: ``(B,)`` first step whose footprint touches an obstacle (T if none).
-        admissible: ``(B,)`` Va: the robot can brake to a stop before the first contact.
+        admissible: ``(B,)`` Va: the robot can brake to a stop, on the arc, without contact
+            (see :func:`evaluate_window` for the tiers).
+        continuation: clearance along each candidate's braking continuation; ``B + 1`` rows,
+            the last one is :attr:`brake`.
+        tier: ``"clear"`` (some admissible sample keeps the safety margin), ``"margin"``
+            (all enter it, at capped speed) or ``"none"``.
+        rejected: samples rejected, per reason (``collision``: the continuation touches;
+            ``margin``: it enters the safety margin too fast).
+        brake: the arc-keeping brake command from the current velocity.
+        brake_ok: whether braking keeps out of contact.
+        margin_m: the robot's safety margin (m).
     """
 
     commands: FloatArray
@@ -166,11 +181,32 @@ class RolloutBatch:
     min_dynamic: FloatArray
     first_contact: NDArray[np.int64]
     admissible: NDArray[np.bool_]
+    continuation: ContinuationCheck
+    tier: str
+    rejected: dict[str, int]
+    brake: tuple[float, float]
+    brake_ok: bool
+    margin_m: float = 0.0
 
     @property
     def min_clearance(self) -> FloatArray:
         """``(B,)`` smallest clearance to anything along the rollout (m)."""
         return np.minimum(self.min_static, self.min_dynamic)
+
+    @property
+    def margin_factor(self) -> FloatArray:
+        """``(B,)`` penalty of the safety margin on each sample's score, in (0, 1].
+
+        1 for a sample whose braking continuation keeps the margin; inside it, the share of
+        the margin it keeps (``clearance / margin``, at least 0.05), so among motions into the
+        margin the planner prefers those that stay farthest from contact. Like a costmap's
+        inflation cost, it shapes the choice without closing a narrow passage.
+        """
+        margin = self.margin_m
+        if margin <= 0:
+            return np.ones(len(self))
+        c = self.continuation.min_clearance[:-1]
+        return np.asarray(np.clip(c / margin, 0.05, 1.0))
 
     def __len__(self) -> int:
         return int(self.commands.shape[0])
@@ -205,12 +241,17 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
                     window: WindowConfig, *, predict: bool,
                     commands: FloatArray | None = None,
                     dynamic_margin_m: float = 0.0) -> RolloutBatch:
-    """Sample the window, roll out, check clearance and apply the braking admissibility Va.
+    """Sample the window, roll out, check clearance and the braking admissibility Va.
 
-    Va (the paper's equation 5): a sample is admissible when
-    ``v <= sqrt(2 * dist(v, w) * a_v)`` and ``|w| <= sqrt(2 * ang(v, w) * a_w)``, where dist and
-    ang are the distance and angle travelled before the first step that touches an obstacle
-    (infinite when the whole rollout is free).
+    Va, the promise of Fox et al. (and the paper's equation 5) that the robot can stop before
+    the obstacle, is checked along the motion the robot really follows when it brakes: the
+    sample's command for one cycle, then braking that keeps the arc
+    (:func:`continuation_check`). A sample is admissible when that continuation keeps out of
+    contact, where "contact" is two-tiered (:func:`_tiers`): first outside the robot's
+    ``safety_margin_m``; when no sample manages that, outside the footprint itself, at no more
+    than ``margin_speed_mps``. A motion that does not bring the footprint closer than it is now
+    (turning in place, moving away) stays admissible when the robot is already inside the
+    margin or touching, so contact is never a trap.
     """
     if commands is None:
         commands = sample_window(velocity, robot, window)
@@ -220,23 +261,218 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
     times = dt * np.arange(1, steps + 1, dtype=float)
     ms, md, first = clearance_along(rolls, field, obstacles, times, robot.radius_m,
                                     predict=predict, dynamic_margin_m=dynamic_margin_m)
-    t_free = np.where(first >= steps, np.inf, first * dt)
-    v = np.abs(commands[:, 0])
-    w = np.abs(commands[:, 1])
-    with np.errstate(invalid="ignore"):
-        ok_v = v * v <= 2.0 * v * t_free * robot.a_v_mps2 + 1e-12
-        ok_w = w * w <= 2.0 * w * t_free * robot.a_w_radps2 + 1e-12
-    ok_v |= v == 0
-    ok_w |= w == 0
-    return RolloutBatch(commands, rolls, times, ms, md, first, ok_v & ok_w)
+    brake = brake_command(velocity, robot, window)
+    candidates = np.vstack([commands, np.asarray([brake], dtype=float)])
+    check = continuation_check(pose, candidates, field, obstacles, robot, window,
+                               predict=predict, dynamic_margin_m=dynamic_margin_m)
+    admissible, tier, counts = _tiers(check, candidates, robot)
+    return RolloutBatch(commands, rolls, times, ms, md, first, admissible[:-1], check, tier,
+                        counts, brake, bool(check.clear(0.0)[-1]), robot.safety_margin_m)
+
+
+def _tiers(check: ContinuationCheck, commands: FloatArray, robot: RobotConfig
+           ) -> tuple[NDArray[np.bool_], str, dict[str, int]]:
+    """Admissible mask over ``commands`` (the last row is the brake command), its tier, counts.
+
+    A continuation that touches (comes closer than now and overlaps) is never admissible. One
+    that enters the safety margin is admissible only at no more than ``margin_speed_mps``: the
+    margin slows the robot down, it does not close a passage narrower than the footprint plus
+    twice the margin. When the robot is still faster than the cap, the slowest contact-free
+    samples stay admissible (the robot slows down toward it). Tier: ``"clear"`` when some
+    admissible sample keeps the margin, ``"margin"`` when all of them enter it, ``"none"``.
+    """
+    grid = slice(0, len(commands) - 1)
+    ok_margin = check.clear(robot.safety_margin_m)
+    ok_contact = check.clear(0.0)
+    n = len(commands) - 1
+    n_contact = int(n - ok_contact[grid].sum())
+    if not ok_contact[grid].any():
+        return ok_contact, "none", ({"collision": n} if n else {})
+    speed = np.abs(commands[:, 0])
+    ok = ok_contact & (ok_margin | (speed <= robot.margin_speed_mps + 1e-12))
+    if not ok[grid].any():
+        ok = ok_contact & (speed <= speed[grid][ok_contact[grid]].min() + 1e-12)
+    tier = "clear" if (ok & ok_margin)[grid].any() else "margin"
+    counts = {"collision": n_contact, "margin": int((ok_contact & ~ok)[grid].sum())}
+    return ok, tier, {k: v for k, v in counts.items() if v}
 
 
 def brake_command(velocity: tuple[float, float], robot: RobotConfig, window: WindowConfig
                   ) -> tuple[float, float]:
-    """Full braking for one ``dt``: both speeds move toward zero by their deceleration limit."""
+    """One ``dt`` of braking that keeps the arc: ``v`` and ``w`` scaled down together.
+
+    Both speeds reach zero at the same time, ``T = max(|v| / a_v, |w| / a_w)``, so their ratio,
+    the curvature, is kept and the robot stops on the arc it was on: the motion that the
+    admissibility check (:func:`continuation_check`) assumed. Braking each speed at its own
+    limit instead would cut a fast turn long before the forward speed, and the robot would
+    coast straight off the arc (into the wall the arc was avoiding).
+    """
     v, w = velocity
-    dv = robot.a_v_mps2 * window.dt_s
-    dw = robot.a_w_radps2 * window.dt_s
-    v_new = max(0.0, v - dv) if v >= 0 else min(0.0, v + dv)
-    w_new = max(0.0, w - dw) if w >= 0 else min(0.0, w + dw)
-    return (v_new, w_new)
+    t_stop = max(abs(v) / robot.a_v_mps2, abs(w) / robot.a_w_radps2)
+    if t_stop <= window.dt_s:
+        return (0.0, 0.0)
+    s = 1.0 - window.dt_s / t_stop
+    return (v * s, w * s)
+
+
+@dataclass(frozen=True)
+class ContinuationCheck:
+    """Clearance along each command's braking continuation (see :func:`continuation_check`).
+
+    Attributes:
+        min_static: ``(B,)`` smallest footprint clearance to the known map (m).
+        min_dynamic: ``(B,)`` smallest footprint clearance to the moving obstacles, less the
+            planner's dynamic margin (m; inf without obstacles).
+        first_contact: ``(B,)`` first step of the continuation whose footprint comes closer
+            than it is now *and* touches (T if none): how long the motion stays safe.
+        now_static, now_dynamic: the footprint's clearances now (m), the same two ways.
+        steps: continuation length (steps of ``dt``).
+    """
+
+    min_static: FloatArray
+    min_dynamic: FloatArray
+    first_contact: NDArray[np.int64]
+    now_static: float
+    now_dynamic: float
+    steps: int
+
+    def clear(self, margin_m: float) -> NDArray[np.bool_]:
+        """``(B,)`` continuations that keep ``margin_m`` or do not come closer than now."""
+        thr_s = min(margin_m, self.now_static - CONTACT_TOLERANCE_M)
+        thr_d = min(margin_m, self.now_dynamic - CONTACT_TOLERANCE_M)
+        return (self.min_static >= thr_s) & (self.min_dynamic >= thr_d)
+
+    @property
+    def min_clearance(self) -> FloatArray:
+        """``(B,)`` smallest clearance along the continuation, static or moving (m)."""
+        return np.minimum(self.min_static, self.min_dynamic)
+
+
+def current_clearance(pose: tuple[float, float, float], field: DistanceField,
+                      obstacles: ObstacleState, radius_m: float, dynamic_margin_m: float = 0.0
+                      ) -> tuple[float, float]:
+    """``(static, dynamic)`` footprint clearance at ``pose`` now (m), as the kernels see it."""
+    xy = np.array([[pose[0], pose[1]]])
+    c_s = float(field.lookup(xy)[0]) - radius_m
+    c_d = (float(obstacles.clearance(xy)[0]) - radius_m - dynamic_margin_m
+           if len(obstacles) else math.inf)
+    return c_s, c_d
+
+
+def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
+                       field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
+                       window: WindowConfig, *, predict: bool, dynamic_margin_m: float = 0.0
+                       ) -> ContinuationCheck:
+    """Clearance along the motion each command really leads to if the robot then brakes.
+
+    The continuation of a command ``(v, w)``: one step of ``dt`` at ``(v, w)`` (the cycle it is
+    applied for), then :func:`brake_command` step after step (both speeds scaled down together,
+    so the robot stops on the same arc), then standing still, for at least the rollout horizon
+    (moving obstacles keep moving while the robot waits). Moving obstacles are advanced at their
+    sensed velocity when ``predict`` is set, held where they are otherwise. Each step uses the
+    simulator's own Euler update, so the continuation of the command a planner sends next cycle
+    when it brakes is exactly the rest of this one: a robot that found one admissible command
+    always has one more.
+    """
+    dt = window.dt_s
+    cmds = np.ascontiguousarray(commands, dtype=np.float64)
+    if len(cmds):
+        t_stop = float(np.max(np.maximum(np.abs(cmds[:, 0]) / robot.a_v_mps2,
+                                         np.abs(cmds[:, 1]) / robot.a_w_radps2)))
+    else:
+        t_stop = 0.0
+    n = max(window.steps, int(math.ceil(t_stop / dt - 1e-9)) + 1)
+    times = dt * np.arange(1, n + 1, dtype=float)
+    if len(obstacles) and predict:
+        obs_xy = obstacles.predict(times)
+    else:
+        obs_xy = obstacles.position[:, None, :]
+    now_s, now_d = current_clearance(pose, field, obstacles, robot.radius_m, dynamic_margin_m)
+    thr_s = min(0.0, now_s - CONTACT_TOLERANCE_M)
+    thr_d = min(0.0, now_d - CONTACT_TOLERANCE_M)
+    ms, md, first = _continuation_kernel(
+        float(pose[0]), float(pose[1]), float(pose[2]), cmds, dt, n, robot.a_v_mps2,
+        robot.a_w_radps2, field.values, field.origin_xy_m[0], field.origin_xy_m[1],
+        field.resolution_m, np.ascontiguousarray(obs_xy, dtype=np.float64),
+        obstacles.size.astype(np.float64), obstacles.is_square, float(robot.radius_m),
+        float(dynamic_margin_m), thr_s, thr_d)
+    return ContinuationCheck(ms, md, first, now_s, now_d, n)
+
+
+@numba.njit(cache=True)
+def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: float,
+                         n: int, a_v: float, a_w: float, field: FloatArray, ox: float,
+                         oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                         obs_square: NDArray[np.bool_], radius: float, dyn_margin: float,
+                         thr_s: float, thr_d: float
+                         ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+    b = commands.shape[0]
+    k = obs_xy.shape[0]
+    tk = obs_xy.shape[1]
+    min_static = np.empty(b)
+    min_dynamic = np.empty(b)
+    first = np.empty(b, dtype=np.int64)
+    for i in range(b):
+        v0 = commands[i, 0]
+        w0 = commands[i, 1]
+        t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+        x = x0
+        y = y0
+        th = th0
+        ms = np.inf
+        md = np.inf
+        fc = n
+        ds = 0.0
+        for j in range(n):
+            if j == 0:
+                s = 1.0
+            elif t_stop > j * dt:
+                s = 1.0 - j * dt / t_stop
+            else:
+                s = 0.0
+            moving = s > 0.0
+            if moving or j == 0:
+                v = v0 * s
+                x += v * math.cos(th) * dt
+                y += v * math.sin(th) * dt
+                th += w0 * s * dt
+                ds = bilinear_at(field, ox, oy, res, x, y) - radius
+                if ds < ms:
+                    ms = ds
+            elif k == 0 or tk == 1:
+                break  # stopped: nothing changes any more
+            dd = np.inf
+            jj = j if tk > 1 else 0
+            for q in range(k):
+                e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                                     obs_square[q])
+                if e < dd:
+                    dd = e
+            dd -= radius + dyn_margin
+            if dd < md:
+                md = dd
+            if fc == n and (ds < thr_s or dd < thr_d):
+                fc = j
+        min_static[i] = ms
+        min_dynamic[i] = md
+        first[i] = fc
+    return min_static, min_dynamic, first
+
+
+def fallback_command(batch: RolloutBatch) -> tuple[float, float]:
+    """The least dangerous command when no sample is admissible.
+
+    The arc-keeping brake when its continuation keeps out of contact (it always does after an
+    admissible cycle among static obstacles); otherwise the candidate (sample or brake) whose
+    continuation touches latest, ties to the one keeping the most clearance, then to braking.
+    Never a blind straight brake.
+    """
+    if batch.brake_ok:
+        return batch.brake
+    c = batch.continuation
+    order = np.lexsort((-np.arange(len(c.first_contact)), c.min_clearance, c.first_contact))
+    best = int(order[-1])
+    if best == len(batch.commands):
+        return batch.brake
+    cmd = batch.commands[best]
+    return (float(cmd[0]), float(cmd[1]))

@@ -5,17 +5,17 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 import yaml
 
-from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
-from fuzzydwa.errors import ConfigError, FuzzyDWAError, ScenarioError
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, robot_preset
+from fuzzydwa.errors import ConfigError, FuzzyDWAError, MapError, ScenarioError
 from fuzzydwa.planning.base import Planner, make_planner
 from fuzzydwa.scenario.schema import (
     DynamicSpec,
@@ -26,7 +26,7 @@ from fuzzydwa.scenario.schema import (
     read_scenario_file,
 )
 from fuzzydwa.sim.simulator import SimSetup
-from fuzzydwa.world.grid import OccupancyGrid, load_map
+from fuzzydwa.world.grid import OccupancyGrid, check_map_cells, load_map
 from fuzzydwa.world.obstacles import (
     BackAndForth,
     ConstantVelocity,
@@ -39,7 +39,8 @@ from fuzzydwa.world.obstacles import (
 )
 from fuzzydwa.world.world import World
 
-__all__ = ["Scenario", "ScenarioLike", "load_scenario", "bundled_scenarios", "make_config"]
+__all__ = ["Scenario", "ScenarioLike", "load_scenario", "bundled_scenarios", "make_config",
+           "make_robot", "with_robot"]
 
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
@@ -54,13 +55,7 @@ def make_config(cls: type[Any], values: dict[str, Any], section: str,
         section: the section's name (``robot``, ``window``, ...), for messages.
         where: maps a key path to a ``file:line`` location.
     """
-    names = {f.name for f in dataclasses.fields(cls)}
-    for key in values:
-        if key not in names:
-            close = difflib.get_close_matches(key, names, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else \
-                f" (allowed: {', '.join(sorted(names))})"
-            raise ScenarioError(f"{section}: unknown key '{key}'{hint}", where(section, key))
+    _check_keys(cls, values, section, where)
     try:
         return cls(**values)
     except ConfigError as exc:
@@ -68,6 +63,48 @@ def make_config(cls: type[Any], values: dict[str, Any], section: str,
         raise ScenarioError(f"{section}: {exc.message}", where(*loc)) from None
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{section}: {exc}", where(section)) from None
+
+
+def make_robot(values: Mapping[str, Any], section: str = "robot",
+               where: Callable[..., str] = lambda *loc: "scenario", *,
+               base: Mapping[str, Any] | None = None) -> RobotConfig:
+    """Build the robot of a ``robot`` section: a preset, then ``base``, then the section's keys.
+
+    Args:
+        values: the section's mapping (see :func:`fuzzydwa.scenario.schema.robot_section`); its
+            ``preset`` names a :data:`fuzzydwa.config.ROBOT_PRESETS` entry (default: the
+            :class:`RobotConfig` defaults), its other keys override the preset's fields.
+        section: the section's name, for messages.
+        where: maps a key path to a ``file:line`` location.
+        base: fields applied over the preset and under the section's keys (a campaign source's
+            own ``radius_m``, for example).
+
+    Raises:
+        ScenarioError: an unknown preset or key (with a suggestion) or an invalid value.
+    """
+    _check_keys(RobotConfig, values, section, where, extra=("preset",))
+    fields = {k: v for k, v in values.items() if k != "preset"}
+    merged: dict[str, Any] = {}
+    if "preset" in values:
+        try:
+            merged.update(dataclasses.asdict(robot_preset(values["preset"])))
+        except ConfigError as exc:
+            raise ScenarioError(f"{section}: {exc.message}", where(section, "preset")) from None
+    merged.update(base or {})
+    merged.update(fields)
+    robot: RobotConfig = make_config(RobotConfig, merged, section, where)
+    return robot
+
+
+def _check_keys(cls: type[Any], values: Mapping[str, Any], section: str,
+                where: Callable[..., str], extra: tuple[str, ...] = ()) -> None:
+    names = {f.name for f in dataclasses.fields(cls)} | set(extra)
+    for key in values:
+        if key not in names:
+            close = difflib.get_close_matches(str(key), names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else \
+                f" (allowed: {', '.join(sorted(names))})"
+            raise ScenarioError(f"{section}: unknown key '{key}'{hint}", where(section, key))
 
 
 class ScenarioLike(Protocol):
@@ -142,7 +179,7 @@ class Scenario:
     @property
     def robot(self) -> RobotConfig:
         """Robot config."""
-        return make_config(RobotConfig, self.spec.robot, "robot", self.where)
+        return make_robot(self.spec.robot, "robot", self.where)
 
     @property
     def window(self) -> WindowConfig:
@@ -170,6 +207,12 @@ class Scenario:
         assert m.size_m is not None
         w = int(round(m.size_m[0] / m.resolution_m))
         h = int(round(m.size_m[1] / m.resolution_m))
+        try:
+            check_map_cells(w, h, self.source)
+        except MapError as exc:
+            raise ScenarioError(f"map: size_m {list(m.size_m)} at resolution_m "
+                                f"{m.resolution_m:g}: {exc.message}",
+                                self.where("map", "size_m")) from None
         occ = np.zeros((h, w), dtype=bool)
         if m.border:
             occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
@@ -230,11 +273,49 @@ class Scenario:
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
-        """The scenario's planner (or ``name``) with the file's parameters for it."""
+        """The scenario's planner (or ``name``) with the file's parameters for it.
+
+        The planner is wrapped in the recovery layer with the file's ``recovery`` settings
+        (on by default); the file's ``planner_params`` for ``name`` and then ``overrides`` may
+        replace them with their own ``recovery`` entry (``{"enabled": False}``: the bare
+        planner).
+        """
         name = name or self.spec.planner
-        params = dict(self.spec.planner_params.get(name, {}))
+        params: dict[str, Any] = {"recovery": dict(self.spec.recovery)}
+        params.update(self.spec.planner_params.get(name, {}))
         params.update(overrides or {})
         return make_planner(name, self.robot, self.window, params)
+
+    def with_robot(self, robot: RobotConfig) -> Scenario:
+        """This scenario with ``robot`` instead of the file's ``robot`` section (all of it)."""
+        spec = self.spec.model_copy(update={"robot": dataclasses.asdict(robot)})
+        return dataclasses.replace(self, spec=spec)
+
+
+_S = TypeVar("_S")
+
+
+def with_robot(scenario: _S, robot: RobotConfig | None) -> _S:
+    """``scenario`` with another robot (``scenario`` itself when ``robot`` is None).
+
+    The robot replaces the scenario's whole robot (nothing of a file's ``robot`` section or a
+    source's ``radius_m`` is kept) everywhere the scenario uses one: in its setups (start
+    jitter and start-goal sampling check the new footprint, moving obstacles are timed for its
+    speed) and in its planners. Every scenario fuzzydwa builds (files, bundled scenarios and
+    ``barn:``/``random:``/``ros:``/``movingai:`` references) supports it through its
+    ``with_robot`` method.
+
+    Raises:
+        ScenarioError: the scenario object has no ``with_robot`` method.
+    """
+    if robot is None:
+        return scenario
+    method = getattr(scenario, "with_robot", None)
+    if method is None:
+        raise ScenarioError(f"cannot change the robot of {type(scenario).__name__} "
+                            f"(it has no with_robot method)", str(getattr(scenario, "name", "?")))
+    out: _S = method(robot)
+    return out
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:

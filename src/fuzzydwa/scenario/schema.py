@@ -6,6 +6,8 @@ A scenario file has fixed sections::
     description: one line shown by `fuzzydwa scenarios`
     map: {size_m: [20, 10], resolution_m: 0.1, border: true}    # or {file: maps/x.yaml}
     robot: {radius_m: 0.3, v_max_mps: 1.0}                       # RobotConfig fields
+    # or a preset: `robot: jackal`, or a preset with overrides:
+    # robot: {preset: jackal, safety_margin_m: 0.05}             (see fuzzydwa.config)
     window: {horizon_s: 3.0}                                     # WindowConfig fields
     sensor: {range_m: 5.0}
     planner: fuzzy-dwa
@@ -19,8 +21,13 @@ A scenario file has fixed sections::
         - {shape: square, size_m: 0.25,
            motion: {type: back_and_forth, a: [12, 1], b: [12, 9], speed_mps: 1.0}}
     randomize: {start_jitter_m: 0.2, phase_jitter_s: 3.0}
+    recovery: {enabled: false}                                   # RecoveryConfig fields
     time_limit_s: 120
     seed: 0
+
+``recovery`` holds the settings of the recovery layer every planner of the scenario is
+wrapped in (:class:`fuzzydwa.planning.recovery.RecoveryConfig`; on by default, ``{enabled:
+false}`` runs the bare algorithm); a planner's own ``planner_params`` entry ``recovery`` wins.
 
 Unknown keys are errors with a "did you mean" suggestion; every error names the file, the
 key path and, where the YAML has one, the line.
@@ -29,13 +36,15 @@ key path and, where the YAML has one, the line.
 from __future__ import annotations
 
 import difflib
+from dataclasses import fields
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
 
-from fuzzydwa.errors import FuzzyDWAError, ScenarioError
+from fuzzydwa.config import ROBOT_PRESETS, robot_preset
+from fuzzydwa.errors import ConfigError, FuzzyDWAError, PlannerError, ScenarioError
 
 __all__ = [
     "ScenarioSpec",
@@ -47,6 +56,10 @@ __all__ = [
     "read_yaml",
     "parse_scenario",
     "line_of",
+    "robot_section",
+    "recovery_section",
+    "RobotSection",
+    "RecoverySection",
 ]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -192,13 +205,73 @@ class RandomizeSpec(_Strict):
     phase_jitter_s: NonNeg = 0.0
 
 
+def robot_section(value: Any) -> Any:
+    """A ``robot`` section as a mapping: a preset name ``jackal`` becomes ``{preset: jackal}``.
+
+    A mapping's ``preset`` (if any) must name a preset of :data:`fuzzydwa.config.ROBOT_PRESETS`;
+    its other keys are checked when the robot is built (they override the preset's fields).
+
+    Raises:
+        ValueError: not a name or a mapping, or an unknown preset (with a suggestion).
+    """
+    if isinstance(value, str):
+        value = {"preset": value}
+    if not isinstance(value, dict):
+        raise ValueError(f"robot must be a preset name ({', '.join(sorted(ROBOT_PRESETS))}) or "
+                         f"a mapping of robot settings, got {value!r}")
+    if "preset" in value:
+        try:
+            robot_preset(value["preset"])
+        except ConfigError as exc:
+            raise ValueError(exc.message) from None
+    return value
+
+
+def recovery_section(value: Any) -> Any:
+    """Check a ``recovery`` section (fields of the planners' ``RecoveryConfig``).
+
+    Raises:
+        ValueError: not a mapping, an unknown key (with a suggestion) or an invalid value.
+    """
+    if not isinstance(value, dict):
+        raise ValueError(f"recovery must be a mapping of recovery settings (e.g. "
+                         f"{{enabled: false}}), got {value!r}")
+    if not value:
+        return value
+    from fuzzydwa.planning.recovery import RecoveryConfig, recovery_config  # lazy: heavy
+
+    names = [f.name for f in fields(RecoveryConfig)]
+    for key in value:
+        if key not in names:
+            close = difflib.get_close_matches(str(key), names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else \
+                f" (allowed: {', '.join(sorted(names))})"
+            raise ValueError(f"unknown key '{key}'{hint}")
+    if not isinstance(value.get("enabled", True), bool):
+        raise ValueError(f"enabled must be true or false, got {value['enabled']!r}")
+    try:
+        recovery_config(value)
+    except (ConfigError, PlannerError) as exc:
+        msg = exc.message
+        while msg.startswith("recovery: "):
+            msg = msg.removeprefix("recovery: ")
+        raise ValueError(msg) from None
+    return value
+
+
+RobotSection = Annotated[dict[str, Any], BeforeValidator(robot_section)]
+"""A ``robot`` key: a preset name or a mapping of robot settings (see :func:`robot_section`)."""
+RecoverySection = Annotated[dict[str, Any], BeforeValidator(recovery_section)]
+"""A ``recovery`` key: a mapping of recovery settings (see :func:`recovery_section`)."""
+
+
 class ScenarioSpec(_Strict):
     """A whole scenario file (see the module docstring for the layout)."""
 
     name: str
     description: str = ""
     map: MapSpec
-    robot: dict[str, Any] = {}
+    robot: RobotSection = {}
     window: dict[str, Any] = {}
     sensor: dict[str, Any] = {}
     planner: str = "fuzzy-dwa"
@@ -207,6 +280,7 @@ class ScenarioSpec(_Strict):
     goal: PointSpec
     obstacles: ObstaclesSpec = ObstaclesSpec()
     randomize: RandomizeSpec = RandomizeSpec()
+    recovery: RecoverySection = {}
     time_limit_s: Positive = 120.0
     seed: int = 0
 

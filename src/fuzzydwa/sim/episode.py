@@ -17,6 +17,9 @@ METRIC_KEYS: tuple[str, ...] = (
     "success",
     "reached_goal",
     "collisions",
+    "collisions_static",
+    "collisions_moving",
+    "collisions_while_stopped",
     "time_s",
     "path_length_m",
     "min_clearance_m",
@@ -25,6 +28,8 @@ METRIC_KEYS: tuple[str, ...] = (
     "w_variation",
     "cycles",
     "no_admissible_cycles",
+    "recoveries",
+    "stuck_time_s",
     "compute_ms_per_cycle_mean",
 )
 """Metric names, in the order tables show them.
@@ -32,6 +37,10 @@ METRIC_KEYS: tuple[str, ...] = (
 * success: reached the goal within the time limit with no collision (bool).
 * reached_goal: reached the goal within the time limit, collisions or not (bool).
 * collisions: collision events (the footprint starts to overlap a true obstacle).
+* collisions_static, collisions_moving: of these, the ones with a static obstacle (the map,
+  known or not) and with a moving obstacle (static first when both touch at once).
+* collisions_while_stopped: of these, the ones that began while the robot moved slower than
+  0.05 m/s: it was hit (a moving obstacle drove into it) rather than drove into something.
 * time_s: simulated time to the goal, or the elapsed time when not reached (s).
 * path_length_m: distance travelled (m).
 * min_clearance_m: smallest footprint clearance to any true obstacle (m; < 0 means overlap).
@@ -39,6 +48,8 @@ METRIC_KEYS: tuple[str, ...] = (
 * v_variation, w_variation: sum of |Δv| (m/s) and |Δω| (rad/s) over the cycles.
 * cycles: control cycles run.
 * no_admissible_cycles: cycles in which no sample was admissible (the robot braked).
+* recoveries: recovery behaviours started (:mod:`fuzzydwa.planning.recovery`).
+* stuck_time_s: time a recovery behaviour drove instead of the planner (s).
 * compute_ms_per_cycle_mean: wall-clock milliseconds the planner took per cycle.
 """
 
@@ -96,8 +107,17 @@ def _jsonable(v: Any) -> Any:
 
 
 def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions: int,
-                    no_admissible: int) -> dict[str, Any]:
-    """Metrics from the time series (see :data:`METRIC_KEYS`)."""
+                    no_admissible: int, collision_kinds: dict[str, int] | None = None,
+                    dt: float = 0.1) -> dict[str, Any]:
+    """Metrics from the time series (see :data:`METRIC_KEYS`).
+
+    ``collision_kinds`` counts the collisions by kind (``static``, ``moving``, ``stopped``);
+    ``dt`` is the control period, for ``stuck_time_s``.
+    """
+    kinds = collision_kinds or {}
+    mode = np.asarray(series.get("mode", np.zeros(len(series["x"]))), dtype=float)[1:]
+    in_recovery = np.nan_to_num(mode, nan=0.0) != 0
+    starts = int(np.sum(in_recovery & np.concatenate([[True], mode[1:] != mode[:-1]])))
     x, y, th = series["x"], series["y"], series["theta"]
     v, w = series["v"], series["w"]
     cycles = max(len(x) - 1, 0)
@@ -108,6 +128,9 @@ def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions:
         "success": bool(reached and collisions == 0),
         "reached_goal": bool(reached),
         "collisions": int(collisions),
+        "collisions_static": int(kinds.get("static", 0)),
+        "collisions_moving": int(kinds.get("moving", 0)),
+        "collisions_while_stopped": int(kinds.get("stopped", 0)),
         "time_s": float(series["t"][-1]),
         "path_length_m": length,
         "min_clearance_m": float(np.min(series["clearance"])),
@@ -116,5 +139,7 @@ def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions:
         "w_variation": float(np.abs(np.diff(w)).sum()),
         "cycles": int(cycles),
         "no_admissible_cycles": int(no_admissible),
+        "recoveries": starts,
+        "stuck_time_s": float(in_recovery.sum()) * dt,
         "compute_ms_per_cycle_mean": float(compute.mean()) if len(compute) else 0.0,
     }

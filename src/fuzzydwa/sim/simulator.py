@@ -20,6 +20,7 @@ import numpy as np
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.planning.base import Observation, Planner, PlanStatus, Problem
+from fuzzydwa.planning.recovery import MODE_CODES
 from fuzzydwa.sim.episode import Episode, compute_metrics
 from fuzzydwa.world.sensor import RangeSensor
 from fuzzydwa.world.world import World
@@ -29,8 +30,13 @@ __all__ = ["Simulator", "SimSetup", "STATE_KEYS", "DECISION_KEYS"]
 STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
 """Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
 DECISION_KEYS = ("target_x", "target_y", "alpha", "beta", "gamma", "compute_ms", "n_admissible",
-                 "status_ok", "dist_goal_in", "dist_obstacle_in")
-"""Series of what the planner decided in the cycle that led to each instant."""
+                 "status_ok", "dist_goal_in", "dist_obstacle_in", "mode")
+"""Series of what the planner decided in the cycle that led to each instant (``mode``: the code
+of :data:`fuzzydwa.planning.recovery.MODE_CODES`, 0 = the planner itself drove)."""
+
+STOPPED_MPS = 0.05
+"""A collision that starts while the robot is slower than this counts as the robot being hit
+(``collisions_while_stopped``)."""
 
 
 @dataclass(frozen=True)
@@ -116,17 +122,23 @@ class Simulator:
         obstacle_xy: list[np.ndarray] = []
         seen: list[np.ndarray] = []
 
-        def record() -> float:
-            """Append the current state; return its footprint clearance."""
-            c = float(world.clearance(np.array([[x, y]]), t)[0]) - robot.radius_m
+        def record() -> tuple[float, float]:
+            """Append the current state; return its footprint clearance (static, moving)."""
+            xy = np.array([[x, y]])
+            c_static = float(world.true.distance.lookup(xy)[0]) - robot.radius_m
+            c_moving = (float(world.obstacles_at(t).clearance(xy)[0]) - robot.radius_m
+                        if world.dynamic else math.inf)
+            c = min(c_static, c_moving)
             for k, val in zip(STATE_KEYS, (t, x, y, th, v, w, c), strict=True):
                 states[k].append(val)
             if self._record_obstacles and world.dynamic:
                 obstacle_xy.append(world.obstacles_at(t).position)
-            return c
+            return c_static, c_moving
 
-        in_collision = record() < 0  # state 0
+        c_static, c_moving = record()  # state 0
+        in_collision = min(c_static, c_moving) < 0
         collisions = 0
+        kinds = {"static": 0, "moving": 0, "stopped": 0}
         no_admissible = 0
         reached = math.hypot(gx - x, gy - y) <= tol
         step = 0
@@ -143,7 +155,9 @@ class Simulator:
             compute_ms = (self._clock() - t0) * 1e3
             if decision.status is PlanStatus.NO_ADMISSIBLE:
                 no_admissible += 1
-            v, w = _clamp(decision.command, (v, w), robot, dt)
+            v_prev = v
+            v, w = _clamp(decision.command, (v, w), robot, dt,
+                          reverse_mps=max(0.0, float(decision.reverse_mps)))
             x += v * math.cos(th) * dt
             y += v * math.sin(th) * dt
             th += w * dt
@@ -156,11 +170,17 @@ class Simulator:
                 decision.target_xy[0], decision.target_xy[1], *decision.weights, compute_ms,
                 float(decision.n_admissible), float(decision.status is PlanStatus.OK),
                 float(decision.info.get("dist_goal_in", math.nan)),
-                float(decision.info.get("dist_obstacle_in", math.nan))])
-            c = record()
-            if c < 0 and not in_collision:
+                float(decision.info.get("dist_obstacle_in", math.nan)),
+                float(MODE_CODES.get(decision.mode, -1))])
+            c_static, c_moving = record()
+            touching = min(c_static, c_moving) < 0
+            if touching and not in_collision:
                 collisions += 1
-            in_collision = c < 0
+                kinds["static" if c_static < 0 else "moving"] += 1
+                # Hit while (nearly) standing: the speed over the step that ended in contact.
+                if max(abs(v_prev), abs(v)) < STOPPED_MPS:
+                    kinds["stopped"] += 1
+            in_collision = touching
             reached = math.hypot(gx - x, gy - y) <= tol
         series = {k: np.asarray(vals, dtype=float) for k, vals in states.items()}
         # Decision values at index i are those of the cycle that led to state i; state 0 gets
@@ -178,7 +198,7 @@ class Simulator:
             for i, name in enumerate(term_names):
                 series[f"term_{name}"] = arr[:, i]
         metrics = compute_metrics(series, reached=reached, collisions=collisions,
-                                  no_admissible=no_admissible)
+                                  no_admissible=no_admissible, collision_kinds=kinds, dt=dt)
         outcome = "reached" if reached else "timeout"
         if reached and collisions:
             outcome = "reached_with_collision"
@@ -193,13 +213,18 @@ class Simulator:
 
 
 def _clamp(command: tuple[float, float], current: tuple[float, float], robot: RobotConfig,
-           dt: float) -> tuple[float, float]:
-    """The command limited to the robot's speed range and one step of acceleration."""
+           dt: float, *, reverse_mps: float = 0.0) -> tuple[float, float]:
+    """The command limited to the robot's speed range and one step of acceleration.
+
+    ``reverse_mps`` lowers the speed range's floor to ``-reverse_mps`` for this step (a back-up
+    recovery on a robot whose ``v_min_mps`` is 0).
+    """
     v, w = float(command[0]), float(command[1])
     if not (math.isfinite(v) and math.isfinite(w)):
         v, w = 0.0, 0.0
     dv = robot.a_v_mps2 * dt
     dw = robot.a_w_radps2 * dt
-    v = min(max(v, current[0] - dv, robot.v_min_mps), current[0] + dv, robot.v_max_mps)
+    v_min = min(robot.v_min_mps, -reverse_mps)
+    v = min(max(v, current[0] - dv, v_min), current[0] + dv, robot.v_max_mps)
     w = min(max(w, current[1] - dw, -robot.w_max_radps), current[1] + dw, robot.w_max_radps)
     return v, w

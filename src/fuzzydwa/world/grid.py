@@ -12,6 +12,7 @@ Conventions (used everywhere in fuzzydwa):
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,7 +22,7 @@ import yaml
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from fuzzydwa.errors import MapError
+from fuzzydwa.errors import ConfigError, MapError
 
 __all__ = [
     "OccupancyGrid",
@@ -33,10 +34,67 @@ __all__ = [
     "load_ros_yaml",
     "load_movingai",
     "load_movingai_scen",
+    "MAX_MAP_CELLS",
+    "MAX_MAP_CELLS_ENV",
+    "max_map_cells",
+    "check_map_cells",
 ]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+
+
+# ---------------------------------------------------------------------------------------------
+# Map budget
+# ---------------------------------------------------------------------------------------------
+
+MAX_MAP_CELLS = 25_000_000
+"""Most cells a map built from sizes or loaded from a file may have (default budget).
+
+What a cell costs: a grid keeps its occupancy (1 byte a cell, bool) and, once used, its
+float64 distance field (8 bytes a cell): about 9 bytes a cell, 225 MB for 25 million cells. While
+the field is built, scipy's exact EDT needs working arrays on top (feature indices, float64
+temporaries for the inside and outside transforms): measured peak about 40 to 55 bytes a cell,
+about 1.1 GB and 6 s on one core for 25 million cells. A scenario holds two grids (known and
+true map), each with its own field. A bundled scenario has 20 000 to 100 000 cells, a BARN world
+about 3 000. The environment variable :data:`MAX_MAP_CELLS_ENV` overrides the budget.
+"""
+MAX_MAP_CELLS_ENV = "FUZZYDWA_MAX_MAP_CELLS"
+"""Environment variable that overrides :data:`MAX_MAP_CELLS` (a positive integer)."""
+
+
+def max_map_cells() -> int:
+    """The map budget in cells: ``$FUZZYDWA_MAX_MAP_CELLS`` when set, else :data:`MAX_MAP_CELLS`.
+
+    Raises:
+        ConfigError: the variable is set but is not a positive integer.
+    """
+    text = os.environ.get(MAX_MAP_CELLS_ENV, "").strip()
+    if not text:
+        return MAX_MAP_CELLS
+    try:
+        value = int(text.replace("_", ""))
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ConfigError(f"must be a positive integer number of cells, got {text!r}",
+                          MAX_MAP_CELLS_ENV)
+    return value
+
+
+def check_map_cells(width: int, height: int, where: str) -> None:
+    """Refuse a ``width`` x ``height``-cell map larger than the budget, before allocating it.
+
+    Raises:
+        MapError: the map needs more cells than :func:`max_map_cells` allows, at ``where``.
+        ConfigError: ``$FUZZYDWA_MAX_MAP_CELLS`` is not a positive integer.
+    """
+    cells = int(width) * int(height)
+    budget = max_map_cells()
+    if cells > budget:
+        raise MapError(f"{int(width)} x {int(height)} = {cells:,} cells exceed the map budget of "
+                       f"{budget:,} cells (about 9 bytes a cell, more while the distance field "
+                       f"is built; set {MAX_MAP_CELLS_ENV} to allow more)", where)
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,9 +387,12 @@ def _read_image(path: Path) -> NDArray[np.uint8]:
         raise MapError("map image not found", str(path))
     try:
         with Image.open(path) as im:
+            check_map_cells(im.width, im.height, str(path))  # from the header, before decoding
             return np.asarray(im.convert("L"), dtype=np.uint8)
     except (UnidentifiedImageError, OSError) as exc:
         raise MapError(f"cannot read image: {exc}", str(path)) from exc
+    except Image.DecompressionBombError as exc:  # beyond Pillow's own limit (and the budget)
+        raise MapError(f"image too large: {exc}", str(path)) from None
 
 
 def load_image(path: str | Path, resolution_m: float = 1.0,
@@ -417,6 +478,7 @@ def load_movingai(path: str | Path) -> OccupancyGrid:
         w = int(header["width"])
     except (KeyError, ValueError) as exc:
         raise MapError("missing or bad 'height'/'width' header", str(p)) from exc
+    check_map_cells(w, h, str(p))
     rows = [ln.rstrip("\r\n") for ln in lines[i + 1 : i + 1 + h]]
     if len(rows) != h or any(len(r) < w for r in rows):
         raise MapError(f"expected {h} rows of {w} characters after 'map'", str(p))
@@ -475,10 +537,13 @@ def load_map(path: str | Path, *, resolution_m: float = 1.0,
         return load_movingai(p)
     if suffix == ".npy":
         try:
-            arr = np.load(p, allow_pickle=False)
+            arr = np.load(p, allow_pickle=False, mmap_mode="r")  # the shape, before reading
         except (OSError, ValueError) as exc:
             raise MapError(f"cannot read numpy array: {exc}", str(p)) from exc
-        return from_array(arr, resolution_m, origin_xy_m, top_row_first=True, source=str(p))
+        if arr.ndim == 2:
+            check_map_cells(arr.shape[1], arr.shape[0], str(p))
+        return from_array(np.asarray(arr), resolution_m, origin_xy_m, top_row_first=True,
+                          source=str(p))
     if suffix in (".png", ".pgm", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff"):
         return load_image(p, resolution_m, origin_xy_m)
     raise MapError(f"unknown map format '{suffix}' (use .yaml, .map, .npy, .png or .pgm)", str(p))
