@@ -165,6 +165,34 @@ ROBOT_PRESETS: dict[str, RobotConfig] = {
 """
 
 
+PRESET_WINDOWS: dict[str, dict[str, float | int]] = {
+    "jackal": {"horizon_s": 0.7, "max_samples_v": 21, "max_samples_w": 21},
+}
+"""Window settings a robot preset brings along (under the file's own ``window`` keys).
+
+The paper's 3 s horizon suits its 1 m/s, 0.2 m/s^2 robot. At the Jackal's 2 m/s with 10 m/s^2 the
+whole speed range is reachable every cycle and a 3 s rollout runs 6 m, through the walls of a
+4.5 m BARN field, so stopping scored best and the robot stood still in open space (28 of 150
+BARN worlds). Measured on every tenth BARN world (30 worlds, fuzzy-dwa, recovery on): horizon
+3 s (101 x 101 samples) 28/150 overall; 1.5 s 23/30, score 0.275; 1.0 s 27/30, 0.375; 0.7 s
+29/30, 0.450; 0.6 s 29/30, 0.455; 0.5 s 29/30, 0.426 (21 x 21 samples; 31 x 31 at 1.0 s: 28/30,
+0.393). The braking continuation is checked to standstill whatever the horizon, so a short one
+costs no safety. 0.7 s is the choice: as good as 0.6 s, with more look-ahead.
+"""
+
+
+def preset_window(robot: RobotConfig | str | None) -> dict[str, float | int]:
+    """The window settings of a preset, by name or by a robot equal to the preset (else {})."""
+    if robot is None:
+        return {}
+    if isinstance(robot, str):
+        return dict(PRESET_WINDOWS.get(robot, {}))
+    for name, preset in ROBOT_PRESETS.items():
+        if preset == robot:
+            return dict(PRESET_WINDOWS.get(name, {}))
+    return {}
+
+
 def robot_preset(name: str, where: str = "robot") -> RobotConfig:
     """The robot preset ``name`` (see :data:`ROBOT_PRESETS`).
 

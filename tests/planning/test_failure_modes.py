@@ -6,12 +6,15 @@ import pytest
 from fuzzydwa.experiments.runner import run_episode
 
 SEEDS = (0, 1)
+# The bare paper algorithms: the recovery layer (on by default) is what rescues classic DWA from
+# these traps, so the failure modes are asserted without it.
+BARE = {"recovery": {"enabled": False}}
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_trap_c_catches_classic_dwa_but_not_fuzzy_dwa(seed: int) -> None:
-    dwa = run_episode("trap-c", "dwa", seed, record_obstacles=False)
-    fuzzy = run_episode("trap-c", "fuzzy-dwa", seed, record_obstacles=False)
+    dwa = run_episode("trap-c", "dwa", seed, record_obstacles=False, params=BARE)
+    fuzzy = run_episode("trap-c", "fuzzy-dwa", seed, record_obstacles=False, params=BARE)
     assert dwa.planner == "dwa" and not dwa.metrics["reached_goal"]
     # Caught inside the C: it never gets past the back wall at x = 11.
     assert dwa.series["x"].max() < 11.0
@@ -20,8 +23,9 @@ def test_trap_c_catches_classic_dwa_but_not_fuzzy_dwa(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_clearance_heavy_dwa_takes_the_wide_gap_fuzzy_the_narrow(seed: int) -> None:
-    dwa = run_episode("passage-narrow-wide", "dwa", seed, record_obstacles=False)
-    fuzzy = run_episode("passage-narrow-wide", "fuzzy-dwa", seed, record_obstacles=False)
+    dwa = run_episode("passage-narrow-wide", "dwa", seed, record_obstacles=False, params=BARE)
+    fuzzy = run_episode("passage-narrow-wide", "fuzzy-dwa", seed, record_obstacles=False,
+                        params=BARE)
 
     def gap_used(ep):  # y where the robot crosses the wall at x = 10
         i = int(np.argmax(ep.series["x"] >= 10.0))
@@ -36,8 +40,8 @@ def test_clearance_heavy_dwa_takes_the_wide_gap_fuzzy_the_narrow(seed: int) -> N
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_speed_heavy_dwa_overshoots_fuzzy_dwa_stops_at_the_goal(seed: int) -> None:
-    dwa = run_episode("goal-overshoot", "dwa", seed, record_obstacles=False)
-    fuzzy = run_episode("goal-overshoot", "fuzzy-dwa", seed, record_obstacles=False)
+    dwa = run_episode("goal-overshoot", "dwa", seed, record_obstacles=False, params=BARE)
+    fuzzy = run_episode("goal-overshoot", "fuzzy-dwa", seed, record_obstacles=False, params=BARE)
     assert not dwa.metrics["reached_goal"]
     # It came near the goal at speed and went on circling (travelled far more than the 12 m).
     d = np.hypot(dwa.series["x"] - 15.0, dwa.series["y"] - 10.0)

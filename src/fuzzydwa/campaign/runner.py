@@ -123,10 +123,11 @@ def plan_runs(campaign: Campaign) -> list[RunTask]:
     for src_spec in spec.sources:
         data = _resolved_spec(src_spec, spec.time_limit_s)
         label = src_spec.name or src_spec.type
-        shash = stable_hash({k: v for k, v in data.items() if k != "name"})
+        # The seeds are stored per run; they are no part of what a source's worlds are.
+        shash = stable_hash({k: v for k, v in data.items() if k not in ("name", "seeds")})
         source = build_source(src_spec, campaign.base_dir, spec.time_limit_s)
         for world in source.worlds():
-            for seed in seeds:
+            for seed in src_spec.seed_list(seeds):
                 for v in variants:
                     out.append(RunTask(spec.name, label, src_spec.type, data, shash,
                                        str(campaign.base_dir), world, seed, v.label, v.name,

@@ -53,7 +53,7 @@ from fuzzydwa.campaign.spec import (
     expand_selection,
     stable_hash,
 )
-from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, preset_window
 from fuzzydwa.errors import MapError, ScenarioError
 from fuzzydwa.planning.base import Planner, make_planner
 from fuzzydwa.scenario.build import ScenarioLike, make_config, make_robot, with_robot
@@ -146,6 +146,9 @@ class SourceScenario:
         """A copy of this scenario with ``robot`` (setups and planners alike)."""
         out = copy.copy(self)
         out._robot = robot
+        extra = preset_window(robot)
+        if extra:  # a preset brings its window along (config.PRESET_WINDOWS)
+            out._window = dataclasses.replace(self._window, **extra)  # type: ignore[arg-type]
         out._forget_robot()
         return out
 
@@ -350,6 +353,8 @@ def _configs(spec: Any, where: str, **window_defaults: Any
     base = {"radius_m": spec.radius_m} \
         if "preset" not in spec.robot or "radius_m" in spec.model_fields_set else {}
     robot = make_robot(spec.robot, f"{where}: robot", base=base)
+    # A preset's window (config.PRESET_WINDOWS) sits under the entry's own window keys.
+    window_defaults.update(preset_window(spec.robot.get("preset")))
     window = make_config(WindowConfig, {**window_defaults, **spec.window}, f"{where}: window")
     sensor = make_config(SensorConfig, dict(spec.sensor), f"{where}: sensor")
     return robot, window, sensor

@@ -190,10 +190,27 @@ class _SourceBase(_Strict):
         name: label of the source in the database and reports (default: its type; must be unique
             within the campaign).
         time_limit_s: simulated time limit (s); the campaign's ``time_limit_s`` overrides it.
+        seeds: this source's seeds (a selection like the campaign's ``seeds``), e.g. more seeds
+            for a scenario whose seed matters than for static worlds; the campaign's when
+            unset.
     """
 
     name: str | None = None
     time_limit_s: Positive | None = None
+    seeds: Selection | None = None
+
+    @field_validator("seeds")
+    @classmethod
+    def _source_seeds(cls, v: Selection | None) -> Selection | None:
+        return None if v is None else _check_selection(v, "seeds")
+
+    def seed_list(self, default: list[int]) -> list[int]:
+        """This source's seeds, or ``default``."""
+        if self.seeds is None:
+            return default
+        out = expand_selection(self.seeds, "seeds")
+        assert out is not None
+        return out
 
 
 class ScenarioSourceSpec(_SourceBase):

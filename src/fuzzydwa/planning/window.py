@@ -463,14 +463,19 @@ def fallback_command(batch: RolloutBatch) -> tuple[float, float]:
     """The least dangerous command when no sample is admissible.
 
     The arc-keeping brake when its continuation keeps out of contact (it always does after an
-    admissible cycle among static obstacles); otherwise the candidate (sample or brake) whose
-    continuation touches latest, ties to the one keeping the most clearance, then to braking.
-    Never a blind straight brake.
+    admissible cycle among static obstacles); otherwise, among the candidates (samples and the
+    brake) whose continuation keeps clear of static obstacles if there are any, the one whose
+    continuation touches latest, ties to the one keeping the most clearance, then to the
+    lowest index. Never a blind straight brake.
     """
     if batch.brake_ok:
         return batch.brake
     c = batch.continuation
-    order = np.lexsort((-np.arange(len(c.first_contact)), c.min_clearance, c.first_contact))
+    # Static obstacles stay out of reach whenever some candidate keeps clear of them: a moving
+    # obstacle may still reach the robot, but it never drives into a wall to dodge one.
+    static_ok = c.min_static >= min(0.0, c.now_static - CONTACT_TOLERANCE_M)
+    first = np.where(static_ok, c.first_contact, -1) if static_ok.any() else c.first_contact
+    order = np.lexsort((-np.arange(len(first)), c.min_clearance, first))
     best = int(order[-1])
     if best == len(batch.commands):
         return batch.brake

@@ -14,7 +14,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 import yaml
 
-from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, robot_preset
+from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, preset_window, robot_preset
 from fuzzydwa.errors import ConfigError, FuzzyDWAError, MapError, ScenarioError
 from fuzzydwa.planning.base import Planner, make_planner
 from fuzzydwa.scenario.schema import (
@@ -183,8 +183,10 @@ class Scenario:
 
     @property
     def window(self) -> WindowConfig:
-        """Window config."""
-        return make_config(WindowConfig, self.spec.window, "window", self.where)
+        """Window config (a robot preset's window settings under the file's own)."""
+        preset = self.spec.robot.get("preset")
+        base = preset_window(preset) if preset is not None else preset_window(self.robot)
+        return make_config(WindowConfig, {**base, **self.spec.window}, "window", self.where)
 
     @property
     def sensor(self) -> SensorConfig:
