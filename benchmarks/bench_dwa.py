@@ -131,8 +131,7 @@ def reference_plan(pose, velocity, grid, values, obstacles, robot, window, weigh
     for v, w in commands.tolist():
         x, y, th = pose
         min_clear = math.inf
-        first = None
-        for k in range(steps):
+        for _k in range(steps):
             x += v * math.cos(th) * dt
             y += v * math.sin(th) * dt
             th += w * dt
@@ -141,24 +140,59 @@ def reference_plan(pose, velocity, grid, values, obstacles, robot, window, weigh
                 c = min(c, _obstacle_distance(x, y, pos[q][0], pos[q][1], sizes[q],
                                               squares[q]) - r)
             min_clear = min(min_clear, c)
-            if first is None and c < 0:
-                first = k
         bearing = math.atan2(goal[1] - y, goal[0] - x)
         diff = math.atan2(math.sin(bearing - th), math.cos(bearing - th))
         raw.append((180.0 - math.degrees(abs(diff)),
                     min(max(min_clear, 0.0), window.clearance_cap_m), v))
-        if first is None:
-            admissible.append(True)
-        else:
-            t = first * dt
-            admissible.append(abs(v) <= math.sqrt(2 * abs(v) * t * robot.a_v_mps2) + 1e-9
-                              and abs(w) <= math.sqrt(2 * abs(w) * t * robot.a_w_radps2) + 1e-9)
+    # Braking admissibility along the continuation (one step, then both speeds scaled down
+    # together, then standing), obstacles held (classic DWA), as in fuzzydwa.planning.window.
+    cmds = commands.tolist()
+    v_c, w_c = velocity
+    t_b = max(abs(v_c) / robot.a_v_mps2, abs(w_c) / robot.a_w_radps2)
+    t_max = max([t_b] + [max(abs(v) / robot.a_v_mps2, abs(w) / robot.a_w_radps2)
+                         for v, w in cmds])
+    n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
+
+    def clear_at(x, y):
+        c = _static_clearance(values, grid, x, y) - r
+        d = math.inf
+        for q in range(len(pos)):
+            d = min(d, _obstacle_distance(x, y, pos[q][0], pos[q][1], sizes[q], squares[q]) - r)
+        return c, d
+
+    now = clear_at(pose[0], pose[1])
+    conts = []
+    for v0, w0 in cmds:
+        t_stop = max(abs(v0) / robot.a_v_mps2, abs(w0) / robot.a_w_radps2)
+        x, y, th = pose
+        ms = md = math.inf
+        for j in range(n):
+            s = 1.0 if j == 0 else (max(0.0, 1.0 - j * dt / t_stop) if t_stop > 0 else 0.0)
+            x += v0 * s * math.cos(th) * dt
+            y += v0 * s * math.sin(th) * dt
+            th += w0 * s * dt
+            c, d = clear_at(x, y)
+            ms, md = min(ms, c), min(md, d)
+        conts.append((ms, md))
+
+    def keeps(c, m):
+        return c[0] >= min(m, now[0] - 1e-6) and c[1] >= min(m, now[1] - 1e-6)
+
+    margin, cap = robot.safety_margin_m, robot.margin_speed_mps
+    contact = [keeps(c, 0.0) for c in conts]
+    admissible = [ok and ((c[0] >= margin and c[1] >= margin) or abs(v) <= cap + 1e-12)
+                  for ok, c, (v, _) in zip(contact, conts, cmds, strict=True)]
+    if not any(admissible) and any(contact):
+        slowest = min(abs(v) for ok, (v, _) in zip(contact, cmds, strict=True) if ok)
+        admissible = [ok and abs(v) <= slowest + 1e-12
+                      for ok, (v, _) in zip(contact, cmds, strict=True)]
+    factor = [min(max(min(c) / margin, 0.05), 1.0) if margin > 0 else 1.0 for c in conts]
     sums = [sum(raw[i][j] for i in range(len(raw)) if admissible[i]) for j in range(3)]
     best, best_g = -1, -math.inf
     for i in range(len(raw)):
         if admissible[i]:
-            g = sum(weights[j] * (raw[i][j] / sums[j] if sums[j] > 0 else 0.0)
-                    for j in range(3))
+            g = factor[i] * sum(weights[j] * (raw[i][j] / sums[j] if sums[j] > 0 else 0.0)
+                                 for j in range(3))
             if g > best_g:
                 best, best_g = i, g
     return best, sum(admissible)

@@ -50,7 +50,8 @@ def admissible_mask(cont: Sequence[tuple[float, float]], speeds: Sequence[float]
         return (c[0] >= min(m, now[0] - CONTACT_TOL)) and (c[1] >= min(m, now[1] - CONTACT_TOL))
 
     contact = [keeps(c, 0.0) for c in cont]
-    inside_ok = [keeps(c, margin) or sp <= cap + 1e-12 for c, sp in zip(cont, speeds, strict=True)]
+    inside_ok = [(c[0] >= margin and c[1] >= margin) or sp <= cap + 1e-12
+                 for c, sp in zip(cont, speeds, strict=True)]
     ok = [a and b for a, b in zip(contact, inside_ok, strict=True)]
     if not any(ok) and any(contact):
         slowest = min(sp for sp, c in zip(speeds, contact, strict=True) if c)

@@ -282,7 +282,10 @@ def _tiers(check: ContinuationCheck, commands: FloatArray, robot: RobotConfig
     admissible sample keeps the margin, ``"margin"`` when all of them enter it, ``"none"``.
     """
     grid = slice(0, len(commands) - 1)
-    ok_margin = check.clear(robot.safety_margin_m)
+    # Keeping the margin means staying outside it: "not closer than now" exempts a motion
+    # from contact, not from the margin's speed cap (a narrow passage is taken slowly).
+    m = robot.safety_margin_m
+    ok_margin = (check.min_static >= m) & (check.min_dynamic >= m)
     ok_contact = check.clear(0.0)
     n = len(commands) - 1
     n_contact = int(n - ok_contact[grid].sum())
