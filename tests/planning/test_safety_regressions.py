@@ -213,6 +213,7 @@ def test_open_corridor_braking_continuations_keep_the_margin():
     planner.reset(Problem(start, goal, grid, robot, window))
     pose, vel = start, (0.0, 0.0)
     closest = math.inf
+    kept = 0
     for i in range(200):
         obs = Observation(0.1 * i, pose, vel, grid, 0, EMPTY, goal)
         batch = evaluate_window(pose, vel, grid.distance, EMPTY, robot, window, predict=False)
@@ -221,14 +222,17 @@ def test_open_corridor_braking_continuations_keep_the_margin():
                                    EMPTY, robot, window, predict=False)
         if batch.tier == "clear":  # there is room to keep the margin: the choice keeps it
             assert check.min_static[0] >= robot.safety_margin_m - 1e-9, (i, d.command)
+            kept += 1
         closest = min(closest, float(check.min_static[0]))
         pose, vel = _step(pose, vel, d.command, robot, window.dt_s)
         if math.hypot(goal[0] - pose[0], goal[1] - pose[1]) <= window.goal_tolerance_m:
             break
     else:
         pytest.fail("did not reach the goal")
-    # The margin was binding (the robot came near it), not trivially far away.
+    # The margin was binding (the robot came near it), not trivially far away, and the
+    # check above ran.
     assert closest < robot.safety_margin_m + 0.05
+    assert kept > 10
 
 
 def _passage_setup(robot: RobotConfig, width_m: float) -> SimSetup:

@@ -11,7 +11,7 @@ import math
 
 import numba
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from fuzzydwa.world.grid import DistanceField, bilinear_at
 from fuzzydwa.world.obstacles import surface_distance
@@ -25,13 +25,15 @@ __all__ = [
     "passable_heading",
     "goal_progress",
     "relative_velocity",
+    "wrap_angle",
 ]
 
 FloatArray = NDArray[np.float64]
 
 
-def _wrap(a: FloatArray) -> FloatArray:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+def wrap_angle(a: ArrayLike) -> FloatArray:
+    """Angles wrapped to ``[-pi, pi)`` (rad)."""
+    return np.asarray((np.asarray(a, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi)
 
 
 def heading(rollouts: FloatArray, target_xy: tuple[float, float]) -> FloatArray:
@@ -42,7 +44,7 @@ def heading(rollouts: FloatArray, target_xy: tuple[float, float]) -> FloatArray:
     """
     end = rollouts[:, -1, :]
     bearing = np.arctan2(target_xy[1] - end[:, 1], target_xy[0] - end[:, 0])
-    return 180.0 - np.degrees(np.abs(_wrap(bearing - end[:, 2])))
+    return 180.0 - np.degrees(np.abs(wrap_angle(bearing - end[:, 2])))
 
 
 def clearance(min_clearance_m: FloatArray, cap_m: float) -> FloatArray:

@@ -136,8 +136,7 @@ class RouteFollower:
         if not path.found:
             log.info("replanning failed (%s); keeping the old route", path.status.value)
             return False
-        self._set_path(path, grid)
-        self.replans += 1
+        self._adopt(path, grid)
         return True
 
     def replan(self, grid: OccupancyGrid, xy: tuple[float, float], margin_m: float) -> bool:
@@ -154,9 +153,13 @@ class RouteFollower:
         if not path.found:
             return False
         self.inflation_m = inflate
+        self._adopt(path, grid)
+        return True
+
+    def _adopt(self, path: WorldPath, grid: OccupancyGrid) -> None:
+        """Take a replanned route (and count it)."""
         self._set_path(path, grid)
         self.replans += 1
-        return True
 
     # -- targets ----------------------------------------------------------------------------
     def _advance(self, p: FloatArray, s_now: float) -> FloatArray:

@@ -33,7 +33,7 @@ from fuzzydwa.fuzzy import FuzzyWeightController
 from fuzzydwa.planning import critics
 from fuzzydwa.planning.astar_dwa import AStarDWAPlanner
 from fuzzydwa.planning.base import Observation, Problem, register_planner
-from fuzzydwa.planning.window import RolloutBatch
+from fuzzydwa.planning.window import RolloutBatch, current_clearance
 
 __all__ = ["FuzzyDWAPlanner", "ImprovedTerms"]
 
@@ -136,11 +136,9 @@ class FuzzyDWAPlanner(AStarDWAPlanner):
         self._first = True
 
     def _nearest_obstacle(self, obs: Observation) -> float:
-        xy = np.array([[obs.pose[0], obs.pose[1]]])
-        d = float(obs.known_grid.distance.lookup(xy)[0])
-        if len(obs.obstacles):
-            d = min(d, float(obs.obstacles.clearance(xy)[0]))
-        return max(d - self.robot.radius_m, 0.0)
+        c_static, c_moving = current_clearance(obs.pose, obs.known_grid.distance, obs.obstacles,
+                                               self.robot.radius_m)
+        return max(min(c_static, c_moving), 0.0)
 
     def weights_for(self, obs: Observation, target: tuple[float, float]
                     ) -> tuple[tuple[float, float, float], Mapping[str, float]]:

@@ -41,6 +41,7 @@ ends. After a behaviour the planner drives again, with the detector's history cl
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import logging
 import math
 from collections import deque
@@ -51,10 +52,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzydwa.config import RobotConfig, validate_finite
-from fuzzydwa.errors import PlannerError
+from fuzzydwa.config import validate_finite
+from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
-from fuzzydwa.planning.critics import passable_sectors
+from fuzzydwa.planning.critics import passable_sectors, wrap_angle
 from fuzzydwa.planning.window import brake_command, continuation_check
 
 __all__ = ["RecoveryConfig", "RecoveringPlanner", "RECOVERY_BEHAVIOURS", "MODE_CODES",
@@ -117,16 +118,14 @@ class RecoveryConfig:
             non_negative=("oscillation_distance_m", "rotate_tolerance_deg", "backup_speed_mps",
                           "backup_distance_m", "wait_time_s"))
         if not self.behaviours:
-            raise PlannerError("recovery: behaviours must name at least one behaviour",
-                               "recovery")
+            raise PlannerError("behaviours must name at least one behaviour", "recovery")
         for b in self.behaviours:
             if b not in RECOVERY_BEHAVIOURS:
-                raise PlannerError(f"recovery: unknown behaviour '{b}' (known: "
+                raise PlannerError(f"unknown behaviour '{b}' (known: "
                                    f"{', '.join(RECOVERY_BEHAVIOURS)})", "recovery")
         for m in self.replan_inflations_m:
             if not math.isfinite(m) or m < 0:
-                raise PlannerError(f"recovery: replan_inflations_m must be >= 0, got {m}",
-                                   "recovery")
+                raise PlannerError(f"replan_inflations_m must be >= 0, got {m}", "recovery")
 
 
 def recovery_config(value: RecoveryConfig | Mapping[str, Any] | bool | None) -> RecoveryConfig:
@@ -144,18 +143,25 @@ def recovery_config(value: RecoveryConfig | Mapping[str, Any] | bool | None) -> 
     if isinstance(value, bool):
         return RecoveryConfig(enabled=value)
     if not isinstance(value, Mapping):
-        raise PlannerError(f"recovery must be a mapping of settings, got {value!r}", "recovery")
-    names = {f.name for f in fields(RecoveryConfig)}
+        raise PlannerError(f"must be a mapping of recovery settings (e.g. {{enabled: false}}), "
+                           f"got {value!r}", "recovery")
+    names = sorted(f.name for f in fields(RecoveryConfig))
     kwargs: dict[str, Any] = {}
     for key, v in value.items():
         if key not in names:
-            raise PlannerError(f"recovery: unknown key '{key}' (allowed: "
-                               f"{', '.join(sorted(names))})", "recovery")
+            close = difflib.get_close_matches(str(key), names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else f" (allowed: {', '.join(names)})"
+            raise PlannerError(f"unknown key '{key}'{hint}", "recovery")
         kwargs[key] = tuple(v) if isinstance(v, Sequence) and not isinstance(v, str) else v
+    if not isinstance(kwargs.get("enabled", True), bool):
+        raise PlannerError(f"enabled must be true or false, got {kwargs['enabled']!r}",
+                           "recovery")
     try:
         return RecoveryConfig(**kwargs)
+    except ConfigError as exc:
+        raise PlannerError(exc.message, "recovery") from None
     except (TypeError, ValueError) as exc:
-        raise PlannerError(f"recovery: {exc}", "recovery") from None
+        raise PlannerError(str(exc), "recovery") from None
 
 
 @dataclass
@@ -165,7 +171,6 @@ class _Sample:
     y: float
     goal_dist: float
     w_cmd: float
-    ok: bool
 
 
 class RecoveringPlanner:
@@ -191,6 +196,7 @@ class RecoveringPlanner:
         self._next = 0
         self._best_at_start = math.inf
         self._active: _Behaviour | None = None
+        self.replans = 0
         self.recoveries = 0
 
     def __getattr__(self, item: str) -> Any:
@@ -210,6 +216,7 @@ class RecoveringPlanner:
         self._next = 0
         self._best_at_start = math.inf
         self._active = None
+        self.replans = 0
         self.recoveries = 0
 
     @property
@@ -254,10 +261,9 @@ class RecoveringPlanner:
 
     # -- detection -------------------------------------------------------------------------
     def _record(self, obs: Observation, decision: Decision, goal_dist: float) -> None:
-        ok = decision.status is PlanStatus.OK
-        self._na_streak = 0 if ok else self._na_streak + 1
+        self._na_streak = 0 if decision.status is PlanStatus.OK else self._na_streak + 1
         self._history.append(_Sample(obs.time_s, obs.pose[0], obs.pose[1], goal_dist,
-                                     float(decision.command[1]), ok))
+                                     float(decision.command[1])))
         keep = max(self.config.stuck_time_s, self.config.oscillation_time_s)
         while self._history and self._history[0].t < obs.time_s - keep - 1e-9:
             old = self._history.popleft()
@@ -276,28 +282,28 @@ class RecoveringPlanner:
         hist = self._history
         if not hist:
             return None
-        now = obs.time_s
-        if hist[0].t <= now - c.stuck_time_s + 1e-9:
-            window = [h for h in hist if h.t >= now - c.stuck_time_s - 1e-9]
-            x0, y0 = window[0].x, window[0].y
-            moved = max(math.hypot(h.x - x0, h.y - y0) for h in window)
-            before = min([self._best_goal] + [h.goal_dist for h in hist
-                                             if h.t < window[0].t])
-            best_in = min(h.goal_dist for h in window)
-            closer = (before - best_in) if math.isfinite(before) else \
-                (window[0].goal_dist - best_in)
+        if hist[0].t <= obs.time_s - c.stuck_time_s + 1e-9:
+            window, moved = self._window(obs.time_s, c.stuck_time_s)
+            before = min([self._best_goal] + [h.goal_dist for h in hist if h.t < window[0].t])
+            if not math.isfinite(before):
+                before = window[0].goal_dist
+            closer = before - min(h.goal_dist for h in window)
             if moved < c.progress_m and closer < c.progress_m:
                 return "no progress"
-        if hist[0].t <= now - c.oscillation_time_s + 1e-9:
-            window = [h for h in hist if h.t >= now - c.oscillation_time_s - 1e-9]
-            w_min = 0.1 * self._problem.robot.w_max_radps if self._problem else 0.0
+        if hist[0].t <= obs.time_s - c.oscillation_time_s + 1e-9:
+            window, moved = self._window(obs.time_s, c.oscillation_time_s)
+            w_min = 0.1 * self.problem.robot.w_max_radps
             signs = [math.copysign(1.0, h.w_cmd) for h in window if abs(h.w_cmd) > w_min]
             flips = sum(1 for a, b in zip(signs, signs[1:], strict=False) if a != b)
-            x0, y0 = window[0].x, window[0].y
-            moved = max(math.hypot(h.x - x0, h.y - y0) for h in window)
             if flips >= c.oscillation_flips and moved < c.oscillation_distance_m:
                 return "oscillation"
         return None
+
+    def _window(self, now: float, span_s: float) -> tuple[list[_Sample], float]:
+        """The history of the last ``span_s`` and how far the robot got from its start."""
+        window = [h for h in self._history if h.t >= now - span_s - 1e-9]
+        x0, y0 = window[0].x, window[0].y
+        return window, max(math.hypot(h.x - x0, h.y - y0) for h in window)
 
     # -- what the behaviours share ---------------------------------------------------------
     @property
@@ -318,12 +324,13 @@ class RecoveringPlanner:
         return bool(check.clear(0.0)[0])
 
     def brake(self, obs: Observation, decision: Decision) -> tuple[float, float]:
-        """The arc-keeping brake, or the planner's own fallback when braking would touch."""
+        """The arc-keeping brake, or the planner's own command when braking would touch.
+
+        The planner's command is then an admissible sample or its least dangerous fallback.
+        """
         p = self.problem
         cmd = brake_command(obs.velocity, p.robot, p.window)
-        if self.safe(obs, cmd) or decision.status is PlanStatus.OK:
-            return cmd
-        return decision.command
+        return cmd if self.safe(obs, cmd) else decision.command
 
 
 class _Behaviour:
@@ -341,7 +348,7 @@ class _Behaviour:
         raise NotImplementedError
 
 
-def _stopped(obs: Observation, robot: RobotConfig) -> bool:
+def _stopped(obs: Observation) -> bool:
     return abs(obs.velocity[0]) < 1e-3
 
 
@@ -362,7 +369,7 @@ class _Rotate(_Behaviour):
         centres = -math.pi + (np.arange(n) + 0.5) * (2 * math.pi / n)
         tx, ty = decision.target_xy
         to_target = math.atan2(ty - obs.pose[1], tx - obs.pose[0])
-        off = np.abs(_wrap(np.asarray(centres - to_target, dtype=np.float64)))
+        off = np.abs(wrap_angle(centres - to_target))
         # Open enough (at least half as free as the freest sector), and of those the one
         # nearest the target: the freest sector alone is often the way the robot came.
         best = np.flatnonzero(free >= 0.5 * free.max())
@@ -372,9 +379,9 @@ class _Rotate(_Behaviour):
              ) -> tuple[tuple[float, float], float] | None:
         layer = self.layer
         robot, window = layer.problem.robot, layer.problem.window
-        if not _stopped(obs, robot):
+        if not _stopped(obs):
             return layer.brake(obs, decision), 0.0
-        err = float(_wrap(np.array([self.heading - obs.pose[2]]))[0])
+        err = math.remainder(self.heading - obs.pose[2], 2 * math.pi)
         tol = math.radians(layer.config.rotate_tolerance_deg)
         timeout = obs.time_s - self.t0 >= layer.config.rotate_time_s
         if (abs(err) <= tol and abs(obs.velocity[1]) < 0.5 * robot.a_w_radps2 * window.dt_s) \
@@ -407,16 +414,11 @@ class _Backup(_Behaviour):
             return layer.brake(obs, decision), 0.0
         # Stop within the distance left: |v| <= sqrt(2 a_v (left)).
         left = c.backup_distance_m - gone
-        if left <= 0 or timeout:
-            if abs(obs.velocity[0]) < 1e-3:
+        cmd = (-min(c.backup_speed_mps, math.sqrt(2 * robot.a_v_mps2 * max(left, 0.0))), 0.0)
+        if left <= 0 or timeout or not layer.safe(obs, cmd):
+            if _stopped(obs):
                 return None
-            return layer.brake(obs, decision), c.backup_speed_mps
-        speed = min(c.backup_speed_mps, math.sqrt(2 * robot.a_v_mps2 * left))
-        cmd = (-speed, 0.0)
-        if not layer.safe(obs, cmd):
-            if abs(obs.velocity[0]) < 1e-3:
-                return None
-            return layer.brake(obs, decision), c.backup_speed_mps
+            cmd = layer.brake(obs, decision)
         return cmd, c.backup_speed_mps
 
 
@@ -435,12 +437,11 @@ class _Replan(_Behaviour):
         replan = getattr(layer.inner, "replan_route", None)
         if self.done or replan is None or not layer.config.replan_inflations_m:
             return None
-        k = getattr(layer, "_replan_count", 0)
         margins = layer.config.replan_inflations_m
         for i in range(len(margins)):
-            if replan(obs, margins[(k + i) % len(margins)]):
+            if replan(obs, margins[(layer.replans + i) % len(margins)]):
                 break
-        layer._replan_count = k + 1  # type: ignore[attr-defined]
+        layer.replans += 1
         self.done = True
         return layer.brake(obs, decision), 0.0
 
@@ -453,17 +454,13 @@ class _Wait(_Behaviour):
     def step(self, obs: Observation, decision: Decision
              ) -> tuple[tuple[float, float], float] | None:
         layer = self.layer
-        if obs.time_s - self.t0 >= layer.config.wait_time_s and _stopped(obs, layer.problem.robot):
+        if obs.time_s - self.t0 >= layer.config.wait_time_s and _stopped(obs):
             return None
         return layer.brake(obs, decision), 0.0
 
 
 _BEHAVIOURS: dict[str, type[_Behaviour]] = {"rotate": _Rotate, "backup": _Backup,
                                             "replan": _Replan, "wait": _Wait}
-
-
-def _wrap(a: FloatArray) -> FloatArray:
-    return np.asarray((a + np.pi) % (2.0 * np.pi) - np.pi)
 
 
 def with_recovery(planner: Any, config: RecoveryConfig) -> Any:

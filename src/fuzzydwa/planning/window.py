@@ -110,13 +110,28 @@ def _rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: 
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _nearest_surface(x: float, y: float, obs_xy: FloatArray, j: int, obs_size: FloatArray,
+                     obs_square: NDArray[np.bool_]) -> float:
+    """Distance from ``(x, y)`` to the nearest moving-obstacle surface at prediction step ``j``.
+
+    Infinite without obstacles; shared by the rollout and the continuation kernels.
+    """
+    d = np.inf
+    for q in range(obs_xy.shape[0]):
+        e = surface_distance(x, y, obs_xy[q, j, 0], obs_xy[q, j, 1], obs_size[q],
+                             obs_square[q])
+        if e < d:
+            d = e
+    return d
+
+
 @numba.njit(cache=True, fastmath=False)
 def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: float, oy: float,
                       res: float, obs_xy: FloatArray, obs_size: FloatArray,
                       obs_square: NDArray[np.bool_], radius: float, dyn_margin: float
                       ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     b, t = xs.shape
-    k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     min_static = np.empty(b)
     min_dynamic = np.empty(b)
@@ -132,13 +147,7 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, field: FloatArray, ox: flo
             d -= radius
             if d < ms:
                 ms = d
-            dd = np.inf
-            jj = j if tk > 1 else 0
-            for q in range(k):
-                e = surface_distance(px, py, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
-                                     obs_square[q])
-                if e < dd:
-                    dd = e
+            dd = _nearest_surface(px, py, obs_xy, j if tk > 1 else 0, obs_size, obs_square)
             dd -= radius + dyn_margin
             if dd < md:
                 md = dd
@@ -247,11 +256,10 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
     the obstacle, is checked along the motion the robot really follows when it brakes: the
     sample's command for one cycle, then braking that keeps the arc
     (:func:`continuation_check`). A sample is admissible when that continuation keeps out of
-    contact, where "contact" is two-tiered (:func:`_tiers`): first outside the robot's
-    ``safety_margin_m``; when no sample manages that, outside the footprint itself, at no more
-    than ``margin_speed_mps``. A motion that does not bring the footprint closer than it is now
-    (turning in place, moving away) stays admissible when the robot is already inside the
-    margin or touching, so contact is never a trap.
+    contact and, if it enters the robot's ``safety_margin_m``, is no faster than
+    ``margin_speed_mps`` (:func:`_tiers`). A motion that does not bring the footprint closer
+    than it is now (turning in place, moving away) counts as keeping out of contact, so a robot
+    already touching can always get out.
     """
     if commands is None:
         commands = sample_window(velocity, robot, window)
@@ -267,7 +275,7 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
                                predict=predict, dynamic_margin_m=dynamic_margin_m)
     admissible, tier, counts = _tiers(check, candidates, robot)
     return RolloutBatch(commands, rolls, times, ms, md, first, admissible[:-1], check, tier,
-                        counts, brake, bool(check.clear(0.0)[-1]), robot.safety_margin_m)
+                        counts, brake, bool(check.clear()[-1]), robot.safety_margin_m)
 
 
 def _tiers(check: ContinuationCheck, commands: FloatArray, robot: RobotConfig
@@ -284,9 +292,8 @@ def _tiers(check: ContinuationCheck, commands: FloatArray, robot: RobotConfig
     grid = slice(0, len(commands) - 1)
     # Keeping the margin means staying outside it: "not closer than now" exempts a motion
     # from contact, not from the margin's speed cap (a narrow passage is taken slowly).
-    m = robot.safety_margin_m
-    ok_margin = (check.min_static >= m) & (check.min_dynamic >= m)
-    ok_contact = check.clear(0.0)
+    ok_margin = check.outside(robot.safety_margin_m)
+    ok_contact = check.clear()
     n = len(commands) - 1
     n_contact = int(n - ok_contact[grid].sum())
     if not ok_contact[grid].any():
@@ -339,16 +346,33 @@ class ContinuationCheck:
     now_dynamic: float
     steps: int
 
-    def clear(self, margin_m: float) -> NDArray[np.bool_]:
+    def clear(self, margin_m: float = 0.0) -> NDArray[np.bool_]:
         """``(B,)`` continuations that keep ``margin_m`` or do not come closer than now."""
-        thr_s = min(margin_m, self.now_static - CONTACT_TOLERANCE_M)
-        thr_d = min(margin_m, self.now_dynamic - CONTACT_TOLERANCE_M)
+        thr_s, thr_d = _thresholds(self.now_static, self.now_dynamic, margin_m)
         return (self.min_static >= thr_s) & (self.min_dynamic >= thr_d)
+
+    def clear_of_static(self) -> NDArray[np.bool_]:
+        """``(B,)`` continuations that keep out of contact with the static map."""
+        return self.min_static >= _thresholds(self.now_static, self.now_dynamic, 0.0)[0]
+
+    def outside(self, margin_m: float) -> NDArray[np.bool_]:
+        """``(B,)`` continuations that stay ``margin_m`` or more from everything."""
+        return (self.min_static >= margin_m) & (self.min_dynamic >= margin_m)
 
     @property
     def min_clearance(self) -> FloatArray:
         """``(B,)`` smallest clearance along the continuation, static or moving (m)."""
         return np.minimum(self.min_static, self.min_dynamic)
+
+
+def _thresholds(now_static: float, now_dynamic: float, margin_m: float) -> tuple[float, float]:
+    """Least clearance a continuation may reach, to the static map and to moving obstacles.
+
+    ``margin_m``, or just under the clearance the footprint has now when that is less: a motion
+    that does not come closer than now is never "contact".
+    """
+    return (min(margin_m, now_static - CONTACT_TOLERANCE_M),
+            min(margin_m, now_dynamic - CONTACT_TOLERANCE_M))
 
 
 def current_clearance(pose: tuple[float, float, float], field: DistanceField,
@@ -391,8 +415,7 @@ def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
     else:
         obs_xy = obstacles.position[:, None, :]
     now_s, now_d = current_clearance(pose, field, obstacles, robot.radius_m, dynamic_margin_m)
-    thr_s = min(0.0, now_s - CONTACT_TOLERANCE_M)
-    thr_d = min(0.0, now_d - CONTACT_TOLERANCE_M)
+    thr_s, thr_d = _thresholds(now_s, now_d, 0.0)
     ms, md, first = _continuation_kernel(
         float(pose[0]), float(pose[1]), float(pose[2]), cmds, dt, n, robot.a_v_mps2,
         robot.a_w_radps2, field.values, field.origin_xy_m[0], field.origin_xy_m[1],
@@ -433,8 +456,7 @@ def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
                 s = 1.0 - j * dt / t_stop
             else:
                 s = 0.0
-            moving = s > 0.0
-            if moving or j == 0:
+            if s > 0.0:
                 v = v0 * s
                 x += v * math.cos(th) * dt
                 y += v * math.sin(th) * dt
@@ -444,13 +466,7 @@ def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
                     ms = ds
             elif k == 0 or tk == 1:
                 break  # stopped: nothing changes any more
-            dd = np.inf
-            jj = j if tk > 1 else 0
-            for q in range(k):
-                e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
-                                     obs_square[q])
-                if e < dd:
-                    dd = e
+            dd = _nearest_surface(x, y, obs_xy, j if tk > 1 else 0, obs_size, obs_square)
             dd -= radius + dyn_margin
             if dd < md:
                 md = dd
@@ -476,7 +492,7 @@ def fallback_command(batch: RolloutBatch) -> tuple[float, float]:
     c = batch.continuation
     # Static obstacles stay out of reach whenever some candidate keeps clear of them: a moving
     # obstacle may still reach the robot, but it never drives into a wall to dodge one.
-    static_ok = c.min_static >= min(0.0, c.now_static - CONTACT_TOLERANCE_M)
+    static_ok = c.clear_of_static()
     first = np.where(static_ok, c.first_contact, -1) if static_ok.any() else c.first_contact
     order = np.lexsort((-np.arange(len(first)), c.min_clearance, first))
     best = int(order[-1])

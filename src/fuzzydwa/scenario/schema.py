@@ -36,7 +36,6 @@ key path and, where the YAML has one, the line.
 from __future__ import annotations
 
 import difflib
-from dataclasses import fields
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -238,24 +237,12 @@ def recovery_section(value: Any) -> Any:
                          f"{{enabled: false}}), got {value!r}")
     if not value:
         return value
-    from fuzzydwa.planning.recovery import RecoveryConfig, recovery_config  # lazy: heavy
+    from fuzzydwa.planning.recovery import recovery_config  # lazy: heavy
 
-    names = [f.name for f in fields(RecoveryConfig)]
-    for key in value:
-        if key not in names:
-            close = difflib.get_close_matches(str(key), names, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else \
-                f" (allowed: {', '.join(sorted(names))})"
-            raise ValueError(f"unknown key '{key}'{hint}")
-    if not isinstance(value.get("enabled", True), bool):
-        raise ValueError(f"enabled must be true or false, got {value['enabled']!r}")
     try:
-        recovery_config(value)
-    except (ConfigError, PlannerError) as exc:
-        msg = exc.message
-        while msg.startswith("recovery: "):
-            msg = msg.removeprefix("recovery: ")
-        raise ValueError(msg) from None
+        recovery_config(value)  # unknown keys (with a suggestion), types and ranges
+    except PlannerError as exc:
+        raise ValueError(exc.message) from None
     return value
 
 

@@ -107,17 +107,18 @@ def _jsonable(v: Any) -> Any:
 
 
 def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions: int,
-                    no_admissible: int, collision_kinds: dict[str, int] | None = None,
-                    dt: float = 0.1) -> dict[str, Any]:
+                    no_admissible: int, collision_kinds: dict[str, int] | None = None
+                    ) -> dict[str, Any]:
     """Metrics from the time series (see :data:`METRIC_KEYS`).
 
-    ``collision_kinds`` counts the collisions by kind (``static``, ``moving``, ``stopped``);
-    ``dt`` is the control period, for ``stuck_time_s``.
+    ``collision_kinds`` counts the collisions by kind (``static``, ``moving``, ``stopped``).
     """
     kinds = collision_kinds or {}
+    # mode[i] is the mode of the cycle that led from state i to state i + 1.
     mode = np.asarray(series.get("mode", np.zeros(len(series["x"]))), dtype=float)[1:]
     in_recovery = np.nan_to_num(mode, nan=0.0) != 0
     starts = int(np.sum(in_recovery & np.concatenate([[True], mode[1:] != mode[:-1]])))
+    stuck_s = float(np.diff(series["t"])[in_recovery].sum())
     x, y, th = series["x"], series["y"], series["theta"]
     v, w = series["v"], series["w"]
     cycles = max(len(x) - 1, 0)
@@ -140,6 +141,6 @@ def compute_metrics(series: dict[str, FloatArray], *, reached: bool, collisions:
         "cycles": int(cycles),
         "no_admissible_cycles": int(no_admissible),
         "recoveries": starts,
-        "stuck_time_s": float(in_recovery.sum()) * dt,
+        "stuck_time_s": stuck_s,
         "compute_ms_per_cycle_mean": float(compute.mean()) if len(compute) else 0.0,
     }

@@ -126,13 +126,15 @@ class Simulator:
             """Append the current state; return its footprint clearance (static, moving)."""
             xy = np.array([[x, y]])
             c_static = float(world.true.distance.lookup(xy)[0]) - robot.radius_m
-            c_moving = (float(world.obstacles_at(t).clearance(xy)[0]) - robot.radius_m
-                        if world.dynamic else math.inf)
+            c_moving = math.inf
+            if world.dynamic:
+                moving = world.obstacles_at(t)
+                c_moving = float(moving.clearance(xy)[0]) - robot.radius_m
+                if self._record_obstacles:
+                    obstacle_xy.append(moving.position)
             c = min(c_static, c_moving)
             for k, val in zip(STATE_KEYS, (t, x, y, th, v, w, c), strict=True):
                 states[k].append(val)
-            if self._record_obstacles and world.dynamic:
-                obstacle_xy.append(world.obstacles_at(t).position)
             return c_static, c_moving
 
         c_static, c_moving = record()  # state 0
@@ -198,7 +200,7 @@ class Simulator:
             for i, name in enumerate(term_names):
                 series[f"term_{name}"] = arr[:, i]
         metrics = compute_metrics(series, reached=reached, collisions=collisions,
-                                  no_admissible=no_admissible, collision_kinds=kinds, dt=dt)
+                                  no_admissible=no_admissible, collision_kinds=kinds)
         outcome = "reached" if reached else "timeout"
         if reached and collisions:
             outcome = "reached_with_collision"
