@@ -172,12 +172,11 @@ PRESET_WINDOWS: dict[str, dict[str, float | int]] = {
 
 The paper's 3 s horizon suits its 1 m/s, 0.2 m/s^2 robot. At the Jackal's 2 m/s with 10 m/s^2 the
 whole speed range is reachable every cycle and a 3 s rollout runs 6 m, through the walls of a
-4.5 m BARN field, so stopping scored best and the robot stood still in open space (28 of 150
-BARN worlds). Measured on every tenth BARN world (30 worlds, fuzzy-dwa, recovery on): horizon
-3 s (101 x 101 samples) 28/150 overall; 1.5 s 23/30, score 0.275; 1.0 s 27/30, 0.375; 0.7 s
-29/30, 0.450; 0.6 s 29/30, 0.455; 0.5 s 29/30, 0.426 (21 x 21 samples; 31 x 31 at 1.0 s: 28/30,
-0.393). The braking continuation is checked to standstill whatever the horizon, so a short one
-costs no safety. 0.7 s is the choice: as good as 0.6 s, with more look-ahead.
+4.5 m BARN field, so stopping scored best and the robot stood still in open space. The horizon
+was chosen on every tenth BARN world (``examples/campaigns/jackal-horizon.yaml``, numbers in
+docs/performance.md): 0.6 s and 0.7 s were best (29-30 of 30, score 0.452) and 0.7 s keeps more
+look-ahead. The braking continuation is checked to standstill whatever the horizon, so a short
+horizon costs no safety.
 """
 
 
