@@ -143,3 +143,19 @@ def test_recovery_preset_and_budget_errors_name_file_and_line(tmp_path, text, li
         load_campaign_file(p)
     assert info.value.where == f"{p}:{line}", str(info.value)
     assert needle in info.value.message
+
+
+def test_a_source_may_have_its_own_seeds(tmp_path):
+    text = GOOD.replace("  - {type: scenario, refs: [open-field]}\n",
+                        "  - {type: scenario, refs: [open-field], seeds: 5}\n")
+    runs = plan_runs(load_campaign_file(write(tmp_path, text)))
+    seeds = {src: sorted({t.seed for t in runs if t.source == src})
+             for src in ("random", "scenario")}
+    assert seeds == {"random": [0, 1, 2], "scenario": [0, 1, 2, 3, 4]}
+    # The seeds are stored per run: they do not change what the source's worlds are.
+    base = {t.source: t.source_hash for t in plan_runs(load_campaign_file(write(tmp_path, GOOD,
+                                                                             "b.yaml")))}
+    assert {t.source: t.source_hash for t in runs} == base
+    with pytest.raises(CampaignError, match="seeds"):
+        load_campaign_file(write(tmp_path, GOOD.replace("open-field]}", "open-field], seeds: "
+                                                        "'5-2'}"), "bad.yaml"))
