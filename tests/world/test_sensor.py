@@ -180,3 +180,20 @@ def test_face_of_a_new_obstacle_is_seen_at_a_grazing_angle() -> None:
     assert bottom_row <= seen  # every bottom-face cell in range is hit by a beam
     # only the bottom face and the left face (also turned toward the robot) are visible
     assert all(iy == 20 or ix == 20 for ix, iy in seen)
+
+
+def test_obstacle_coming_round_a_corner_is_seen_by_its_edge() -> None:
+    # Wall cells x in [5, 6), y in [0, 5): the robot at (2, 6) looks past the wall's top corner.
+    grid = _grid(12, 12, [(5, iy) for iy in range(0, 5)])
+    # A disc of 0.8 m centred at (6.5, 4.6): the segment to its centre crosses the wall, the
+    # part of its outline above y = 5 is in plain view.
+    obstacle = DynamicObstacle("disc", 0.8, ConstantVelocity((6.5, 4.6), (0.0, 0.0)), "corner")
+    world = World.static(grid, (obstacle,))
+    here = np.array([2.0, 6.0])
+    assert not line_of_sight(grid, here, np.array([[6.5, 4.6]]))[0]
+    seen = RangeSensor(world, SensorConfig(range_m=8.0)).sense_dynamic(here, 0.0)
+    assert list(seen.index) == [0]
+    # Lower down, the whole disc is behind the wall: not seen.
+    hidden = DynamicObstacle("disc", 0.3, ConstantVelocity((7.0, 2.0), (0.0, 0.0)), "hidden")
+    world = World.static(grid, (hidden,))
+    assert len(RangeSensor(world, SensorConfig(range_m=8.0)).sense_dynamic(here, 0.0)) == 0

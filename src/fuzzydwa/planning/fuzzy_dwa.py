@@ -125,7 +125,8 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       terms: ImprovedTerms | Mapping[str, Any] | None = None,
                       predict_obstacles: bool = True, rejoin: bool = True,
                       rejoin_threshold_m: float = 0.3, lookahead_m: float = 2.0,
-                      replan: bool = True, inflation_margin_m: float = 0.15
+                      replan: bool = True, inflation_margin_m: float = 0.15,
+                      prediction: str | Mapping[str, Any] = "history"
                       ) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
@@ -148,6 +149,10 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
             :class:`~fuzzydwa.planning.following.FollowerConfig`.
         replan: replan A* when newly seen static obstacles block the path ahead.
         inflation_margin_m: A* keeps this far beyond the footprint from known obstacles.
+        prediction: how predicted obstacles move (:mod:`fuzzydwa.planning.prediction`):
+            ``history`` (default; beyond the paper) is the paper's constant velocity except
+            for an obstacle whose own track shows it repeating a motion (a shuttle reversing
+            where it reversed before); ``constant-velocity`` is the paper's prediction alone.
     """
     name = "fuzzy-dwa"
     settings: dict[str, Any] = {}
@@ -188,7 +193,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
         targeting=RouteTarget(robot=robot, window=window, inflation_margin_m=inflation_margin_m,
                               rejoin=rejoin, rejoin_threshold_m=rejoin_threshold_m,
                               lookahead_m=lookahead_m, replan=replan),
-        predict_obstacles=predict_obstacles,
+        predict_obstacles=predict_obstacles, prediction=prediction,
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

@@ -32,6 +32,7 @@ from fuzzydwa.planning.parts import (
     TargetPolicy,
     WeightPolicy,
 )
+from fuzzydwa.planning.prediction import ConstantVelocityPredictor, Predictor, build_predictor
 from fuzzydwa.planning.scoring import score
 from fuzzydwa.planning.window import evaluate_window, fallback_command
 
@@ -57,8 +58,11 @@ class SampledLocalPlanner:
         critics: the critics, in the order their terms are recorded (names must differ).
         weighting: sets one weight per critic every cycle.
         targeting: says where to aim.
-        predict_obstacles: advance moving obstacles along rollouts at their sensed velocity
-            (False: held where they are, as classic DWA).
+        predict_obstacles: advance moving obstacles along rollouts (False: held where they
+            are, as classic DWA).
+        prediction: how they are advanced when predicted: a predictor name
+            (:data:`~fuzzydwa.planning.prediction.PREDICTORS`: ``constant-velocity``,
+            ``history``), ``{type: name, **params}`` or a predictor.
         dynamic_margin_m: clearance kept from moving obstacles beyond the footprint (m).
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
@@ -67,7 +71,9 @@ class SampledLocalPlanner:
     def __init__(self, *, name: str, robot: RobotConfig, window: WindowConfig,
                  critics: Sequence[Critic], weighting: WeightPolicy, targeting: TargetPolicy,
                  predict_obstacles: bool = False, dynamic_margin_m: float = 0.0,
-                 record_rollouts: bool = False) -> None:
+                 record_rollouts: bool = False,
+                 prediction: str | Mapping[str, Any] | Predictor = "constant-velocity"
+                 ) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
@@ -85,6 +91,9 @@ class SampledLocalPlanner:
             bind(self.critic_names)
         self.targeting = targeting
         self.predict_obstacles = bool(predict_obstacles)
+        self.predictor = build_predictor(
+            dict(prediction) if isinstance(prediction, Mapping) else prediction,
+            f"{name}: prediction")
         validate_values({"dynamic_margin_m": dynamic_margin_m}, name,
                         non_negative=("dynamic_margin_m",))
         self.dynamic_margin_m = float(dynamic_margin_m)
@@ -109,6 +118,14 @@ class SampledLocalPlanner:
         self._problem = problem
         self.targeting.reset(problem)
         self.weighting.reset(problem)
+        self.predictor.reset()
+
+    @property
+    def prediction(self) -> bool | Predictor:
+        """What the window checks are given to advance moving obstacles (``predict``)."""
+        if not self.predict_obstacles:
+            return False
+        return True if isinstance(self.predictor, ConstantVelocityPredictor) else self.predictor
 
     @property
     def problem(self) -> Problem:
@@ -143,8 +160,10 @@ class SampledLocalPlanner:
     def plan(self, obs: Observation) -> Decision:
         """Sample the window, score every admissible rollout, return the best command."""
         _ = self.problem
+        if self.predict_obstacles:
+            self.predictor.observe(obs.time_s, obs.obstacles)
         batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
-                                self.robot, self.window, predict=self.predict_obstacles,
+                                self.robot, self.window, predict=self.prediction,
                                 dynamic_margin_m=self.dynamic_margin_m)
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
@@ -239,7 +258,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                     weighting: str | Mapping[str, Any] | None = None,
                     weights: Sequence[float] | Mapping[str, float] | None = None,
                     target: str | Mapping[str, Any] = "goal", predict_obstacles: bool = False,
-                    dynamic_margin_m: float = 0.0, name: str = "sampled"
+                    dynamic_margin_m: float = 0.0, name: str = "sampled",
+                    prediction: str | Mapping[str, Any] = "constant-velocity"
                     ) -> SampledLocalPlanner:
     """A planner assembled from registered parts.
 
@@ -257,6 +277,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         predict_obstacles: advance moving obstacles along rollouts.
         dynamic_margin_m: clearance kept from moving obstacles beyond the footprint (m).
         name: the planner's name in records.
+        prediction: how predicted obstacles move (``constant-velocity``, ``history`` or
+            ``{type: history, **params}``).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
         raise PlannerError("critics must be a list of critic names or {type: ...} entries",
@@ -272,4 +294,5 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         weighting=build_part(WEIGHTINGS, weighting if weighting is not None else _FOX,
                              "weighting", robot=robot, window=window),
         targeting=build_part(TARGETS, target, "target", robot=robot, window=window),
-        predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m)
+        predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m,
+        prediction=prediction)

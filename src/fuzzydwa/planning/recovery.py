@@ -333,8 +333,7 @@ class RecoveringPlanner:
         p = self.problem
         check = continuation_check(obs.pose, np.asarray([command], dtype=float),
                                    obs.known_grid.distance, obs.obstacles, p.robot, p.window,
-                                   predict=bool(getattr(self.inner, "predict_obstacles",
-                                                        False)),
+                                   predict=getattr(self.inner, "prediction", False),
                                    dynamic_margin_m=float(getattr(self.inner,
                                                                   "dynamic_margin_m", 0.0)))
         return bool(check.clear(0.0)[0])

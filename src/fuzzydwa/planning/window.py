@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.planning.prediction import Predictor
 from fuzzydwa.robot import robot_model, unicycle_rollout
 from fuzzydwa.world.footprint import (
     Footprint,
@@ -44,6 +45,9 @@ CONTACT_TOLERANCE_M = 1e-6
 within this of the clearance it has now counts as not coming closer (m)."""
 
 FloatArray = NDArray[np.float64]
+Prediction = bool | Predictor
+"""How moving obstacles are advanced along rollouts: False (held), True (constant velocity) or
+a :class:`~fuzzydwa.planning.prediction.Predictor`."""
 
 
 def _axis_samples(lo: float, hi: float, res: float, cap: int) -> FloatArray:
@@ -218,19 +222,22 @@ class RolloutBatch:
         return int(self.commands.shape[0])
 
 
-def prediction(obstacles: ObstacleState, times: FloatArray, *, predict: bool) -> FloatArray:
+def prediction(obstacles: ObstacleState, times: FloatArray, *, predict: Prediction
+               ) -> FloatArray:
     """Moving-obstacle centres the kernels check against.
 
-    With ``predict``, ``(K, T, 2)``: advanced at the sensed velocity to each of ``times``;
-    without it, ``(K, 1, 2)``: held where they are now (classic DWA).
+    With ``predict``, ``(K, T, 2)``: advanced to each of ``times`` by the predictor (``True``:
+    at the sensed velocity); without it, ``(K, 1, 2)``: held where they are now (classic DWA).
     """
-    if len(obstacles) and predict:
-        return np.ascontiguousarray(obstacles.predict(times), dtype=np.float64)
+    if len(obstacles) and predict is not False:
+        if predict is True:
+            return np.ascontiguousarray(obstacles.predict(times), dtype=np.float64)
+        return np.ascontiguousarray(predict.predict(obstacles, times), dtype=np.float64)
     return np.ascontiguousarray(obstacles.position[:, None, :], dtype=np.float64)
 
 
 def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: ObstacleState,
-                    times: FloatArray, radius_m: float, *, predict: bool,
+                    times: FloatArray, radius_m: float, *, predict: Prediction,
                     dynamic_margin_m: float = 0.0, footprint: Footprint | None = None
                     ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     """Footprint clearance along rollouts: ``(min_static, min_dynamic, first_contact)``.
@@ -260,7 +267,7 @@ def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: Obsta
 
 def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, float],
                     field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
-                    window: WindowConfig, *, predict: bool,
+                    window: WindowConfig, *, predict: Prediction,
                     commands: FloatArray | None = None,
                     dynamic_margin_m: float = 0.0) -> RolloutBatch:
     """Sample the window, roll out, check clearance and the braking admissibility Va.
@@ -431,7 +438,7 @@ def _footprint_clearance_now(pose: tuple[float, float, float], field: DistanceFi
 
 def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
                        field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
-                       window: WindowConfig, *, predict: bool, dynamic_margin_m: float = 0.0
+                       window: WindowConfig, *, predict: Prediction, dynamic_margin_m: float = 0.0
                        ) -> ContinuationCheck:
     """Clearance along the motion each command really leads to if the robot then brakes.
 
@@ -454,7 +461,7 @@ def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
 
 def evasion_check(pose: tuple[float, float, float], velocity: tuple[float, float],
                   commands: FloatArray, field: DistanceField, obstacles: ObstacleState,
-                  robot: RobotConfig, window: WindowConfig, *, predict: bool,
+                  robot: RobotConfig, window: WindowConfig, *, predict: Prediction,
                   dynamic_margin_m: float = 0.0) -> ContinuationCheck:
     """Clearance along each command's *evasive* continuation, for moving obstacles.
 
@@ -478,7 +485,7 @@ def evasion_check(pose: tuple[float, float, float], velocity: tuple[float, float
 
 def _run_continuations(pose: tuple[float, float, float], cmds: FloatArray, accel: FloatArray,
                        hold: int, n: int, field: DistanceField, obstacles: ObstacleState,
-                       robot: RobotConfig, window: WindowConfig, *, predict: bool,
+                       robot: RobotConfig, window: WindowConfig, *, predict: Prediction,
                        dynamic_margin_m: float) -> ContinuationCheck:
     dt = window.dt_s
     times = dt * np.arange(1, n + 1, dtype=float)

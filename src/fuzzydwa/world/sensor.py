@@ -17,6 +17,10 @@ __all__ = ["RangeSensor", "line_of_sight"]
 FloatArray = NDArray[np.float64]
 
 
+_OUTLINE_ANGLES = tuple(np.radians([0.0, 45.0, -45.0, 80.0, -80.0]))
+"""Where the sensor looks for a moving obstacle's outline, from the bearing to the robot."""
+
+
 def line_of_sight(grid: OccupancyGrid, origin_xy: FloatArray, targets: FloatArray) -> (
         NDArray[np.bool_]):
     """Whether each target point ``(N, 2)`` is visible from ``origin_xy`` through ``grid``.
@@ -135,14 +139,34 @@ class RangeSensor:
         return self._new_cells[visible]
 
     def sense_dynamic(self, xy: FloatArray, t: float) -> ObstacleState:
-        """Moving obstacles visible from ``xy`` at time ``t``."""
+        """Moving obstacles visible from ``xy`` at time ``t``.
+
+        An obstacle in range is seen when a beam reaches its centre or one of the points of
+        its outline turned toward the robot (straight ahead, and 45 and 80 degrees to either
+        side, just inside the outline): one that comes round a corner is seen by its edge, as
+        a range sensor sees it, not only once its centre is in view.
+        """
         state = self.world.obstacles_at(t)
         if len(state) == 0:
             return state
-        d = state.position - np.asarray(xy, dtype=float)
-        dist = np.hypot(d[:, 0], d[:, 1]) - state.size
-        mask = dist <= self.config.range_m
+        o = np.asarray(xy, dtype=float).reshape(2)
+        d = state.position - o
+        centre = np.hypot(d[:, 0], d[:, 1])
+        mask = centre - state.size <= self.config.range_m
         if mask.any():
             idx = np.flatnonzero(mask)
-            mask[idx] = line_of_sight(self.world.true, xy, state.position[idx])
+            pos = state.position[idx]
+            toward = np.arctan2(-d[idx, 1], -d[idx, 0])  # from each obstacle to the robot
+            reach = 0.9 * state.size[idx]
+            points = [pos]
+            for off in _OUTLINE_ANGLES:
+                a = toward + off
+                points.append(pos + reach[:, None] * np.stack([np.cos(a), np.sin(a)], axis=1))
+            seen = np.zeros(len(idx), dtype=bool)
+            for pts in points:
+                todo = ~seen
+                if not todo.any():
+                    break
+                seen[todo] = line_of_sight(self.world.true, o, pts[todo])
+            mask[idx] = seen
         return state.subset(mask)

@@ -1,0 +1,219 @@
+"""How the planners predict moving obstacles: constant velocity, or repeated motion from tracks.
+
+A predictor turns the sensed moving obstacles into the centres the clearance kernels check,
+``(K, T, 2)`` at the rollout times. Predictors are registered parts (:data:`PREDICTORS`), chosen
+in a planner's parameters (``prediction: history``) and kept by the planner for an episode:
+:meth:`Predictor.reset` at its start, :meth:`Predictor.observe` once per cycle, then
+:meth:`Predictor.predict` as often as the cycle's checks need.
+
+* ``constant-velocity``: each obstacle keeps its sensed velocity (the paper's prediction).
+* ``history``: each obstacle's track (the sensor's obstacle index is its identity) is kept; when
+  the obstacle is now where it was at least ``min_lag_s`` ago, moving the same way, it is taken
+  to repeat what it did then (a shuttle reverses where it reversed before, a patrol turns at
+  the same corners), for as long as the track covers; beyond that, and for obstacles seen
+  doing nothing like it before, constant velocity. Constant-velocity prediction cannot foresee
+  a reversal, and most contacts with shuttling obstacles follow one.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.config import validate_values
+from fuzzydwa.errors import PlannerError
+from fuzzydwa.registry import Registry
+from fuzzydwa.world.world import ObstacleState
+
+__all__ = ["Predictor", "PREDICTORS", "ConstantVelocityPredictor", "HistoryPredictor",
+           "build_predictor"]
+
+FloatArray = NDArray[np.float64]
+
+
+@runtime_checkable
+class Predictor(Protocol):
+    """Predicts the centres of sensed moving obstacles."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget every track (a new episode)."""
+
+    def observe(self, t: float, obstacles: ObstacleState) -> None:
+        """Take this cycle's sensed obstacles at time ``t`` (s)."""
+
+    def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
+        """Centres ``(K, T, 2)`` of ``obstacles`` at ``times`` ``(T,)`` from now (s)."""
+
+
+PREDICTORS: Registry[Any] = Registry("predictor", error=PlannerError)
+"""Registered predictors by name (``constant-velocity``, ``history``)."""
+
+
+@PREDICTORS.register("constant-velocity")
+class ConstantVelocityPredictor:
+    """Each obstacle keeps its sensed velocity."""
+
+    name = "constant-velocity"
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    def observe(self, t: float, obstacles: ObstacleState) -> None:
+        """Nothing to keep."""
+
+    def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
+        """Constant-velocity centres ``(K, T, 2)``."""
+        return np.ascontiguousarray(obstacles.predict(times), dtype=np.float64)
+
+
+class _Track:
+    """One obstacle's observed centres and velocities, in time order (grown in blocks)."""
+
+    __slots__ = ("t", "p", "v", "n")
+
+    def __init__(self) -> None:
+        self.t = np.empty(256)
+        self.p = np.empty((256, 2))
+        self.v = np.empty((256, 2))
+        self.n = 0
+
+    def add(self, t: float, p: FloatArray, v: FloatArray) -> None:
+        if self.n and t <= self.t[self.n - 1]:
+            return  # the same cycle observed twice
+        if self.n == len(self.t):
+            self.t = np.concatenate([self.t, np.empty(len(self.t))])
+            self.p = np.concatenate([self.p, np.empty_like(self.p)])
+            self.v = np.concatenate([self.v, np.empty_like(self.v)])
+        self.t[self.n], self.p[self.n], self.v[self.n] = t, p, v
+        self.n += 1
+
+    def drop_before(self, t: float) -> None:
+        k = int(np.searchsorted(self.t[:self.n], t))
+        if k > 0:
+            m = self.n - k
+            self.t[:m], self.p[:m], self.v[:m] = self.t[k:self.n], self.p[k:self.n], \
+                self.v[k:self.n]
+            self.n = m
+
+
+@PREDICTORS.register("history")
+class HistoryPredictor:
+    """Repeated motion from each obstacle's track, constant velocity otherwise.
+
+    Args:
+        match_position_m: how close the obstacle must be now to where it was (m).
+        match_velocity_mps: how close its velocity must be to what it was then (m/s).
+        min_lag_s: how long ago "then" must be at least (s): a motion that repeats, not the
+            last few cycles of the same pass.
+        max_gap_s: a track with a longer gap between observations is not followed past it (s).
+        memory_s: how much of each track is kept (s).
+    """
+
+    name = "history"
+
+    def __init__(self, *, match_position_m: float = 0.1, match_velocity_mps: float = 0.05,
+                 min_lag_s: float = 2.0, max_gap_s: float = 0.35, memory_s: float = 300.0
+                 ) -> None:
+        validate_values({"match_position_m": match_position_m,
+                         "match_velocity_mps": match_velocity_mps, "min_lag_s": min_lag_s,
+                         "max_gap_s": max_gap_s, "memory_s": memory_s}, "prediction",
+                        positive=("match_position_m", "match_velocity_mps", "min_lag_s",
+                                  "max_gap_s", "memory_s"))
+        self.match_position_m = float(match_position_m)
+        self.match_velocity_mps = float(match_velocity_mps)
+        self.min_lag_s = float(min_lag_s)
+        self.max_gap_s = float(max_gap_s)
+        self.memory_s = float(memory_s)
+        self._tracks: dict[int, _Track] = {}
+        self._now = 0.0
+
+    def reset(self) -> None:
+        """Forget every track."""
+        self._tracks = {}
+        self._now = 0.0
+
+    def observe(self, t: float, obstacles: ObstacleState) -> None:
+        """Append each sensed obstacle's centre and velocity to its track."""
+        self._now = float(t)
+        for j, k in enumerate(obstacles.index):
+            track = self._tracks.get(int(k))
+            if track is None:
+                track = self._tracks[int(k)] = _Track()
+            track.add(self._now, obstacles.position[j], obstacles.velocity[j])
+            if track.t[0] < self._now - self.memory_s:
+                track.drop_before(self._now - self.memory_s)
+
+    def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
+        """Centres ``(K, T, 2)``: repeated motion where a track matches, else constant velocity."""
+        out = np.ascontiguousarray(obstacles.predict(times), dtype=np.float64)
+        tau = np.asarray(times, dtype=float)
+        for j, k in enumerate(obstacles.index):
+            track = self._tracks.get(int(k))
+            if track is not None and track.n > 2:
+                self._repeat(track, obstacles.position[j], obstacles.velocity[j], tau, out[j])
+        return out
+
+    def _repeat(self, tr: _Track, p_now: FloatArray, v_now: FloatArray, tau: FloatArray,
+                out: FloatArray) -> None:
+        n = tr.n
+        ts, ps, vs = tr.t[:n], tr.p[:n], tr.v[:n]
+        old = int(np.searchsorted(ts, self._now - self.min_lag_s, side="right"))
+        if old == 0:
+            return
+        dp = np.hypot(ps[:old, 0] - p_now[0], ps[:old, 1] - p_now[1])
+        dv = np.hypot(vs[:old, 0] - v_now[0], vs[:old, 1] - v_now[1])
+        hits = np.flatnonzero((dp <= self.match_position_m) & (dv <= self.match_velocity_mps))
+        if len(hits) == 0:
+            return
+        # The latest visit (a run of consecutive matching samples), at its closest sample,
+        # refined along the velocity to the instant it was exactly abreast of where it is now.
+        breaks = np.flatnonzero(np.diff(hits) > 1)
+        visit = hits[int(breaks[-1]) + 1:] if len(breaks) else hits
+        i = int(visit[np.argmin(dp[visit])])
+        speed2 = float(vs[i] @ vs[i])
+        lo = ts[i - 1] - ts[i] if i > 0 else 0.0
+        hi = ts[i + 1] - ts[i] if i + 1 < n else 0.0
+        shift = float(np.clip((p_now - ps[i]) @ vs[i] / speed2, lo, hi)) if speed2 > 0 else 0.0
+        t_match = ts[i] + shift
+        # Follow the track from there up to its first gap (or its end).
+        gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)
+        end = i + (int(gaps[0]) if len(gaps) else n - 1 - i)
+        if end <= i or ts[end] <= t_match:
+            return
+        first = max(i - 1, 0)
+        span_t, span_p = ts[first:end + 1], ps[first:end + 1]
+        at = np.array([t_match])
+        px0 = float(np.interp(at, span_t, span_p[:, 0])[0])
+        py0 = float(np.interp(at, span_t, span_p[:, 1])[0])
+        s = t_match + tau
+        sx = np.interp(np.minimum(s, ts[end]), span_t, span_p[:, 0])
+        sy = np.interp(np.minimum(s, ts[end]), span_t, span_p[:, 1])
+        # Past the covered span: constant velocity from where the repeat leaves off, at the
+        # velocity the track had there.
+        beyond = np.maximum(s - ts[end], 0.0)
+        sx = sx + beyond * vs[end, 0]
+        sy = sy + beyond * vs[end, 1]
+        out[:, 0] = p_now[0] + (sx - px0)
+        out[:, 1] = p_now[1] + (sy - py0)
+
+
+def build_predictor(spec: str | dict[str, Any] | Predictor, where: str) -> Predictor:
+    """A predictor from a name, ``{type: name, **params}`` or an instance."""
+    if isinstance(spec, str):
+        return PREDICTORS.build(spec, {}, where=where)
+    if isinstance(spec, dict):
+        params = dict(spec)
+        kind = params.pop("type", None)
+        if not isinstance(kind, str):
+            raise PlannerError(f"prediction needs 'type' (one of: "
+                               f"{', '.join(PREDICTORS.names())})", where)
+        return PREDICTORS.build(kind, params, where=where)
+    if isinstance(spec, Predictor):
+        return spec
+    raise PlannerError(f"prediction must be a name or a mapping, got {spec!r}", where)
+
+
