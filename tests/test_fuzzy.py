@@ -386,13 +386,14 @@ def _paper_dict() -> dict:
 @pytest.mark.parametrize(
     ("mutate", "message"),
     [
-        (lambda d: d.update(rule=d.pop("rules")), r"unknown key 'rule' \(did you mean 'rules'\?\)"),
+        (lambda d: d.update(rule=d.pop("rules")),
+         r"unknown key 'rule' \(allowed: .*\); did you mean 'rules'\?"),
         (lambda d: d["inputs"]["dist_goal"].update(domian=[0, 4]),
-         r"unknown key 'domian' \(did you mean 'domain'\?\)"),
+         r"unknown key 'domian' \(allowed: domain, sets\); did you mean 'domain'\?"),
         (lambda d: d["inputs"].update(dist_gaol=d["inputs"].pop("dist_goal")),
          r"did you mean 'dist_goal'"),
         (lambda d: d["outputs"]["beta"]["sets"]["PS"].update(pionts=[0, 1]),
-         r"outputs\.beta\.sets\.PS: unknown key 'pionts' \(did you mean 'points'\?\)"),
+         r"outputs\.beta\.sets\.PS: unknown key 'pionts' .*; did you mean 'points'\?"),
         (lambda d: d["rules"][3].update(alhpa="PS"), r"rules\[3\].*did you mean 'alpha'"),
         (lambda d: d["outputs"].pop("gamma"), r"outputs: missing key 'gamma'"),
         (lambda d: d["rules"][0].update(alpha="PX"),

@@ -40,7 +40,6 @@ see :func:`fuzzydwa.planning.fuzzy_dwa.load_controller`) is ignored here.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -54,6 +53,7 @@ import yaml
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzydwa.errors import ConfigError
+from fuzzydwa.registry import suggest
 
 __all__ = [
     "INPUT_NAMES",
@@ -78,13 +78,11 @@ _POINT_COUNT: dict[str, int] = {"trapezoid": 4, "triangle": 3}
 
 
 def _suggest(word: str, choices: Sequence[str]) -> str:
-    """Return a ``" (did you mean 'x'?)"`` suffix, or ``""`` when nothing is close.
+    """The project's ``"; did you mean 'x'?"`` (:func:`fuzzydwa.registry.suggest`).
 
     Case-insensitive, with a cutoff low enough for two-letter set names (``PN`` -> ``PM``).
     """
-    lowered = {c.lower(): c for c in choices}
-    close = difflib.get_close_matches(word.lower(), list(lowered), n=1, cutoff=0.5)
-    return f" (did you mean '{lowered[close[0]]}'?)" if close else ""
+    return suggest(word, choices, ignore_case=True, cutoff=0.5)
 
 
 # --------------------------------------------------------------------------------------------
@@ -514,8 +512,8 @@ def _keys(data: object, where: str, allowed: Sequence[str]) -> dict[str, Any]:
     for key in data:
         if key not in allowed:
             raise ConfigError(
-                f"unknown key {key!r}" + _suggest(str(key), allowed)
-                + f"; allowed: {', '.join(allowed)}",
+                f"unknown key {key!r} (allowed: {', '.join(allowed)})"
+                + _suggest(str(key), allowed),
                 where,
             )
     for key in allowed:

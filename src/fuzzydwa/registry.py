@@ -30,13 +30,26 @@ __all__ = ["Registry", "suggest", "check_keys"]
 T = TypeVar("T")
 
 
-def suggest(word: str, choices: Iterable[str], otherwise: str = "") -> str:
+def suggest(word: str, choices: Iterable[str], otherwise: str = "", *,
+            ignore_case: bool = False, cutoff: float = 0.6) -> str:
     """``"; did you mean 'x'?"`` for the closest of ``choices``, or ``otherwise``.
 
     The one "did you mean" of the project: every message that suggests a name uses it.
+
+    Args:
+        word: the misspelt name.
+        choices: the accepted names.
+        otherwise: returned when nothing is close (e.g. ``" (allowed: a, b)"``).
+        ignore_case: match regardless of case (``Pm`` finds ``PM``); the suggestion keeps the
+            choice's own spelling.
+        cutoff: how close a match must be, in ``[0, 1]`` (:func:`difflib.get_close_matches`;
+            lower finds more, which two-letter names such as fuzzy set names need).
     """
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1)
-    return f"; did you mean '{close[0]}'?" if close else otherwise
+    names = [str(c) for c in choices]
+    spelt = {(n.lower() if ignore_case else n): n for n in reversed(names)}
+    key = str(word).lower() if ignore_case else str(word)
+    close = difflib.get_close_matches(key, list(spelt), n=1, cutoff=cutoff)
+    return f"; did you mean '{spelt[close[0]]}'?" if close else otherwise
 
 
 def check_keys(keys: Iterable[str], allowed: Sequence[str], what: str, where: str,

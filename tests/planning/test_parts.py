@@ -18,7 +18,7 @@ from fuzzydwa.planning.critics import CriticBase
 from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.parts import CRITICS, PLANNERS, TARGETS, WEIGHTINGS, Critic, Cycle
 from fuzzydwa.planning.window import evaluate_window
-from fuzzydwa.registry import Registry
+from fuzzydwa.registry import Registry, suggest
 from fuzzydwa.scenario.build import load_scenario
 from fuzzydwa.sim import Simulator
 from fuzzydwa.world.grid import OccupancyGrid
@@ -207,6 +207,19 @@ def test_registry_refuses_duplicates_suggests_names_and_checks_parameters() -> N
     with pytest.raises(PlannerError, match="no parameter 'teth'; did you mean 'teeth'"):
         reg.build("gear", {"teth": 3}, robot="r")
     assert reg.parameters("gear") == ["teeth"] and reg.names() == ["gear"]
+
+
+def test_suggest_finds_the_closest_name_case_and_cutoff_as_asked() -> None:
+    assert suggest("heding", ["heading", "clearance"]) == "; did you mean 'heading'?"
+    assert suggest("zzz", ["heading"], " (allowed: heading)") == " (allowed: heading)"
+    # fuzzy set names: case-insensitive, answered in the choice's own spelling
+    assert suggest("Pm", ["PS", "PM", "PB"]) == ""
+    assert suggest("Pm", ["PS", "PM", "PB"], ignore_case=True) == "; did you mean 'PM'?"
+    # a lower cutoff reaches further (two-letter names differ by half their letters)
+    assert suggest("PX", ["PM"]) == ""
+    assert suggest("NX", ["PM"], cutoff=0.5) == ""
+    assert suggest("PX", ["PM"], cutoff=0.5) == "; did you mean 'PM'?"
+    assert suggest("PX", ["PM"], cutoff=0.9) == ""
 
 
 def test_registry_imports_its_builtin_modules_only_when_asked(monkeypatch) -> None:

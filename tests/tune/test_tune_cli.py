@@ -37,7 +37,7 @@ def campaign(tmp_path):
     (["CAMPAIGN", "--trials", "-3"], "--trials: must be >= 1, got -3"),
     (["CAMPAIGN", "--split", "1.5"], "--split: must be a fraction in (0, 1)"),
     (["CAMPAIGN", "--split", "0.5", "--holdout", "CAMPAIGN"], "not both"),
-    (["CAMPAIGN", "--space", "SPACE"], "unknown parameter 'terms.aa' (did you mean 'terms.a'?)"),
+    (["CAMPAIGN", "--space", "SPACE"], "unknown parameter 'terms.aa'; did you mean 'terms.a'?"),
     (["CAMPAIGN", "--holdout", "CAMPAIGN"], "are training worlds too"),
 ])
 def test_bad_input_is_a_one_line_error(tmp_path, campaign, args, needle):

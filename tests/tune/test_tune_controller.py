@@ -47,8 +47,8 @@ def test_the_files_planner_section_applies_unless_parameters_say_otherwise(tmp_p
 
 
 @pytest.mark.parametrize(("edit", "needle"), [
-    (lambda d: d["planner"].update(max_gama=0.5), "unknown key 'max_gama' (did you mean "
-                                                  "'max_gamma'?)"),
+    (lambda d: d["planner"].update(max_gama=0.5), "unknown key 'max_gama' (allowed: max_gamma, "
+                                                  "terms); did you mean 'max_gamma'?"),
     (lambda d: d.update(planner=[1, 2]), "must be a mapping"),
     (lambda d: d["planner"].update(max_gamma=-1.0), "max_gamma must be > 0"),
     (lambda d: d["planner"]["terms"].update(q=1), "terms"),

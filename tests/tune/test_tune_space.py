@@ -109,10 +109,12 @@ def test_a_space_file_fixes_narrows_and_switches_off_groups(tmp_path):
 
 
 @pytest.mark.parametrize(("text", "needle"), [
-    ("fixed: {terms.aa: 1.0}", "unknown parameter 'terms.aa' (did you mean 'terms.a'?)"),
+    ("fixed: {terms.aa: 1.0}", "unknown parameter 'terms.aa'; did you mean 'terms.a'?"),
     ("ranges: {max_gama: [0.1, 0.2]}", "did you mean 'max_gamma'"),
-    ("search: [rule]", "unknown group 'rule' (did you mean 'rules'?)"),
-    ("serch: [rules]", "unknown key 'serch' (did you mean 'search'?)"),
+    ("search: [rule]", "unknown group 'rule' (groups: membership, rules, gamma, terms); did you "
+                       "mean 'rules'?"),
+    ("serch: [rules]", "unknown key 'serch' (allowed: search, fixed, ranges); did you mean "
+                       "'search'?"),
     ("ranges: {rule.PS.PS.alpha: [0, 1]}", "categorical; it takes no range"),
     ("ranges: {max_gamma: [0.5, 0.2]}", "low < high"),
     ("ranges: {terms.blocked_floor: [0.5, 2.0]}", "must be in [0, 1]"),

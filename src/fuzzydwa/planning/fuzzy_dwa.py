@@ -17,7 +17,6 @@ comparable quantities; the sum is then normalised over samples like every other 
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -35,6 +34,7 @@ from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.parts import PLANNERS
 from fuzzydwa.planning.targeting import RouteTarget
 from fuzzydwa.planning.weighting import FuzzyWeights
+from fuzzydwa.registry import suggest
 
 __all__ = ["fuzzy_dwa_planner", "improved_terms", "ImprovedTerms", "PAPER_MAX_GAMMA",
            "PLANNER_SETTINGS", "load_controller"]
@@ -109,10 +109,8 @@ def load_controller(source: Mapping[str, Any] | str | Path
                           f"{where}.planner")
     for key in section:
         if key not in PLANNER_SETTINGS:
-            close = difflib.get_close_matches(str(key), PLANNER_SETTINGS, n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ConfigError(f"unknown key {key!r}{hint}; allowed: {', '.join(PLANNER_SETTINGS)}",
-                              f"{where}.planner")
+            raise ConfigError(f"unknown key {key!r} (allowed: {', '.join(PLANNER_SETTINGS)})"
+                              f"{suggest(str(key), PLANNER_SETTINGS)}", f"{where}.planner")
     return controller, dict(section)
 
 

@@ -44,7 +44,6 @@ A parameter that is neither searched nor fixed keeps the paper's value.
 
 from __future__ import annotations
 
-import difflib
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -66,6 +65,7 @@ from fuzzydwa.fuzzy import (
     MembershipFunction,
 )
 from fuzzydwa.planning.fuzzy_dwa import PAPER_MAX_GAMMA, ImprovedTerms
+from fuzzydwa.registry import suggest
 
 __all__ = [
     "GROUPS",
@@ -253,11 +253,6 @@ def _variable(name: str, values: Mapping[str, Value]) -> FuzzyVariable:
     ))
 
 
-def _suggest_name(word: str, choices: Sequence[str]) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
 @dataclass(frozen=True)
 class SearchSpace:
     """The searched parameters, and the values held for the others.
@@ -303,8 +298,8 @@ class SearchSpace:
         allowed = ("search", "fixed", "ranges")
         for key in data:
             if key not in allowed:
-                raise ConfigError(f"unknown key {key!r}{_suggest_name(str(key), allowed)}; "
-                                  f"allowed: {', '.join(allowed)}", where)
+                raise ConfigError(f"unknown key {key!r} (allowed: {', '.join(allowed)})"
+                                  f"{suggest(str(key), allowed)}", where)
         groups = data.get("search", list(GROUPS))
         if isinstance(groups, str):
             groups = [groups]
@@ -312,8 +307,8 @@ class SearchSpace:
             raise ConfigError(f"search must be a list of groups ({', '.join(GROUPS)})", where)
         for g in groups:
             if g not in GROUPS:
-                raise ConfigError(f"unknown group {g!r}{_suggest_name(str(g), GROUPS)} (groups: "
-                                  f"{', '.join(GROUPS)})", f"{where}: search")
+                raise ConfigError(f"unknown group {g!r} (groups: {', '.join(GROUPS)})"
+                                  f"{suggest(str(g), GROUPS)}", f"{where}: search")
         fixed_d = data.get("fixed") or {}
         ranges_d = data.get("ranges") or {}
         for key, block in (("fixed", fixed_d), ("ranges", ranges_d)):
@@ -321,8 +316,7 @@ class SearchSpace:
                 raise ConfigError(f"{key} must be a mapping of parameter name -> value", where)
             for name in block:
                 if name not in _BY_NAME:
-                    raise ConfigError(f"unknown parameter {name!r}"
-                                      f"{_suggest_name(str(name), list(_BY_NAME))}",
+                    raise ConfigError(f"unknown parameter {name!r}{suggest(str(name), _BY_NAME)}",
                                       f"{where}: {key}")
         fixed: dict[str, Value] = {}
         for name, value in fixed_d.items():
