@@ -149,18 +149,27 @@ class Registry(Generic[T]):
         return [k for k, p in sig.parameters.items()
                 if k not in self._fixed and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
 
+    def required(self, name: str) -> list[str]:
+        """The user parameters of ``name`` that have no default."""
+        sig = inspect.signature(self.get(name))  # type: ignore[arg-type]
+        return [k for k in self.parameters(name) if sig.parameters[k].default is sig.empty]
+
     def build(self, name: str, params: Mapping[str, Any] | None = None, *,
               where: str | None = None, **fixed: Any) -> Any:
         """Build the part ``name`` from ``params`` (validated keys) and the ``fixed`` ones.
 
         Raises:
-            error: unknown name or parameter, or a value the factory refuses (its
-                ``TypeError``/``ValueError`` becomes this registry's error).
+            error: unknown name or parameter, a missing required parameter, or a value the
+                factory refuses (its ``TypeError``/``ValueError`` becomes this registry's
+                error).
         """
         factory = self.get(name, where)
         params = dict(params or {})
         check_keys(params, self.parameters(name), f"{self.kind} '{name}'", where or name,
                    self.error)
+        for key in self.required(name):
+            if key not in params and key not in fixed:
+                raise self.error(f"{self.kind} '{name}' needs parameter '{key}'", where or name)
         try:
             return factory(**fixed, **params)  # type: ignore[operator]
         except (TypeError, ValueError) as exc:

@@ -22,11 +22,11 @@ from scipy import ndimage
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.world.grid import OccupancyGrid, check_map_cells
 from fuzzydwa.world.obstacles import (
-    BackAndForth,
-    ConstantVelocity,
+    DEFAULT_CROSSING_MOTIONS,
+    MOTIONS,
+    Crossing,
     DynamicObstacle,
-    MotionModel,
-    WaypointLoop,
+    Motion,
 )
 
 __all__ = [
@@ -201,8 +201,7 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
                        goal_xy: Sequence[float], count: int, *,
                        speed_mps: float | tuple[float, float] = (0.5, 1.0),
                        size_m: float = 0.25, shape: str = "square",
-                       motions: Sequence[str] = ("constant_velocity", "back_and_forth",
-                                                 "waypoint_loop"),
+                       motions: Sequence[str] = DEFAULT_CROSSING_MOTIONS,
                        fraction: tuple[float, float] = (0.25, 0.75),
                        half_span_m: tuple[float, float] = (1.5, 4.0),
                        axis_xy: Sequence[float] | None = None, angle_jitter_deg: float = 30.0,
@@ -211,7 +210,9 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
     """Moving obstacles that cross the straight line from start to goal.
 
     Each crosses the line at a point drawn in ``fraction`` of the way, moving across it
-    (perpendicular to it, or along ``axis_xy``, turned by up to ``angle_jitter_deg``):
+    (perpendicular to it, or along ``axis_xy``, turned by up to ``angle_jitter_deg``); the
+    motion named (drawn from ``motions``, names of :data:`fuzzydwa.world.obstacles.MOTIONS`)
+    makes the rest with its :meth:`~fuzzydwa.world.obstacles.Motion.crossing`:
 
     * ``back_and_forth``: shuttles over ``2 * half_span`` centred on the crossing, random phase;
     * ``constant_velocity``: one pass, timed to reach the crossing about when a robot at
@@ -230,7 +231,7 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
         speed_mps: speed or ``(low, high)`` (m/s).
         size_m: radius or half side (m).
         shape: ``square``, ``disc`` or ``mixed``.
-        motions: motion model names drawn from.
+        motions: motion model names drawn from (each must define ``crossing``).
         fraction: where along the line crossings fall.
         half_span_m: ``(low, high)`` half extent of the motion across the line (m).
         axis_xy: direction of motion (default: perpendicular to the line).
@@ -248,9 +249,10 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
     out: list[DynamicObstacle] = []
     for k in range(count):
         kind = str(motions[int(rng.integers(len(motions)))])
+        model = MOTIONS.get(kind, "dynamic_motions")
         shp = shape if shape != "mixed" else ("square" if rng.uniform() < 0.5 else "disc")
         sp = float(rng.uniform(*speed_mps)) if isinstance(speed_mps, tuple) else float(speed_mps)
-        motion: MotionModel | None = None
+        motion: Motion | None = None
         for _ in range(20):
             f = float(rng.uniform(*fraction))
             c = s + f * line
@@ -260,22 +262,8 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
             if rng.uniform() < 0.5:
                 n = -n
             half = float(rng.uniform(*half_span_m))
-            if kind == "back_and_forth":
-                period = 2 * 2 * half / sp if sp > 0 else 0.0
-                motion = BackAndForth(tuple(c - half * n), tuple(c + half * n), sp,
-                                      float(rng.uniform(0, period)) if period else 0.0)
-            elif kind == "constant_velocity":
-                t_cross = f * length / max(robot_speed_mps, 1e-6) * float(rng.uniform(0.5, 1.5))
-                p0 = c - n * sp * t_cross
-                motion = ConstantVelocity((float(p0[0]), float(p0[1])),
-                                          (float(n[0] * sp), float(n[1] * sp)))
-            elif kind == "waypoint_loop":
-                pts = [c + half * n, c + 0.5 * half * u, c - half * n, c - 0.5 * half * u]
-                perimeter = 4 * half * math.hypot(1.0, 0.5)
-                motion = WaypointLoop([(float(p[0]), float(p[1])) for p in pts], sp,
-                                      float(rng.uniform(0, perimeter / sp)) if sp > 0 else 0.0)
-            else:
-                raise ScenarioError(f"unknown motion model '{kind}'", "dynamic_motions")
+            motion = model.crossing(rng, Crossing(c, n, u, half, sp, f, length,
+                                                  robot_speed_mps))
             p = np.asarray(motion.position(np.array(0.0)), dtype=float).reshape(2)
             if float(np.hypot(*(p - s))) >= keep_clear_m + size_m * math.sqrt(2):
                 break

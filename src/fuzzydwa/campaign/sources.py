@@ -28,6 +28,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import typing
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, Protocol
@@ -543,13 +544,16 @@ _REFERENCE_KINDS = ("barn", "ros", "movingai", "random")
 
 
 
-def _options(query: str, where: str) -> dict[str, Any]:
+def _options(query: str, where: str, model: type[Any]) -> dict[str, Any]:
+    """``key=value&...`` as entry data: a comma makes a list, as does a list key's one value."""
     out: dict[str, Any] = {}
     for part in filter(None, query.split("&")):
         key, sep, value = part.partition("=")
         if not sep or not key:
             raise ScenarioError(f"expected key=value, got '{part}'", where)
-        out[key] = value.split(",") if "," in value else value
+        field = model.model_fields.get(key)
+        is_list = field is not None and typing.get_origin(field.annotation) is list
+        out[key] = value.split(",") if "," in value or is_list else value
     return out
 
 
@@ -570,7 +574,7 @@ def load_reference(text: str, base_dir: Path | None = None) -> ScenarioLike:
         raise ScenarioError(f"not a source reference (use one of: "
                             f"{', '.join(k + ':' for k in _REFERENCE_KINDS)})", text)
     target, _, query = rest.partition("?")
-    data: dict[str, Any] = {"type": kind, **_options(query, text)}
+    data: dict[str, Any] = {"type": kind, **_options(query, text, SOURCE_SPECS[kind])}
     if kind == "barn":
         p = Path(target)
         try:

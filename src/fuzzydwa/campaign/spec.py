@@ -85,9 +85,6 @@ Selection = int | list[int] | str
 """World numbers or seeds: a list, a count ``n`` (0 .. n-1), or a string ``"A-B[:STEP]"``
 (inclusive), ``"A,B,C"`` or (BARN worlds only) ``"all"``."""
 
-MotionName = Literal["constant_velocity", "back_and_forth", "waypoint_loop"]
-_ALL_MOTIONS: tuple[MotionName, ...] = ("constant_velocity", "back_and_forth", "waypoint_loop")
-
 
 class CampaignError(FuzzyDWAError):
     """A campaign file, a results database or a cluster address is unusable."""
@@ -152,6 +149,12 @@ def expand_selection(value: Selection, what: str = "selection", *,
     return list(dict.fromkeys(out))
 
 
+def _default_motions() -> tuple[str, ...]:
+    from fuzzydwa.world.obstacles import DEFAULT_CROSSING_MOTIONS
+
+    return DEFAULT_CROSSING_MOTIONS
+
+
 def _check_selection(value: Selection, what: str, allow_all: bool = False) -> Selection:
     expand_selection(value, what, allow_all=allow_all)
     return value
@@ -168,15 +171,32 @@ class DynamicFields(_Strict):
         dynamic_speed_mps: speed, or ``[low, high]`` drawn uniformly per obstacle (m/s).
         dynamic_size_m: radius of a disc or half side of a square (m).
         dynamic_shape: ``square``, ``disc`` or ``mixed`` (drawn per obstacle).
-        dynamic_motions: motion models drawn from (uniformly).
+        dynamic_motions: motion models drawn from (uniformly): names of
+            :data:`fuzzydwa.world.obstacles.MOTIONS` that can cross a line (default: the
+            built-in ones, :data:`~fuzzydwa.world.obstacles.DEFAULT_CROSSING_MOTIONS`).
     """
 
     dynamic: Annotated[int, Field(ge=0, le=100)] = 0
     dynamic_speed_mps: NonNeg | tuple[NonNeg, NonNeg] = (0.5, 1.0)
     dynamic_size_m: Positive = 0.25
     dynamic_shape: Literal["square", "disc", "mixed"] = "square"
-    dynamic_motions: list[MotionName] = Field(default_factory=lambda: list(_ALL_MOTIONS),
-                                              min_length=1)
+    dynamic_motions: list[str] = Field(default_factory=lambda: list(_default_motions()),
+                                       min_length=1)
+
+    @field_validator("dynamic_motions")
+    @classmethod
+    def _motions(cls, v: list[str]) -> list[str]:
+        from fuzzydwa.world.obstacles import can_cross  # lazy: keeps parsing light
+
+        for name in v:
+            try:
+                ok = can_cross(name)
+            except FuzzyDWAError as exc:
+                raise ValueError(exc.message) from None
+            if not ok:
+                raise ValueError(f"motion '{name}' cannot be drawn by the random generator (it "
+                                 f"has no crossing())")
+        return v
 
     @field_validator("dynamic_speed_mps")
     @classmethod

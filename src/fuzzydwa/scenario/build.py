@@ -29,13 +29,11 @@ from fuzzydwa.scenario.schema import (
 from fuzzydwa.sim.simulator import SimSetup
 from fuzzydwa.world.grid import OccupancyGrid, check_map_cells, load_map
 from fuzzydwa.world.obstacles import (
-    BackAndForth,
-    ConstantVelocity,
+    MOTIONS,
     Disc,
     DynamicObstacle,
     Rect,
     StaticShape,
-    WaypointLoop,
     rasterise,
 )
 from fuzzydwa.world.world import World
@@ -137,16 +135,8 @@ def _shape(s: ShapeSpec) -> StaticShape:
 
 
 def _dynamic(d: DynamicSpec, i: int, phase_shift: float) -> DynamicObstacle:
-    m = d.motion
-    motion: ConstantVelocity | BackAndForth | WaypointLoop
-    if m.type == "constant_velocity":
-        vx, vy = m.velocity_mps
-        sx, sy = m.start
-        motion = ConstantVelocity((sx + vx * phase_shift, sy + vy * phase_shift), (vx, vy))
-    elif m.type == "back_and_forth":
-        motion = BackAndForth(m.a, m.b, m.speed_mps, m.phase_s + phase_shift)
-    else:
-        motion = WaypointLoop(list(m.waypoints), m.speed_mps, m.phase_s + phase_shift)
+    params = {k: v for k, v in d.motion.items() if k != "type"}
+    motion = MOTIONS.build(d.motion["type"], params).shifted(phase_shift)
     return DynamicObstacle(d.shape, d.size_m, motion, d.name or f"dynamic-{i}")
 
 

@@ -57,8 +57,10 @@ __all__ = [
     "line_of",
     "robot_section",
     "recovery_section",
+    "motion_section",
     "RobotSection",
     "RecoverySection",
+    "MotionSection",
 ]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -125,43 +127,16 @@ class ShapeSpec(_Strict):
         return self
 
 
-class ConstantVelocitySpec(_Strict):
-    """One-way motion from ``start`` at ``velocity_mps`` ``[vx, vy]``."""
-
-    type: Literal["constant_velocity"]
-    start: XY
-    velocity_mps: XY
-
-
-class BackAndForthSpec(_Strict):
-    """Shuttle between ``a`` and ``b`` at ``speed_mps``, ``phase_s`` seconds into the cycle."""
-
-    type: Literal["back_and_forth"]
-    a: XY
-    b: XY
-    speed_mps: NonNeg
-    phase_s: Finite = 0.0
-
-
-class WaypointLoopSpec(_Strict):
-    """Closed loop through ``waypoints`` at ``speed_mps``."""
-
-    type: Literal["waypoint_loop"]
-    waypoints: list[XY] = Field(min_length=2)
-    speed_mps: NonNeg
-    phase_s: Finite = 0.0
-
-
-MotionSpec = Annotated[ConstantVelocitySpec | BackAndForthSpec | WaypointLoopSpec,
-                       Field(discriminator="type")]
-
-
 class DynamicSpec(_Strict):
-    """A moving obstacle: a disc (``size_m`` = radius) or a square (``size_m`` = half side)."""
+    """A moving obstacle: a disc (``size_m`` = radius) or a square (``size_m`` = half side).
+
+    ``motion`` is ``{type: NAME, ...}``: a motion of :data:`fuzzydwa.world.obstacles.MOTIONS`
+    and its parameters (see :func:`motion_section`).
+    """
 
     shape: Literal["disc", "square"] = "square"
     size_m: Positive = 0.25
-    motion: MotionSpec
+    motion: MotionSection
     name: str | None = None
 
 
@@ -244,10 +219,38 @@ def recovery_section(value: Any) -> Any:
     return value
 
 
+def motion_section(value: Any) -> Any:
+    """Check a ``motion`` mapping: ``type`` names a registered motion, the rest its parameters.
+
+    The motion is built once here (:data:`fuzzydwa.world.obstacles.MOTIONS` validates the keys
+    and the motion its values), so a bad value fails when the file is read.
+
+    Raises:
+        ValueError: not a mapping, no or an unknown ``type`` (with a suggestion), an unknown or
+            missing parameter, or a value the motion refuses.
+    """
+    from fuzzydwa.world.obstacles import MOTIONS  # lazy: keeps parsing light
+
+    if not isinstance(value, dict):
+        raise ValueError(f"motion must be a mapping with a 'type' ({', '.join(MOTIONS)}), "
+                         f"got {value!r}")
+    kind = value.get("type")
+    if kind is None:
+        raise ValueError(f"motion needs a 'type' (one of: {', '.join(MOTIONS)})")
+    params = {k: v for k, v in value.items() if k != "type"}
+    try:
+        MOTIONS.build(str(kind), params)
+    except FuzzyDWAError as exc:
+        raise ValueError(exc.message) from None
+    return value
+
+
 RobotSection = Annotated[dict[str, Any], BeforeValidator(robot_section)]
 """A ``robot`` key: a preset name or a mapping of robot settings (see :func:`robot_section`)."""
 RecoverySection = Annotated[dict[str, Any], BeforeValidator(recovery_section)]
 """A ``recovery`` key: a mapping of recovery settings (see :func:`recovery_section`)."""
+MotionSection = Annotated[dict[str, Any], BeforeValidator(motion_section)]
+"""A moving obstacle's ``motion``: ``{type: NAME, ...}`` (see :func:`motion_section`)."""
 
 
 class ScenarioSpec(_Strict):
@@ -297,15 +300,23 @@ def line_of(node: yaml.Node | None, loc: tuple[int | str, ...]) -> int | None:
     return line
 
 
+def _unknown_key(msg: str) -> str | None:
+    """The key an "unknown key 'x'" or a registry's "has no parameter 'x'" message names."""
+    if msg.startswith("unknown key '"):
+        return msg.split("'")[1]
+    if " has no parameter '" in msg:
+        return msg.split(" has no parameter '", 1)[1].split("'", 1)[0]
+    return None
+
+
 def _format_error(exc: ValidationError, source: str, root: yaml.Node | None) -> ScenarioError:
     err = exc.errors()[0]
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in (
-        "constant_velocity", "back_and_forth", "waypoint_loop")))
+    loc = tuple(err["loc"])
     path = ".".join(str(p) for p in loc)
     msg = str(err["msg"]).removeprefix("Value error, ")
     # An unknown-key error points at the mapping that holds the key: name the key itself.
-    if msg.startswith("unknown key '"):
-        key = msg.split("'")[1]
+    key = _unknown_key(msg)
+    if key is not None:
         loc = (*loc, key)
     line = line_of(root, loc)
     where = f"{source}:{line}" if line else source

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.experiments.results import outcome_label
 from fuzzydwa.sim.episode import Episode
-from fuzzydwa.world.obstacles import BackAndForth, DynamicObstacle, WaypointLoop
+from fuzzydwa.world.obstacles import DynamicObstacle
 from fuzzydwa.world.world import World
 
 if TYPE_CHECKING:
@@ -206,16 +206,10 @@ def obstacle_patch(obstacle: DynamicObstacle, xy: Sequence[float] | FloatArray,
 def moving_path(obstacle: DynamicObstacle, t_end_s: float) -> FloatArray:
     """The polyline a moving obstacle's centre follows ``(n, 2)``, each stretch drawn once.
 
-    A shuttle is its segment, a loop its closed polygon, anything else sampled over
-    ``[0, t_end_s]``.
+    The motion's own :meth:`~fuzzydwa.world.obstacles.Motion.path`: a shuttle is its segment, a
+    loop its closed polygon, anything else sampled over ``[0, t_end_s]``.
     """
-    m = obstacle.motion
-    if isinstance(m, BackAndForth):
-        return np.array([m.a, m.b], dtype=float)
-    if isinstance(m, WaypointLoop):
-        pts = np.asarray(m.waypoints, dtype=float)
-        return np.vstack([pts, pts[:1]])
-    return np.asarray(m.position(np.linspace(0.0, max(t_end_s, 1e-6), 200)), dtype=float)
+    return np.asarray(obstacle.motion.path(t_end_s), dtype=float)
 
 
 def draw_moving_paths(ax: Axes, world: World, t_end_s: float) -> None:
