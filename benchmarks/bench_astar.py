@@ -39,7 +39,7 @@ from types import ModuleType
 
 import numpy as np
 
-from fuzzydwa.planning.astar import astar_cells, path_length_cells
+from fuzzydwa.planning.astar import SearchWorkspace, astar_cells, path_length_cells
 from fuzzydwa.world.grid import load_movingai, load_movingai_scen
 
 REPO = Path(__file__).resolve().parents[1]
@@ -54,13 +54,14 @@ def bench_map(data: Path, name: str) -> dict[str, object]:
     h = grid.shape[0]
     occ = grid.occupied
     cells = [((q.start[0], h - 1 - q.start[1]), (q.goal[0], h - 1 - q.goal[1])) for q in rows]
-    astar_cells(occ, *cells[0])  # warm-up: kernel compiled/loaded, work arrays for this size
+    ws = SearchWorkspace()  # the work arrays every query of the map reuses
+    astar_cells(occ, *cells[0], workspace=ws)  # warm-up: kernel compiled/loaded, work arrays
     times = np.empty(len(rows))
     errors = np.full(len(rows), np.inf)
     expanded = 0
     for i, (q, (s, g)) in enumerate(zip(rows, cells, strict=True)):
         t0 = time.perf_counter()
-        res = astar_cells(occ, s, g)
+        res = astar_cells(occ, s, g, workspace=ws)
         times[i] = time.perf_counter() - t0
         expanded += res.expanded
         if res.found:
@@ -114,9 +115,11 @@ def vs_pyastar2d(data: Path, name: str, peer: ModuleType, n_queries: int,
               for q in queries]
     peer_q = [((s[1], s[0]), (g[1], g[0])) for s, g in ours_q]  # pyastar2d takes (row, col)
 
+    ws = SearchWorkspace()
+
     def run_ours(i: int) -> float:
         t0 = time.perf_counter()
-        astar_cells(occ, *ours_q[i])
+        astar_cells(occ, *ours_q[i], workspace=ws)
         return time.perf_counter() - t0
 
     def run_peer(i: int) -> float:
@@ -127,7 +130,7 @@ def vs_pyastar2d(data: Path, name: str, peer: ModuleType, n_queries: int,
     # Untimed: warm-up of both, and the paths (lengths, corner cuts, our expansions).
     ours_len, ours_exp, peer_len, peer_cuts, ours_cuts = [], [], [], [], []
     for i in range(len(queries)):
-        res = astar_cells(occ, *ours_q[i])
+        res = astar_cells(occ, *ours_q[i], workspace=ws)
         if not res.found:
             raise SystemExit(f"{name}: our A* found no path for a benchmark row")
         ours_len.append(res.length_cells)

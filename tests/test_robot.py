@@ -34,7 +34,6 @@ def slip():
     ROBOT_MODELS.add("test-slip", _Slip)
     yield RobotConfig(model="test-slip")
     ROBOT_MODELS.remove("test-slip")
-    robot_model.cache_clear()
 
 
 class _Turn:
@@ -85,6 +84,24 @@ def test_diff_drive_clamps_steps_and_brakes_on_the_arc():
     bv, bw = m.brake((0.5, 0.2), 0.1)
     assert bv / bw == pytest.approx(0.5 / 0.2)  # the curvature is kept
     assert m.brake((0.01, 0.0), 0.1) == (0.0, 0.0)
+
+
+def test_the_registry_forgets_the_models_of_a_removed_drive():
+    config = RobotConfig(model="test-drive")
+    ROBOT_MODELS.add("test-drive", _Slip)
+    try:
+        first = robot_model(config)
+        assert isinstance(first, _Slip) and robot_model(config) is first  # built once
+    finally:
+        ROBOT_MODELS.remove("test-drive")
+    with pytest.raises(ConfigError, match="unknown robot model 'test-drive'"):
+        robot_model(config)  # nothing kept of a drive that is gone
+    ROBOT_MODELS.add("test-drive", DiffDrive)  # the name again, another drive: its own model
+    try:
+        again = robot_model(config)
+        assert type(again) is DiffDrive and again is not first
+    finally:
+        ROBOT_MODELS.remove("test-drive")
 
 
 def test_an_unknown_model_is_a_clear_error():

@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import logging
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import click
@@ -66,7 +68,8 @@ def parse_weights(text: str | None) -> tuple[float, float, float] | None:
     return (parts[0], parts[1], parts[2])
 
 
-NO_RECOVERY: dict[str, Any] = {"recovery": {"enabled": False}}
+NO_RECOVERY: Mapping[str, Mapping[str, Any]] = MappingProxyType(
+    {"recovery": MappingProxyType({"enabled": False})})
 """The planner override ``--no-recovery`` passes to every planner."""
 
 _ROBOT_HELP = ("Robot preset (paper, jackal) replacing the scenario's whole robot: nothing of "

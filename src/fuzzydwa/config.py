@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from types import MappingProxyType
 
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import suggest
@@ -171,7 +172,7 @@ JACKAL_FOOTPRINT: tuple[tuple[float, float], ...] = (
     (-0.254, -0.215), (0.254, -0.215), (0.254, 0.215), (-0.254, 0.215))
 """The Jackal's 0.508 x 0.430 m rectangle about its centre, x forward (Clearpath datasheet)."""
 
-ROBOT_PRESETS: dict[str, RobotConfig] = {
+ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
     "paper": RobotConfig(),
     "jackal": RobotConfig(
         v_min_mps=0.0,
@@ -189,7 +190,7 @@ ROBOT_PRESETS: dict[str, RobotConfig] = {
         a_w_radps2=20.0,
         footprint=JACKAL_FOOTPRINT,
     ),
-}
+})
 """Named robots for scenario files (``robot: jackal``), campaign sources and ``--robot``.
 
 * ``paper``: the paper's robot, :class:`RobotConfig`'s defaults (Sun et al. 2023, Table 2).
@@ -205,10 +206,11 @@ ROBOT_PRESETS: dict[str, RobotConfig] = {
 """
 
 
-PRESET_WINDOWS: dict[str, dict[str, float | int]] = {
-    "jackal": {"horizon_s": 0.7, "max_samples_v": 21, "max_samples_w": 21},
-    "jackal-rect": {"horizon_s": 0.7, "max_samples_v": 21, "max_samples_w": 21},
-}
+PRESET_WINDOWS: Mapping[str, Mapping[str, float | int]] = MappingProxyType({
+    "jackal": MappingProxyType({"horizon_s": 0.7, "max_samples_v": 21, "max_samples_w": 21}),
+    "jackal-rect": MappingProxyType({"horizon_s": 0.7, "max_samples_v": 21,
+                                     "max_samples_w": 21}),
+})
 """Window settings a robot preset brings along (under the file's own ``window`` keys).
 
 The paper's 3 s horizon suits its 1 m/s, 0.2 m/s^2 robot. At the Jackal's 2 m/s with 10 m/s^2 the

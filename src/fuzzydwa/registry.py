@@ -20,7 +20,8 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from typing import Any, Generic, TypeVar
 
 from fuzzydwa.errors import FuzzyDWAError
@@ -28,6 +29,8 @@ from fuzzydwa.errors import FuzzyDWAError
 __all__ = ["Registry", "suggest", "check_keys"]
 
 T = TypeVar("T")
+
+_MEMO_SIZE = 64
 
 
 def suggest(word: str, choices: Iterable[str], otherwise: str = "", *,
@@ -84,6 +87,7 @@ class Registry(Generic[T]):
         self._loaded = not self._builtin
         self._fixed = tuple(fixed)
         self._items: dict[str, T] = {}
+        self._memo: OrderedDict[tuple[Hashable, ...], Any] = OrderedDict()
 
     # -- registration -----------------------------------------------------------------------
     def register(self, name: str) -> Callable[[T], T]:
@@ -103,10 +107,16 @@ class Registry(Generic[T]):
         if name in self._items:
             raise self.error(f"{self.kind} '{name}' is already registered", "registry")
         self._items[name] = factory
+        self._forget(name)
 
     def remove(self, name: str) -> None:
         """Unregister ``name`` (for tests and plugins that replace a part)."""
         self._items.pop(name, None)
+        self._forget(name)
+
+    def _forget(self, name: str) -> None:
+        for key in [k for k in self._memo if k[0] == name]:
+            del self._memo[key]
 
     # -- lookup -----------------------------------------------------------------------------
     def _load(self) -> None:
@@ -153,6 +163,27 @@ class Registry(Generic[T]):
         """The user parameters of ``name`` that have no default."""
         sig = inspect.signature(self.get(name))  # type: ignore[arg-type]
         return [k for k in self.parameters(name) if sig.parameters[k].default is sig.empty]
+
+    def memo(self, name: str, *args: Hashable, where: str | None = None) -> Any:
+        """``factory(*args)`` of ``name``, built once per ``args`` and kept (the 64 newest).
+
+        For parts built from frozen values that callers ask for again and again (the robot
+        model of a :class:`~fuzzydwa.config.RobotConfig`, every planning cycle). What is kept
+        belongs to this registry: registering or removing ``name`` forgets it, so a part is
+        never one of a factory that is no longer registered.
+
+        Raises:
+            error: unknown name.
+        """
+        key = (name, *args)
+        part = self._memo.get(key)
+        if part is not None:
+            return part
+        part = self.get(name, where)(*args)  # type: ignore[operator]
+        self._memo[key] = part
+        while len(self._memo) > _MEMO_SIZE:
+            self._memo.popitem(last=False)
+        return part
 
     def build(self, name: str, params: Mapping[str, Any] | None = None, *,
               where: str | None = None, **fixed: Any) -> Any:

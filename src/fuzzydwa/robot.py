@@ -19,7 +19,6 @@ continuation kernel) is one new class registered under a new name.
 
 from __future__ import annotations
 
-import functools
 import math
 from typing import Any
 
@@ -172,14 +171,17 @@ class DiffDrive:
             thr_d, fp.kind, fp.inradius_m, fp.outline, fp.interior, fp.vertices)
 
 
-@functools.lru_cache(maxsize=64)
 def robot_model(config: RobotConfig) -> Any:
-    """The model of ``config`` (its ``model`` name in :data:`ROBOT_MODELS`), memoised.
+    """The model of ``config`` (its ``model`` name in :data:`ROBOT_MODELS`).
+
+    Built once per config and kept by the registry (:meth:`fuzzydwa.registry.Registry.memo`):
+    the planners ask for it every cycle, a config is frozen and a model holds nothing but
+    what the config gives it; registering or removing a model forgets the models built by it.
 
     Raises:
         ConfigError: an unknown model name (with the closest known one).
     """
-    return ROBOT_MODELS.get(config.model, "robot.model")(config)
+    return ROBOT_MODELS.memo(config.model, config, where="robot.model")
 
 
 @numba.njit(cache=True)

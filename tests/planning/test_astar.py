@@ -14,6 +14,7 @@ from scipy.sparse.csgraph import dijkstra
 from fuzzydwa.planning.astar import (
     GridPath,
     PathStatus,
+    SearchWorkspace,
     astar_cells,
     path_length_cells,
     plan_path,
@@ -288,8 +289,9 @@ def test_concurrent_calls_share_workspace_safely() -> None:
     pairs = [(tuple(int(v) for v in free[i][::-1]), tuple(int(v) for v in free[j][::-1]))
              for i, j in rng.integers(len(free), size=(80, 2))]
     expected = [astar_cells(occ, s, g) for s, g in pairs]
+    shared = SearchWorkspace()  # one workspace for every thread: a busy one is not shared
     with ThreadPoolExecutor(max_workers=4) as pool:
-        got = list(pool.map(lambda sg: astar_cells(occ, *sg), pairs))
+        got = list(pool.map(lambda sg: astar_cells(occ, *sg, workspace=shared), pairs))
     for e, r in zip(expected, got, strict=True):
         assert e.status == r.status and np.array_equal(e.cells, r.cells)
 
@@ -450,10 +452,12 @@ def test_search_context_reuse_gives_identical_paths() -> None:
         free = np.argwhere(~occ)
         a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
         queries.append((occ, (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))))
-    shared = [astar_cells(occ, s, g) for occ, s, g in queries]
+    workspace = mod.SearchWorkspace()
+    shared = [astar_cells(occ, s, g, workspace=workspace) for occ, s, g in queries]
     assert any(r.status is PathStatus.NO_PATH for r in shared)
     assert sum(r.found for r in shared) > 20
-    ws = mod._workspace(48 * 52)
+    ws = workspace._arrays  # one set of arrays served all 60 searches
+    assert ws is not None and len(ws.stamp) == 48 * 52 and ws.gen == len(queries)
     for (occ, s, g), r in zip(queries, shared, strict=True):
         view = occ.view()
         view.setflags(write=False)
@@ -465,11 +469,14 @@ def test_search_context_reuse_gives_identical_paths() -> None:
             assert fresh[2] == r.length_cells
     # the generation counter wraps: stamps are cleared and results stay the same
     ws.gen = mod._STAMP_MAX_GEN - 2
-    again = [astar_cells(occ, s, g) for occ, s, g in queries[:8]]
+    again = [astar_cells(occ, s, g, workspace=workspace) for occ, s, g in queries[:8]]
     assert ws.gen < 10
     for a, b in zip(again, shared[:8], strict=True):
         assert a.status == b.status and np.array_equal(a.cells, b.cells)
         assert a.expanded == b.expanded
+    # a grid of another size gets arrays of its size
+    astar_cells(np.zeros((5, 7), dtype=bool), (0, 0), (6, 4), workspace=workspace)
+    assert workspace._arrays is not ws and len(workspace._arrays.stamp) == 35
 
 
 def test_thin_and_border_grids_agree_with_dijkstra() -> None:

@@ -37,8 +37,8 @@ from typing import Any
 
 import fuzzydwa
 from fuzzydwa.campaign.db import ResultsDB, RunRecord
-from fuzzydwa.campaign.sources import ScenarioLike, Source, build_source
-from fuzzydwa.campaign.spec import SOURCE_SPECS, Campaign, CampaignError, stable_hash
+from fuzzydwa.campaign.sources import ScenarioLike, Source, build_source, source_from_data
+from fuzzydwa.campaign.spec import Campaign, CampaignError, stable_hash
 from fuzzydwa.sim.simulator import Simulator
 
 __all__ = [
@@ -164,8 +164,7 @@ def run_task(task: RunTask, sources: dict[str, Source] | None = None,
     try:
         src = sources.get(task.source_hash)
         if src is None:
-            model = SOURCE_SPECS[task.source_kind].model_validate(task.source_spec)
-            src = build_source(model, Path(task.base_dir))
+            src = source_from_data(task.source_spec, Path(task.base_dir))
             sources[task.source_hash] = src
         sc = scenarios.get((task.source_hash, task.world))
         if sc is None:

@@ -35,7 +35,6 @@ from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import ValidationError
 
 from fuzzydwa.campaign import barn as barn_data
 from fuzzydwa.campaign.generator import (
@@ -45,29 +44,29 @@ from fuzzydwa.campaign.generator import (
     sample_start_goal,
 )
 from fuzzydwa.campaign.spec import (
-    SOURCE_SPECS,
+    SOURCE_KINDS,
     BarnSourceSpec,
     DynamicFields,
     MapSourceSpec,
     RandomSourceSpec,
     ScenarioSourceSpec,
     expand_selection,
+    parse_source,
+    source_model,
     stable_hash,
 )
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, preset_window
 from fuzzydwa.errors import MapError, ScenarioError
 from fuzzydwa.planning.base import Planner
 from fuzzydwa.planning.factory import make_planner
-from fuzzydwa.registry import Registry
 from fuzzydwa.scenario.build import (
     REFERENCES,
     ScenarioLike,
+    ScenarioView,
     is_reference,
     make_config,
     make_robot,
-    with_robot,
 )
-from fuzzydwa.scenario.schema import _format_error
 from fuzzydwa.sim.simulator import SimSetup
 from fuzzydwa.world.grid import OccupancyGrid, load_map
 from fuzzydwa.world.obstacles import DynamicObstacle
@@ -82,6 +81,7 @@ __all__ = [
     "SOURCE_KINDS",
     "register_source",
     "build_source",
+    "source_from_data",
     "is_reference",
     "load_reference",
     "DEFAULT_PLANNER",
@@ -296,37 +296,20 @@ class BarnScenario(SourceScenario):
         return {"barn_score": score, "barn_t_opt_s": t_opt}
 
 
-class _TimeLimited:
-    """A scenario whose setups get another time limit (planners: the inner scenario's)."""
+class _TimeLimited(ScenarioView):
+    """A scenario whose setups get another time limit (planners: the inner scenario's).
+
+    The inner scenario (a file or a bundled one) adds its ``recovery`` settings (on by default)
+    under a planner's overrides.
+    """
 
     def __init__(self, inner: ScenarioLike, time_limit_s: float) -> None:
-        self._inner = inner
-        self._limit = time_limit_s
-
-    @property
-    def name(self) -> str:
-        return self._inner.name
-
-    @property
-    def robot(self) -> RobotConfig:
-        return self._inner.robot
-
-    @property
-    def window(self) -> WindowConfig:
-        return self._inner.window
+        super().__init__(inner)
+        self.time_limit_s = time_limit_s
 
     def setup(self, seed: int | None = None) -> SimSetup:
-        return dataclasses.replace(self._inner.setup(seed), time_limit_s=self._limit)
-
-    def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
-                ) -> Planner:
-        # The inner scenario (a file or a bundled one) adds its ``recovery`` settings (on by
-        # default) under ``overrides``.
-        return self._inner.planner(name, overrides)
-
-    def with_robot(self, robot: RobotConfig) -> _TimeLimited:
-        """This scenario with ``robot`` (see :func:`fuzzydwa.scenario.build.with_robot`)."""
-        return _TimeLimited(with_robot(self._inner, robot), self._limit)
+        """The inner setup with this time limit."""
+        return dataclasses.replace(self.inner.setup(seed), time_limit_s=self.time_limit_s)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -334,20 +317,27 @@ class _TimeLimited:
 # ---------------------------------------------------------------------------------------------
 
 SourceBuilder = Callable[[Any, Path, float | None], Source]
-SOURCE_KINDS: Registry[SourceBuilder] = Registry("source kind", error=ScenarioError)
-"""Source kind -> builder ``(spec, base_dir, default_time_limit_s) -> Source``
-(:class:`fuzzydwa.registry.Registry`: a duplicate kind is refused, an unknown one suggested)."""
 
 
-def register_source(*kinds: str) -> Callable[[SourceBuilder], SourceBuilder]:
-    """Register a source builder under ``kinds``; duplicate kinds are refused."""
+def register_source(*kinds: str) -> Callable[[type[Any]], type[Any]]:
+    """Register a source class under ``kinds`` (:data:`SOURCE_KINDS`); duplicates are refused.
 
-    def deco(builder: SourceBuilder) -> SourceBuilder:
+    Each kind is also a reference prefix (``kind:TARGET``,
+    :data:`fuzzydwa.scenario.build.REFERENCES`).
+    """
+
+    def deco(cls: type[Any]) -> type[Any]:
         for kind in kinds:
-            SOURCE_KINDS.add(kind, builder)
-        return builder
+            SOURCE_KINDS.add(kind, cls)
+            REFERENCES.add(kind, _reference)
+        return cls
 
     return deco
+
+
+def _reference(text: str) -> ScenarioLike:
+    """The loader of every registered prefix (:func:`load_reference`, defined below)."""
+    return load_reference(text)
 
 
 def _resolve(base_dir: Path, text: str) -> Path:
@@ -371,9 +361,17 @@ def _configs(spec: Any, where: str, **window_defaults: Any
 
 @register_source("scenario")
 class ScenarioFileSource:
-    """Bundled scenarios and scenario files (``type: scenario``)."""
+    """Bundled scenarios and scenario files (``type: scenario``; ``scenario:NAME_OR_PATH``)."""
 
     kind = "scenario"
+    spec_model = ScenarioSourceSpec
+
+    @classmethod
+    def reference(cls, target: str, text: str, base_dir: Path) -> dict[str, Any]:
+        """The entry of ``scenario:NAME_OR_PATH``."""
+        if not target:
+            raise ScenarioError("expected scenario:NAME or scenario:FILE.yaml", text)
+        return {"refs": [target]}
 
     def __init__(self, spec: ScenarioSourceSpec, base_dir: Path,
                  default_time_limit_s: float | None = None) -> None:
@@ -404,9 +402,18 @@ class ScenarioFileSource:
 
 @register_source("random")
 class RandomSource:
-    """Generated worlds (``type: random``); world ids are ``random-NNN``."""
+    """Generated worlds (``type: random``; ``random:N``); world ids are ``random-NNN``."""
 
     kind = "random"
+    spec_model = RandomSourceSpec
+
+    @classmethod
+    def reference(cls, target: str, text: str, base_dir: Path) -> dict[str, Any]:
+        """The entry of ``random:N`` (world number N, 0 when empty)."""
+        try:
+            return {"worlds": [int(target or 0)]}
+        except ValueError:
+            raise ScenarioError("expected random:N (a world number)", text) from None
 
     def __init__(self, spec: RandomSourceSpec, base_dir: Path,
                  default_time_limit_s: float | None = None) -> None:
@@ -443,9 +450,29 @@ class RandomSource:
 
 @register_source("barn")
 class BarnSource:
-    """BARN worlds (``type: barn``); world ids are ``world_NNN``."""
+    """BARN worlds (``type: barn``; ``barn:DIR/world_NNN.npy``); world ids are ``world_NNN``."""
 
     kind = "barn"
+    spec_model = BarnSourceSpec
+
+    @classmethod
+    def reference(cls, target: str, text: str, base_dir: Path) -> dict[str, Any]:
+        """The entry of ``barn:DIR/world_NNN.npy``.
+
+        Raises:
+            ScenarioError: not a BARN world file name.
+            MapError: the file is missing.
+        """
+        p = Path(target)
+        try:
+            number = int(p.name.removeprefix("world_").removesuffix(".npy"))
+        except ValueError:
+            raise ScenarioError("expected barn:DIR/world_NNN.npy", text) from None
+        if not p.name.startswith("world_") or p.suffix != ".npy":
+            raise ScenarioError("expected barn:DIR/world_NNN.npy", text)
+        if not _resolve(base_dir, target).is_file():
+            raise MapError("BARN world file not found", target)
+        return {"dir": str(p.parent), "worlds": [number]}
 
     def __init__(self, spec: BarnSourceSpec, base_dir: Path,
                  default_time_limit_s: float | None = None) -> None:
@@ -486,7 +513,19 @@ class BarnSource:
 
 @register_source("ros", "movingai")
 class MapFileSource:
-    """ROS map_server maps and Moving AI maps as worlds (``type: ros`` / ``movingai``)."""
+    """ROS map_server maps and Moving AI maps as worlds (``type: ros`` / ``movingai``).
+
+    References: ``ros:MAP.yaml``, ``movingai:MAP.map``.
+    """
+
+    spec_model = MapSourceSpec
+
+    @classmethod
+    def reference(cls, target: str, text: str, base_dir: Path) -> dict[str, Any]:
+        """The entry of ``ros:MAP.yaml`` or ``movingai:MAP.map``."""
+        if not target:
+            raise ScenarioError(f"expected {text.partition(':')[0]}:PATH", text)
+        return {"maps": [target]}
 
     def __init__(self, spec: MapSourceSpec, base_dir: Path,
                  default_time_limit_s: float | None = None) -> None:
@@ -532,17 +571,20 @@ def build_source(spec: Any, base_dir: Path, default_time_limit_s: float | None =
         base_dir: directory relative paths are resolved against.
         default_time_limit_s: the campaign's time limit, used where the entry sets none.
     """
-    return SOURCE_KINDS.get(spec.type, "sources")(spec, base_dir, default_time_limit_s)
+    source: Source = SOURCE_KINDS.get(spec.type, "sources")(spec, base_dir,
+                                                            default_time_limit_s)
+    return source
+
+
+def source_from_data(data: Mapping[str, Any], base_dir: Path,
+                     default_time_limit_s: float | None = None) -> Source:
+    """The source of an entry given as plain data (a task's ``source_spec``)."""
+    return build_source(parse_source(dict(data), "sources"), base_dir, default_time_limit_s)
 
 
 # ---------------------------------------------------------------------------------------------
 # References
 # ---------------------------------------------------------------------------------------------
-
-_REFERENCE_KINDS = ("barn", "ros", "movingai", "random")
-
-
-
 
 def _options(query: str, where: str, model: type[Any]) -> dict[str, Any]:
     """``key=value&...`` as entry data: a comma makes a list, as does a list key's one value."""
@@ -558,11 +600,14 @@ def _options(query: str, where: str, model: type[Any]) -> dict[str, Any]:
 
 
 def load_reference(text: str, base_dir: Path | None = None) -> ScenarioLike:
-    """The scenario of a reference ``kind:PATH[?key=value&...]``.
+    """The scenario of a reference ``kind:TARGET[?key=value&...]``, for every source kind.
 
     Args:
-        text: ``barn:DIR/world_NNN.npy``, ``ros:MAP.yaml``, ``movingai:MAP.map`` or
-            ``random:N``, with options (keys of that kind's campaign entry).
+        text: ``barn:DIR/world_NNN.npy``, ``ros:MAP.yaml``, ``movingai:MAP.map``,
+            ``random:N`` or ``scenario:NAME_OR_PATH`` (any kind of :data:`SOURCE_KINDS`), with
+            options: the keys of that kind's campaign entry (a comma makes a list). The
+            entry's ``seeds`` become the scenario's ``default_seeds`` (what ``compare`` runs
+            when it is given no seeds).
         base_dir: directory relative paths are resolved against (the current one when None).
 
     Raises:
@@ -570,38 +615,26 @@ def load_reference(text: str, base_dir: Path | None = None) -> ScenarioLike:
         MapError: a missing world or map file.
     """
     kind, sep, rest = str(text).partition(":")
-    if not sep or kind not in _REFERENCE_KINDS:
+    if not sep or kind not in SOURCE_KINDS:
         raise ScenarioError(f"not a source reference (use one of: "
-                            f"{', '.join(k + ':' for k in _REFERENCE_KINDS)})", text)
+                            f"{', '.join(k + ':' for k in SOURCE_KINDS.names())})", text)
+    base = base_dir or Path.cwd()
+    cls = SOURCE_KINDS.get(kind)
     target, _, query = rest.partition("?")
-    data: dict[str, Any] = {"type": kind, **_options(query, text, SOURCE_SPECS[kind])}
-    if kind == "barn":
-        p = Path(target)
-        try:
-            number = int(p.name.removeprefix("world_").removesuffix(".npy"))
-        except ValueError:
-            raise ScenarioError("expected barn:DIR/world_NNN.npy", text) from None
-        if not p.name.startswith("world_") or p.suffix != ".npy":
-            raise ScenarioError("expected barn:DIR/world_NNN.npy", text)
-        if not _resolve(base_dir or Path.cwd(), target).is_file():
-            raise MapError("BARN world file not found", target)
-        data.update(dir=str(p.parent), worlds=[number])
-    elif kind in ("ros", "movingai"):
-        if not target:
-            raise ScenarioError(f"expected {kind}:PATH", text)
-        data["maps"] = [target]
-    else:
-        try:
-            data["worlds"] = [int(target or 0)]
-        except ValueError:
-            raise ScenarioError("expected random:N (a world number)", text) from None
-    try:
-        spec = SOURCE_SPECS[kind].model_validate(data)
-    except ValidationError as exc:
-        raise _format_error(exc, text, None) from None
-    source = build_source(spec, base_dir or Path.cwd())
-    return source.scenario(source.worlds()[0])
+    data: dict[str, Any] = {"type": kind, **_options(query, text, source_model(kind)),
+                            **cls.reference(target, text, base)}
+    spec = parse_source(data, text)
+    source = build_source(spec, base)
+    sc = source.scenario(source.worlds()[0])
+    if spec.seeds is not None:
+        seeds = expand_selection(spec.seeds, "seeds")
+        sc = _WithSeeds(sc, tuple(seeds or ()))
+    return sc
 
 
-for _kind in _REFERENCE_KINDS:
-    REFERENCES.add(_kind, load_reference)
+class _WithSeeds(ScenarioView):
+    """A scenario with the seeds its reference names (``?seeds=0-9``) as ``default_seeds``."""
+
+    def __init__(self, inner: ScenarioLike, seeds: tuple[int, ...]) -> None:
+        super().__init__(inner)
+        self.default_seeds = seeds

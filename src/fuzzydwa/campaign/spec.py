@@ -45,10 +45,10 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, SerializeAsAny, ValidationError, field_validator, model_validator
 
-from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError
-from fuzzydwa.registry import suggest
+from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError, ScenarioError
+from fuzzydwa.registry import Registry, suggest
 from fuzzydwa.scenario.schema import (
     RecoverySection,
     RobotSection,
@@ -67,8 +67,9 @@ __all__ = [
     "RandomSourceSpec",
     "BarnSourceSpec",
     "MapSourceSpec",
-    "SourceSpec",
-    "SOURCE_SPECS",
+    "SOURCE_KINDS",
+    "source_model",
+    "parse_source",
     "PlannerEntry",
     "PlannerVariant",
     "CampaignSpec",
@@ -210,6 +211,7 @@ class _SourceBase(_Strict):
     """Keys every source has.
 
     Attributes:
+        type: the source kind (a name of :data:`SOURCE_KINDS`).
         name: label of the source in the database and reports (default: its type; must be unique
             within the campaign).
         time_limit_s: simulated time limit (s); the campaign's ``time_limit_s`` overrides it.
@@ -218,6 +220,7 @@ class _SourceBase(_Strict):
             unset.
     """
 
+    type: str
     name: str | None = None
     time_limit_s: Positive | None = None
     seeds: Selection | None = None
@@ -378,13 +381,45 @@ class MapSourceSpec(_ConfigFields, DynamicFields):
         return self
 
 
-SourceSpec = Annotated[ScenarioSourceSpec | RandomSourceSpec | BarnSourceSpec | MapSourceSpec,
-                       Field(discriminator="type")]
-SOURCE_SPECS: dict[str, type[_SourceBase]] = {
-    "scenario": ScenarioSourceSpec, "random": RandomSourceSpec, "barn": BarnSourceSpec,
-    "ros": MapSourceSpec, "movingai": MapSourceSpec,
-}
-"""Source ``type`` -> its model."""
+SOURCE_KINDS: Registry[Any] = Registry("source kind", error=ScenarioError,
+                                       builtin=("fuzzydwa.campaign.sources",))
+"""Source ``type`` -> its source class (:data:`fuzzydwa.registry.Registry`: a duplicate kind is
+refused, an unknown one suggested). A source class has ``spec_model`` (the pydantic model of
+its campaign entry, one of those above for the built-in kinds), is built as ``cls(spec,
+base_dir, default_time_limit_s)`` and gives the entry of a ``kind:TARGET`` reference with
+``cls.reference(target, text, base_dir)``; the built-in ones are in
+:mod:`fuzzydwa.campaign.sources` (``register_source``)."""
+
+
+def source_model(kind: str, where: str = "sources") -> type[_SourceBase]:
+    """The entry model of the source kind ``kind``.
+
+    Raises:
+        ScenarioError: an unknown kind (with the closest known one).
+    """
+    model: type[_SourceBase] = SOURCE_KINDS.get(kind, where).spec_model
+    return model
+
+
+def parse_source(data: Any, where: str = "sources", root: yaml.Node | None = None
+                 ) -> _SourceBase:
+    """Validate one ``sources`` entry (a mapping with a registered ``type``).
+
+    Args:
+        data: the entry.
+        where: its place, for messages (a file name, a reference).
+        root: the entry's YAML node (for line numbers).
+
+    Raises:
+        ScenarioError: an unknown type or an invalid entry (the first problem, with its key
+            and, with ``root``, its line).
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError(f"a source must be a mapping with a 'type', got {data!r}", where)
+    try:
+        return source_model(str(data.get("type")), where).model_validate(data)
+    except ValidationError as exc:
+        raise _format_error(exc, where, root) from None
 
 
 class PlannerEntry(_Strict):
@@ -453,7 +488,7 @@ class CampaignSpec(_Strict):
     max_chunk: Annotated[int, Field(ge=1, le=10_000)] = 64
     recovery: RecoverySection = {}
     planners: list[PlannerEntry] = Field(min_length=1)
-    sources: list[SourceSpec] = Field(min_length=1)
+    sources: list[SerializeAsAny[_SourceBase]] = Field(min_length=1)
 
     @model_validator(mode="before")
     @classmethod
@@ -468,6 +503,18 @@ class CampaignSpec(_Strict):
     @classmethod
     def _seeds(cls, v: Selection) -> Selection:
         return _check_selection(v, "seeds")
+
+    @field_validator("sources", mode="before")
+    @classmethod
+    def _source_models(cls, v: Any) -> Any:
+        """Entries as the models of their kinds (:data:`SOURCE_KINDS`)."""
+        if not isinstance(v, list):
+            return v
+        try:
+            return [source_model(str(s.get("type"))).model_validate(s) if isinstance(s, dict)
+                    else s for s in v]
+        except FuzzyDWAError as exc:
+            raise ValueError(exc.message) from None
 
     def seed_list(self) -> list[int]:
         """The campaign's seeds."""
@@ -524,38 +571,37 @@ class Campaign:
         return self.spec.name
 
 
-def _source_error(exc: ValidationError, data: dict[str, Any], source: str,
-                  root: yaml.Node | None) -> FuzzyDWAError:
-    """Re-validate the failing source alone so the error path has no union tag in it."""
-    loc = exc.errors()[0]["loc"]
-    if len(loc) >= 3 and loc[0] == "sources" and isinstance(loc[1], int) and \
-            loc[2] in SOURCE_SPECS:
-        i = loc[1]
-        try:
-            SOURCE_SPECS[str(loc[2])].model_validate(data["sources"][i])
-        except ValidationError as sub:
-            e = _format_error(sub, source, _sub_node(root, ("sources", i)))
-            nested = bool(sub.errors()[0]["loc"])
-            return CampaignError(f"sources.{i}{'.' if nested else ': '}{e.message}", e.where)
-    return _format_error(exc, source, root)
+def _parse_sources(data: dict[str, Any], source: str, root: yaml.Node | None
+                   ) -> dict[str, Any]:
+    """``data`` with each ``sources`` entry validated as the model of its kind.
 
-
-def _check_source_types(data: dict[str, Any], source: str, root: yaml.Node | None) -> None:
+    Each error names the entry (``sources.2.size_m: ...``) and its line.
+    """
     sources = data.get("sources")
     if not isinstance(sources, list):
-        return
+        return data
+    out: list[Any] = []
     for i, s in enumerate(sources):
         if not isinstance(s, dict):
+            out.append(s)
             continue
         kind = s.get("type")
         line = _line_of(root, ("sources", i, "type"))
         where = f"{source}:{line}" if line else source
+        kinds = ", ".join(SOURCE_KINDS.names())
         if kind is None:
-            raise CampaignError(f"sources.{i}: missing key 'type' (one of: "
-                                f"{', '.join(SOURCE_SPECS)})", where)
-        if kind not in SOURCE_SPECS:
-            hint = suggest(str(kind), SOURCE_SPECS, f" (one of: {', '.join(SOURCE_SPECS)})")
+            raise CampaignError(f"sources.{i}: missing key 'type' (one of: {kinds})", where)
+        if kind not in SOURCE_KINDS:
+            hint = suggest(str(kind), SOURCE_KINDS.names(), f" (one of: {kinds})")
             raise CampaignError(f"sources.{i}.type: unknown source type '{kind}'{hint}", where)
+        try:
+            out.append(source_model(str(kind)).model_validate(s))
+        except ValidationError as sub:
+            e = _format_error(sub, source, _sub_node(root, ("sources", i)))
+            nested = bool(sub.errors()[0]["loc"])
+            raise CampaignError(f"sources.{i}{'.' if nested else ': '}{e.message}",
+                                e.where) from None
+    return {**data, "sources": out}
 
 
 def _sub_node(root: yaml.Node | None, loc: tuple[int | str, ...]) -> yaml.Node | None:
@@ -589,13 +635,13 @@ def parse_campaign(data: Any, source: str = "<campaign>", root: yaml.Node | None
     """
     if not isinstance(data, dict):
         raise CampaignError("a campaign must be a YAML mapping", source)
-    _check_source_types(data, source, root)
+    data = _parse_sources(data, source, root)
     data = _inline_controllers(data, base_dir if base_dir is not None else Path.cwd(), source,
                                root)
     try:
         spec = CampaignSpec.model_validate(data)
     except ValidationError as exc:
-        e = _source_error(exc, data, source, root)
+        e = _format_error(exc, source, root)
         raise CampaignError(e.message, e.where) from None
     labels: list[str] = []
     for i, src in enumerate(spec.sources):

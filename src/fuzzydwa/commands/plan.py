@@ -29,7 +29,13 @@ from rich.console import Console
 from rich.table import Table
 
 from fuzzydwa.errors import ConfigError, ScenarioError
-from fuzzydwa.planning.astar import PathStatus, WorldPath, astar_cells, plan_path
+from fuzzydwa.planning.astar import (
+    PathStatus,
+    SearchWorkspace,
+    WorldPath,
+    astar_cells,
+    plan_path,
+)
 from fuzzydwa.planning.subgoals import key_subgoals
 from fuzzydwa.world.grid import MovingAIQuery, OccupancyGrid, load_map, load_movingai_scen
 
@@ -74,13 +80,14 @@ def run_scenarios(grid: OccupancyGrid, queries: list[MovingAIQuery], *,
     _warm_up()
     h = grid.shape[0]
     occ = grid.occupied
+    workspace = SearchWorkspace()  # one set of work arrays for every query of the map
     results: list[dict[str, Any]] = []
     total = 0.0
     for i, q in enumerate(queries):
         s = (q.start[0], h - 1 - q.start[1])
         g = (q.goal[0], h - 1 - q.goal[1])
         t0 = time.perf_counter()
-        res = astar_cells(occ, s, g)
+        res = astar_cells(occ, s, g, workspace=workspace)
         total += time.perf_counter() - t0
         found = res.length_cells if res.found else None
         err = abs(res.length_cells - q.optimal_length) if res.found else None

@@ -62,7 +62,7 @@ from fuzzydwa.experiments.results import (
 from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.experiments.verdict import SUBJECT, compute_verdict, scenario_kind
 from fuzzydwa.planning.weighting import FixedWeights, FuzzyWeights
-from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_robot
+from fuzzydwa.scenario.build import ScenarioLike, ScenarioView, load_scenario, with_robot
 from fuzzydwa.sim.episode import METRIC_KEYS, Episode
 from fuzzydwa.sim.simulator import SimSetup, Simulator
 
@@ -515,37 +515,16 @@ def _render_gifs(result: CompareResult, out: Path) -> None:
 
 # --- Episode viewer (fuzzydwa.viz.viewer): viewer.html beside report.html -------------------
 
-class _RecordingScenario:
+class _RecordingScenario(ScenarioView):
     """``scenario`` whose planners record their evaluated rollouts (``--record-rollouts``)."""
-
-    def __init__(self, scenario: ScenarioLike) -> None:
-        self._scenario = scenario
-
-    @property
-    def name(self) -> str:
-        return self._scenario.name
-
-    @property
-    def robot(self) -> RobotConfig:
-        return self._scenario.robot
-
-    @property
-    def window(self) -> Any:
-        return self._scenario.window
-
-    def setup(self, seed: int | None = None) -> SimSetup:
-        return self._scenario.setup(seed)
 
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Any:
         from fuzzydwa.planning.local import record_rollouts
 
-        planner = self._scenario.planner(name, overrides)
+        planner = self.inner.planner(name, overrides)
         record_rollouts(planner)
         return planner
-
-    def __getattr__(self, item: str) -> Any:  # e.g. extra_metrics of a campaign source
-        return getattr(self._scenario, item)
 
 
 def viewer_seed_order(result: CompareResult) -> list[int]:

@@ -22,6 +22,7 @@ import html
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 from fuzzydwa.experiments.results import (
@@ -48,7 +49,7 @@ if TYPE_CHECKING:
 __all__ = ["render_report", "write_report", "format_number", "paper_means", "FIGURE_CAPTIONS",
            "REPORT_STYLE", "embed_png", "html_page", "status_class", "report_title"]
 
-FIGURE_CAPTIONS: dict[str, str] = {
+FIGURE_CAPTIONS: Mapping[str, str] = MappingProxyType({
     "trajectories.png": "Trajectories of every planner on one seed over the map: known obstacles "
                         "dark grey, new obstacles (unknown at the start, found by the sensor) "
                         "orange, moving obstacles yellow with their dashed paths and their "
@@ -77,7 +78,7 @@ FIGURE_CAPTIONS: dict[str, str] = {
                        "per seed on which both succeeded; identical replays once): the black "
                        "line is the 95% bootstrap interval of their mean (the diamond). Left of "
                        "zero is the paper's direction.",
-}
+})
 
 REPORT_STYLE = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;

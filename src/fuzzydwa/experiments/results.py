@@ -7,9 +7,10 @@ Plain data shared by :mod:`.compare` (which fills them), :mod:`.report` and
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -33,7 +34,7 @@ OUTCOME_KEYS: tuple[str, ...] = ("success", "reached_goal", "collisions", "colli
 """Metrics averaged over every finished run (how runs end); every other metric is averaged over
 the successful runs only, so a timed-out run never makes a planner look faster or shorter."""
 
-METRIC_LABELS: dict[str, str] = {
+METRIC_LABELS: Mapping[str, str] = MappingProxyType({
     "success_rate": "success rate",
     "success": "success",
     "reached_goal": "reached the goal",
@@ -52,7 +53,7 @@ METRIC_LABELS: dict[str, str] = {
     "recoveries": "recoveries",
     "stuck_time_s": "time in recovery (s)",
     "compute_ms_per_cycle_mean": "compute (ms/cycle)",
-}
+})
 """Human headers of the metric keys."""
 
 TABLE_COLUMNS: tuple[tuple[str, str], ...] = (

@@ -53,6 +53,7 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import IO, Any
 
 import numpy as np
@@ -149,26 +150,26 @@ _DELETION = _obj("foxglove.SceneEntityDeletion", {
     "type": {"title": "foxglove.SceneEntityDeletionType",
              "oneOf": [{"title": "MATCHING_ID", "const": 0}, {"title": "ALL", "const": 1}]},
     "id": {"type": "string"}})
-SCENE_UPDATE = _obj("foxglove.SceneUpdate", {"deletions": _arr(_DELETION),
+_SCENE_UPDATE = _obj("foxglove.SceneUpdate", {"deletions": _arr(_DELETION),
                                              "entities": _arr(_ENTITY)},
                     "An update to the entities displayed in a 3D scene")
-FRAME_TRANSFORM = _obj("foxglove.FrameTransform", {
+_FRAME_TRANSFORM = _obj("foxglove.FrameTransform", {
     "timestamp": _TIME, "parent_frame_id": {"type": "string"},
     "child_frame_id": {"type": "string"}, "translation": _VECTOR3, "rotation": _QUATERNION},
     "A transform between two reference frames in 3D space")
-POSE_IN_FRAME = _obj("foxglove.PoseInFrame", {
+_POSE_IN_FRAME = _obj("foxglove.PoseInFrame", {
     "timestamp": _TIME, "frame_id": {"type": "string"}, "pose": _POSE},
     "A timestamped pose for an object or reference frame in 3D space")
 
 _NUM_OR_NULL = {"type": ["number", "null"]}
-ROBOT_STATE = _obj("fuzzydwa.RobotState", {
+_ROBOT_STATE = _obj("fuzzydwa.RobotState", {
     k: {**_NUM_OR_NULL, "description": d} for k, d in (
         ("t", "simulated time (s)"), ("x", "m"), ("y", "m"), ("theta", "heading (rad)"),
         ("v", "linear speed (m/s)"), ("w", "angular speed (rad/s)"),
         ("clearance", "footprint clearance to the true obstacles (m)"),
         ("distance_to_goal", "m"))},
     "The robot's state at one recorded instant")
-DECISION = _obj("fuzzydwa.Decision", {
+_DECISION = _obj("fuzzydwa.Decision", {
     "cycle": {"type": "integer", "description": "cycle number, from 1"},
     "t": {**_NUM_OR_NULL, "description": "time the cycle ran (s)"},
     "command": _obj("fuzzydwa.Command", {"v": _NUM_OR_NULL, "w": _NUM_OR_NULL},
@@ -189,17 +190,17 @@ DECISION = _obj("fuzzydwa.Decision", {
     "terms": {"type": "object", "additionalProperties": _NUM_OR_NULL,
               "description": "weighted normalised evaluation terms of the chosen command"},
 }, "What the planner decided in one control cycle")
-EPISODE_METRICS = {"title": "fuzzydwa.EpisodeMetrics", "type": "object",
+_EPISODE_METRICS = {"title": "fuzzydwa.EpisodeMetrics", "type": "object",
                    "description": "The episode's metrics (see fuzzydwa.sim.episode.METRIC_KEYS)",
                    "properties": {"scenario": {"type": "string"}, "planner": {"type": "string"},
                                   "seed": {"type": "integer"}, "outcome": {"type": "string"}},
                    "additionalProperties": True}
 
-SCHEMAS: dict[str, dict[str, Any]] = {str(s["title"]): s for s in (
-    SCENE_UPDATE, FRAME_TRANSFORM, POSE_IN_FRAME, ROBOT_STATE, DECISION, EPISODE_METRICS)}
+SCHEMAS: Mapping[str, dict[str, Any]] = MappingProxyType({str(s["title"]): s for s in (
+    _SCENE_UPDATE, _FRAME_TRANSFORM, _POSE_IN_FRAME, _ROBOT_STATE, _DECISION, _EPISODE_METRICS)})
 """The JSON schemas written, by name."""
 
-TOPICS: dict[str, str] = {
+TOPICS: Mapping[str, str] = MappingProxyType({
     "/scene/map": "foxglove.SceneUpdate",
     "/scene/path": "foxglove.SceneUpdate",
     "/scene/obstacles": "foxglove.SceneUpdate",
@@ -210,7 +211,7 @@ TOPICS: dict[str, str] = {
     "/robot/state": "fuzzydwa.RobotState",
     "/planner/decision": "fuzzydwa.Decision",
     "/episode/metrics": "fuzzydwa.EpisodeMetrics",
-}
+})
 """Every topic an episode may have, with its schema (``/scene/path`` and ``/scene/obstacles``
 only when the planner has a global path and the world has moving obstacles)."""
 

@@ -29,7 +29,6 @@ import enum
 import functools
 import math
 import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -46,6 +45,7 @@ __all__ = [
     "WorldPath",
     "astar_cells",
     "plan_path",
+    "SearchWorkspace",
     "path_length_cells",
 ]
 
@@ -346,7 +346,7 @@ def _astar_kernel(occ: NDArray[np.bool_], sx: int, sy: int, gx: int, gy: int,
 
 
 class _Workspace:
-    """The reusable search context for one grid size: work arrays (44 bytes per cell).
+    """The work arrays of searches on one grid size (44 bytes per cell).
 
     Nothing is cleared between searches (a generation stamp marks which entries are current), so
     replanning on a large map costs what the search touches, not ``O(H * W)``.
@@ -361,7 +361,6 @@ class _Workspace:
         self.heap_f = np.empty(n, dtype=np.float64)
         self.heap_k = np.empty(n, dtype=np.uint64)
         self.gen = 0
-        self.lock = threading.Lock()
 
     def next_gen(self) -> int:
         """A fresh search generation (stamps are cleared on the rare wrap-around)."""
@@ -372,25 +371,32 @@ class _Workspace:
         return self.gen
 
 
-# One workspace per grid size, so repeated queries on a map do not allocate and clear O(H * W)
-# arrays each time (that dominated short queries on 512 x 512 maps). Bounded; a workspace in use
-# by another thread is never shared (a private one is made instead).
-_WORKSPACES: OrderedDict[int, _Workspace] = OrderedDict()
-_WORKSPACES_LOCK = threading.Lock()
-_MAX_WORKSPACES = 4
+class SearchWorkspace:
+    """Work arrays that the A* searches of one owner reuse, one search after another.
 
+    A search needs 44 bytes a cell. Given a workspace (``astar_cells(..., workspace=ws)``,
+    ``plan_path(..., workspace=ws)``), consecutive searches on grids of one size reuse its
+    arrays without clearing them (short queries on a 512 x 512 map then cost what they touch;
+    allocating afresh adds about half), and the arrays follow the size last searched. Without
+    one, a search allocates its own. Its owner holds it (a route follower, a batch of queries);
+    nothing is shared between owners. A search that finds the workspace busy in another thread
+    uses arrays of its own.
+    """
 
-def _workspace(n: int) -> _Workspace:
-    with _WORKSPACES_LOCK:
-        ws = _WORKSPACES.get(n)
-        if ws is None:
-            ws = _Workspace(n)
-            _WORKSPACES[n] = ws
-            while len(_WORKSPACES) > _MAX_WORKSPACES:
-                _WORKSPACES.popitem(last=False)
-        else:
-            _WORKSPACES.move_to_end(n)
-        return ws
+    def __init__(self) -> None:
+        self._arrays: _Workspace | None = None
+        self._lock = threading.Lock()
+
+    def _take(self, n: int) -> _Workspace | None:
+        """The arrays for ``n`` cells, locked; None when another thread holds them."""
+        if not self._lock.acquire(blocking=False):
+            return None
+        if self._arrays is None or len(self._arrays.stamp) != n:
+            self._arrays = _Workspace(n)
+        return self._arrays
+
+    def _give_back(self) -> None:
+        self._lock.release()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -410,13 +416,15 @@ def _as_cell(ixy: tuple[int, int] | NDArray[np.integer], name: str) -> tuple[int
 
 
 def astar_cells(occupied: NDArray[np.bool_], start_ixy: tuple[int, int] | NDArray[np.integer],
-                goal_ixy: tuple[int, int] | NDArray[np.integer]) -> GridPath:
+                goal_ixy: tuple[int, int] | NDArray[np.integer], *,
+                workspace: SearchWorkspace | None = None) -> GridPath:
     """Optimal 8-connected path between two cells, without corner cutting.
 
     Args:
         occupied: ``(H, W)`` array, True (nonzero) where blocked; indexed ``[iy, ix]``.
         start_ixy: start cell ``(ix, iy)``.
         goal_ixy: goal cell ``(ix, iy)``.
+        workspace: work arrays to reuse (:class:`SearchWorkspace`); fresh ones when None.
 
     Returns:
         A :class:`GridPath`. Failures are reported through its status (``OUT_OF_BOUNDS`` is
@@ -424,8 +432,7 @@ def astar_cells(occupied: NDArray[np.bool_], start_ixy: tuple[int, int] | NDArra
         ``NO_PATH``), never as a short or empty path with status ``FOUND``. ``start == goal`` on a
         free cell gives a one-cell path of length 0.
 
-    Thread-safe: calls on grids of the same size share locked work arrays, and a call that finds
-    them busy uses private ones.
+    Thread-safe: a call that finds ``workspace`` busy in another thread uses arrays of its own.
 
     Raises:
         ValueError: if ``occupied`` is not 2-D, or has 2**31 cells or more, or is so large and
@@ -453,15 +460,13 @@ def astar_cells(occupied: NDArray[np.bool_], start_ixy: tuple[int, int] | NDArra
         return GridPath.failure(PathStatus.START_BLOCKED)
     if occ[gy, gx]:
         return GridPath.failure(PathStatus.GOAL_BLOCKED)
-    ws = _workspace(h * w)
-    if ws.lock.acquire(blocking=False):
-        try:
-            code, cells, length, expanded = _run_kernel(occ, sx, sy, gx, gy, ws, node_bits)
-        finally:
-            ws.lock.release()
-    else:  # another thread is searching a grid of this size: use private arrays
-        code, cells, length, expanded = _run_kernel(occ, sx, sy, gx, gy, _Workspace(h * w),
-                                                    node_bits)
+    arrays = workspace._take(h * w) if workspace is not None else None
+    try:
+        code, cells, length, expanded = _run_kernel(occ, sx, sy, gx, gy,
+                                                    arrays or _Workspace(h * w), node_bits)
+    finally:
+        if workspace is not None and arrays is not None:
+            workspace._give_back()
     if code != _K_FOUND:
         return GridPath.failure(PathStatus.NO_PATH, int(expanded))
     cells.setflags(write=False)
@@ -513,7 +518,8 @@ class WorldPath:
 
 
 def plan_path(grid: OccupancyGrid, start_xy: tuple[float, float] | FloatArray,
-              goal_xy: tuple[float, float] | FloatArray, *, inflate_m: float = 0.0) -> WorldPath:
+              goal_xy: tuple[float, float] | FloatArray, *, inflate_m: float = 0.0,
+              workspace: SearchWorkspace | None = None) -> WorldPath:
     """Plan a collision-free path between two world points with A*.
 
     The grid is first inflated by ``inflate_m`` (the robot's footprint radius, see
@@ -533,6 +539,7 @@ def plan_path(grid: OccupancyGrid, start_xy: tuple[float, float] | FloatArray,
         start_xy: start position in metres.
         goal_xy: goal position in metres.
         inflate_m: obstacle inflation radius in metres (>= 0).
+        workspace: A* work arrays to reuse (see :func:`astar_cells`).
 
     Returns:
         A :class:`WorldPath`.
@@ -551,7 +558,7 @@ def plan_path(grid: OccupancyGrid, start_xy: tuple[float, float] | FloatArray,
     cgrid = grid.inflated(inflate_m) if inflate_m > 0 else grid
     s_cell = cgrid.world_to_cell(start)
     g_cell = cgrid.world_to_cell(goal)
-    res = astar_cells(cgrid.occupied, s_cell, g_cell)
+    res = astar_cells(cgrid.occupied, s_cell, g_cell, workspace=workspace)
     if not res.found:
         return WorldPath(res.status, empty_pts, math.inf, _empty_cells(), res.expanded)
     pts = cgrid.cell_to_world(res.cells)

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.errors import ScenarioError
-from fuzzydwa.planning.astar import WorldPath, plan_path
+from fuzzydwa.planning.astar import SearchWorkspace, WorldPath, plan_path
 from fuzzydwa.planning.subgoals import PathTracker, key_subgoals
 from fuzzydwa.world.grid import OccupancyGrid
 
@@ -74,6 +74,7 @@ class RouteFollower:
         self._map_version = -1
         self._goal: tuple[float, float] = (0.0, 0.0)
         self._grid: OccupancyGrid | None = None
+        self._search = SearchWorkspace()  # A* work arrays, reused by every (re)plan
 
     # -- planning ---------------------------------------------------------------------------
     def inflations(self) -> list[float]:
@@ -91,7 +92,7 @@ class RouteFollower:
     def _plan(self, grid: OccupancyGrid, start: tuple[float, float]) -> WorldPath:
         result: WorldPath | None = None
         for inflate in self.inflations():
-            result = plan_path(grid, start, self._goal, inflate_m=inflate)
+            result = plan_path(grid, start, self._goal, inflate_m=inflate, workspace=self._search)
             if result.found:
                 self.inflation_m = inflate
                 return result
@@ -159,7 +160,7 @@ class RouteFollower:
         if self.path is None:
             return False
         inflate = self.radius_m + float(margin_m)
-        path = plan_path(grid, xy, self._goal, inflate_m=inflate)
+        path = plan_path(grid, xy, self._goal, inflate_m=inflate, workspace=self._search)
         if not path.found:
             return False
         self.inflation_m = inflate

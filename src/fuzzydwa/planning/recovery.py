@@ -46,6 +46,7 @@ import math
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -68,7 +69,8 @@ FloatArray = NDArray[np.float64]
 RECOVERY_BEHAVIOURS = ("rotate", "backup", "replan", "wait")
 """Recovery behaviour names, in their default order."""
 
-MODE_CODES: dict[str, int] = {"nominal": 0, "rotate": 1, "backup": 2, "replan": 3, "wait": 4}
+MODE_CODES: Mapping[str, int] = MappingProxyType(
+    {"nominal": 0, "rotate": 1, "backup": 2, "replan": 3, "wait": 4})
 """Numeric code of each mode in the recorded ``mode`` series."""
 
 
@@ -476,8 +478,8 @@ class _Wait(_Behaviour):
         return layer.brake(obs, decision), 0.0
 
 
-_BEHAVIOURS: dict[str, type[_Behaviour]] = {"rotate": _Rotate, "backup": _Backup,
-                                            "replan": _Replan, "wait": _Wait}
+_BEHAVIOURS: Mapping[str, type[_Behaviour]] = MappingProxyType(
+    {"rotate": _Rotate, "backup": _Backup, "replan": _Replan, "wait": _Wait})
 
 
 def with_recovery(planner: Any, config: RecoveryConfig) -> Any:

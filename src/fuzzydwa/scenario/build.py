@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Callable, Mapping
@@ -38,8 +39,8 @@ from fuzzydwa.world.obstacles import (
 )
 from fuzzydwa.world.world import World
 
-__all__ = ["Scenario", "ScenarioLike", "load_scenario", "bundled_scenarios", "make_config",
-           "make_robot", "with_robot"]
+__all__ = ["Scenario", "ScenarioLike", "ScenarioView", "load_scenario", "bundled_scenarios",
+           "make_config", "make_robot", "with_robot"]
 
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
@@ -312,6 +313,54 @@ def with_robot(scenario: _S, robot: RobotConfig | None) -> _S:
                             f"(it has no with_robot method)", str(getattr(scenario, "name", "?")))
     out: _S = method(robot)
     return out
+
+
+class ScenarioView:
+    """A scenario seen through one change: all else is the inner scenario's.
+
+    Subclasses override what they change (the time limit of a campaign source's setups, the
+    planners of ``compare --record-rollouts``, ...); ``with_robot`` changes the inner scenario's
+    robot and keeps the change, and any other attribute (``extra_metrics``, ...) is the inner
+    scenario's.
+    """
+
+    def __init__(self, inner: ScenarioLike) -> None:
+        self.inner = inner
+
+    @property
+    def name(self) -> str:
+        """The inner scenario's name."""
+        return self.inner.name
+
+    @property
+    def robot(self) -> RobotConfig:
+        """The inner scenario's robot."""
+        return self.inner.robot
+
+    @property
+    def window(self) -> WindowConfig:
+        """The inner scenario's window."""
+        return self.inner.window
+
+    def setup(self, seed: int | None = None) -> SimSetup:
+        """The inner scenario's setup."""
+        return self.inner.setup(seed)
+
+    def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
+                ) -> Planner:
+        """The inner scenario's planner."""
+        return self.inner.planner(name, overrides)
+
+    def with_robot(self, robot: RobotConfig) -> ScenarioView:
+        """This view of the inner scenario with ``robot`` (see :func:`with_robot`)."""
+        out = copy.copy(self)
+        out.inner = with_robot(self.inner, robot)
+        return out
+
+    def __getattr__(self, item: str) -> Any:
+        if item == "inner":  # not set yet (while copying)
+            raise AttributeError(item)
+        return getattr(self.inner, item)
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:

@@ -38,8 +38,8 @@ from typing import Any
 from fuzzydwa.campaign.barn import barn_score
 from fuzzydwa.campaign.db import RunRecord
 from fuzzydwa.campaign.runner import RunTask, run_chunk
-from fuzzydwa.campaign.sources import Source, build_source
-from fuzzydwa.campaign.spec import SOURCE_SPECS, CampaignError, stable_hash
+from fuzzydwa.campaign.sources import Source, source_from_data
+from fuzzydwa.campaign.spec import CampaignError, stable_hash
 
 __all__ = [
     "OBJECTIVES",
@@ -221,8 +221,7 @@ class Evaluator:
         if key not in self._t_ref:
             src = self._sources.get(task.source_hash)
             if src is None:
-                model = SOURCE_SPECS[task.source_kind].model_validate(task.source_spec)
-                src = build_source(model, Path(task.base_dir))
+                src = source_from_data(task.source_spec, Path(task.base_dir))
                 self._sources[task.source_hash] = src
             setup = src.scenario(task.world).setup(task.seed)
             dist = math.hypot(setup.goal_xy[0] - setup.start_pose[0],

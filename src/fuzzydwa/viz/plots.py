@@ -19,6 +19,7 @@ import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -75,8 +76,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-PLANNER_COLORS: dict[str, str] = {"dwa": "#1f77b4", "astar-dwa": "#2ca02c",
-                                  "fuzzy-dwa": "#d62728"}
+PLANNER_COLORS: Mapping[str, str] = MappingProxyType({"dwa": "#1f77b4", "astar-dwa": "#2ca02c",
+                                                    "fuzzy-dwa": "#d62728"})
 """Fixed colours of the paper's planners."""
 _EXTRA_COLORS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22",
                  "#393b79", "#ad494a", "#637939", "#843c39")
