@@ -18,8 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.scenario.build import load_scenario
+from fuzzydwa.study.run import run_episode
 from fuzzydwa.viz.animate import animate_episode
 
 

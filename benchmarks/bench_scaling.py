@@ -29,10 +29,10 @@ import time
 import numpy as np
 
 from fuzzydwa.config import RobotConfig, WindowConfig
-from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.planning import make_planner, planner_names
 from fuzzydwa.planning.base import Observation, Problem
 from fuzzydwa.scenario import load_scenario
+from fuzzydwa.study.run import run_episode
 
 GRIDS = [(5, 11), (11, 11), (11, 21), (21, 21), (31, 41), (51, 51), (71, 71)]
 

@@ -38,7 +38,7 @@ def _digest(arrays: list[np.ndarray], text: str) -> str:
 
 def episode_hash(scenario: str, planner: str, seed: int) -> dict[str, str]:
     """Hashes of one episode: ``series`` (all recorded keys), ``route`` (path, sub-goals)."""
-    from fuzzydwa.experiments.runner import run_episode
+    from fuzzydwa.study.run import run_episode
 
     ep = run_episode(scenario, planner, seed, record_obstacles=False)
     keys = sorted(k for k in ep.series if k not in SKIP)

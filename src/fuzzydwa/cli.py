@@ -139,7 +139,7 @@ def run_command(scenario: str, planner_name: str | None, seed: int | None,
                 controller: Path | None, out_dir: Path | None,
                 mcap_path: Path | None = None, plot_path: Path | None = None) -> None:
     """Simulate one episode of SCENARIO (a bundled name, a YAML path or a barn:... reference)."""
-    from fuzzydwa.experiments.runner import run_episode
+    from fuzzydwa.study.run import run_episode
 
     if mcap_path is not None:
         from fuzzydwa.export.mcap import require_mcap

@@ -3,11 +3,13 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from fuzzydwa.campaign.db import ResultsDB, RunRecord
-from fuzzydwa.campaign.report import ALL, report_from_db, summarise
+from fuzzydwa.campaign.db import ResultsDB
+from fuzzydwa.campaign.report import report_from_db
 from fuzzydwa.campaign.spec import CampaignError
-from fuzzydwa.campaign.stats import wilson_interval
 from fuzzydwa.cli import cli
+from fuzzydwa.study.records import RunRecord
+from fuzzydwa.study.stats import wilson_interval
+from fuzzydwa.study.summary import ALL, summarise
 
 
 def record(planner, world, seed, *, success=True, time_s=20.0, length=10.0, source="s",
@@ -47,7 +49,7 @@ def made_up_db(tmp_path):
 
 def test_summary_statistics_on_made_up_runs(made_up_db):
     with ResultsDB(made_up_db, create=False) as db:
-        report = summarise(db.rows(), baseline="base", campaign="made-up")
+        report = summarise(db.records(), baseline="base", name="made-up")
     g = {(x.source, x.planner): x for x in report.groups}
     fast = g[("s", "fast")]
     assert fast.runs == 10 and fast.errors == 0
@@ -60,17 +62,19 @@ def test_summary_statistics_on_made_up_runs(made_up_db):
     assert g[("s", "base")].d_time_s is None      # the baseline has no difference
     assert g[("s", "fast")].barn_score is None
     barn_fast = g[("barn", "fast")]
-    assert barn_fast.errors == 1 and barn_fast.runs == 4
+    assert barn_fast.errors == 1 and barn_fast.runs == 5 and barn_fast.finished == 4
     # seeds 1-3 of 'fast' on world_000 are identical records (a deterministic replay): one
-    # observation, so the collision rate is 1 of 2 distinct runs, not 1 of 4
-    assert barn_fast.distinct == 2
+    # observation, so the collision rate is 1 of 2 distinct finished runs, not 1 of 4
+    assert barn_fast.distinct == 3  # the two finished observations and the run that raised
     assert barn_fast.collision == wilson_interval(1, 2)
-    assert barn_fast.barn_score.estimate == pytest.approx(0.4)
+    # the run that raised is a failure: in the success rate and, scoring 0, the BARN score
+    assert barn_fast.success == wilson_interval(2, 3)
+    assert barn_fast.barn_score.estimate == pytest.approx((0.4 + 0.4 + 0.0) / 3)
     base_barn = g[("barn", "base")]
     assert base_barn.distinct == 2 and base_barn.success == wilson_interval(1, 2)
     assert base_barn.barn_score.estimate == pytest.approx(0.125)
     pooled = g[(ALL, "fast")]
-    assert pooled.runs == 14 and pooled.distinct == 12 and pooled.d_time_s.n == 8 + 2
+    assert pooled.runs == 15 and pooled.distinct == 13 and pooled.d_time_s.n == 8 + 2
     assert report.replays == 4  # two of base's and two of fast's BARN rows
     assert report.planners == ["base", "fast"] and report.sources == ["barn", "s"]
 
@@ -86,7 +90,7 @@ def test_report_files_and_defaults(made_up_db, tmp_path):
     assert "| s | fast | 10 | 0 | 0.80 [0.49, 0.94]" in md
     assert "-2.0 [-2.0, -2.0] (n=8)" in md
     page = (out / "report.html").read_text()
-    assert 'id="campaign-table"' in page and "<style>" in page
+    assert 'id="results-table"' in page and 'id="summary-table"' in page and "<style>" in page
     # every chart is embedded, the heat map included, and the metrics are defined
     assert page.count("data:image/png;base64,") == len([n for n in names if n.endswith(".png")])
     assert "outcomes.png" in names and "Metric definitions" in page
@@ -125,13 +129,13 @@ def test_identical_replays_are_one_observation(tmp_path):
             db.insert(record("base", "w1", seed, time_s=30.0 + seed, length=12.0))
             db.insert(record("fast", "w1", seed, time_s=28.0 + seed, length=11.0))
     with ResultsDB(path, create=False) as db:
-        rows = db.rows()
+        rows = db.records()
     report = summarise(rows, baseline="base")
     fast = {(g.source, g.planner): g for g in report.groups}[("s", "fast")]
     assert fast.runs == 20 and fast.distinct == 11
     assert fast.success == wilson_interval(11, 11)
     assert fast.d_time_s.n == 11 and fast.d_time_s.estimate == pytest.approx(-2.0)
-    only_w0 = summarise([r for r in rows if r["world"] == "w0"], baseline="base")
+    only_w0 = summarise([r for r in rows if r.world == "w0"], baseline="base")
     g0 = {(g.source, g.planner): g for g in only_w0.groups}[("s", "fast")]
     assert g0.distinct == 1 and g0.success == wilson_interval(1, 1)
     assert g0.d_time_s.n == 1
@@ -140,7 +144,7 @@ def test_identical_replays_are_one_observation(tmp_path):
 
 def test_outcome_heat_map_cells(made_up_db):
     with ResultsDB(made_up_db, create=False) as db:
-        report = summarise(db.rows(), baseline="base")
+        report = summarise(db.records(), baseline="base")
     cells = {(c.source, c.world, c.planner): c for c in report.cells}
     assert cells[("s", "w4", "fast")].successes == 0 and cells[("s", "w4", "fast")].runs == 2
     assert cells[("s", "w0", "fast")].successes == 2

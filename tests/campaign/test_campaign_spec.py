@@ -3,8 +3,9 @@ import textwrap
 import pytest
 
 from fuzzydwa.campaign.runner import plan_runs
-from fuzzydwa.campaign.spec import CampaignError, expand_selection, load_campaign_file
+from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
 from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError
+from fuzzydwa.study.selection import expand_selection
 
 
 def write(tmp_path, text, name="c.yaml"):

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from fuzzydwa.campaign.stats import (
+from fuzzydwa.study.stats import (
     bootstrap_mean,
     bootstrap_paired_difference,
     bootstrap_relative_change,

@@ -13,19 +13,18 @@ from pathlib import Path
 import pytest
 from PIL import Image
 
-from fuzzydwa.campaign.stats import wilson_interval
 from fuzzydwa.errors import ConfigError, PlannerError
-from fuzzydwa.experiments import compare as compare_mod
 from fuzzydwa.experiments.compare import (
-    RECORD_KEYS,
     compare,
     default_planners,
     default_seed_count,
     figure_seed_list,
 )
-from fuzzydwa.experiments.results import OUTCOME_KEYS, outcome_label
-from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.sim.episode import METRIC_KEYS
+from fuzzydwa.study import run as run_mod
+from fuzzydwa.study.records import OUTCOME_KEYS, RECORD_KEYS, outcome_label
+from fuzzydwa.study.run import run_episode
+from fuzzydwa.study.stats import wilson_interval
 
 BARN_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "barn"
 
@@ -112,7 +111,8 @@ def test_summary_json_means(result):
 
 
 class _TableParser(HTMLParser):
-    """Collects the cells of the table with id ``summary-table``."""
+    """Collects the cells that carry summary numbers (``data-key``) of the results and means
+    tables."""
 
     def __init__(self) -> None:
         super().__init__()
@@ -123,7 +123,7 @@ class _TableParser(HTMLParser):
 
     def handle_starttag(self, tag, attrs):
         a = {k: v or "" for k, v in attrs}
-        if tag == "table" and a.get("id") == "summary-table":
+        if tag == "table" and a.get("id") in ("summary-table", "results-table"):
             self.in_table = True
         elif self.in_table and tag == "td" and "data-key" in a:
             self.cell, self.text = a, ""
@@ -237,7 +237,7 @@ def test_report_speaks_human_and_names_the_weights(result):
     assert len(cells) == len(res.runs)
     for (seed, text), r in zip(cells, res.runs, strict=True):
         assert int(seed) == r.seed
-        assert text == outcome_label(r.record["outcome"], r.record["collisions"])
+        assert text == outcome_label(r.outcome, r.metrics["collisions"])
 
 
 def test_outcome_label():
@@ -301,21 +301,21 @@ def test_paper_scenario_gets_the_paper_claims(tiny_room):
 
 
 def test_a_failing_run_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch, tiny_room):
-    real = compare_mod.run_episode
+    real = run_mod.simulate
 
-    def flaky(scenario, planner=None, seed=None, **kw):
+    def flaky(scenario, planner=None, seed=None, *args, **kw):
         if seed == 1:
             raise RuntimeError("boom on seed 1")
-        return real(scenario, planner, seed, **kw)
+        return real(scenario, planner, seed, *args, **kw)
 
-    monkeypatch.setattr(compare_mod, "run_episode", flaky)
+    monkeypatch.setattr(run_mod, "simulate", flaky)
     planner = PLANNERS[0]
     out = tmp_path / "out"
     res = compare(tiny_room(), [planner], 3, out_dir=out, progress=False,
                   figures=False)
     assert [r.status for r in res.runs] == ["ok", "error", "ok"]
     # the small multiples show the first seed and every seed on which a planner failed
-    failed = {r.seed for r in res.runs if not (r.status == "ok" and r.record["success"])}
+    failed = {r.seed for r in res.runs if not r.succeeded}
     assert res.figure_seeds == tuple(sorted({0} | failed)) and 1 in res.figure_seeds
     assert "boom on seed 1" in (res.runs[1].error or "")
     records = json.loads((out / "metrics.json").read_text())
@@ -366,7 +366,7 @@ def test_paper_scenarios_default_to_twenty_seeds(monkeypatch, tiny_room):
     def nothing(*a, **kw):
         raise RuntimeError("not run in this test")
 
-    monkeypatch.setattr(compare_mod, "run_episode", nothing)
+    monkeypatch.setattr(run_mod, "simulate", nothing)
     res = compare(tiny_room("paper-round-trip-tiny"), ["dwa"], progress=False, warmup=False)
     assert res.seeds == tuple(range(20))
     res = compare(tiny_room(), ["dwa"], progress=False, warmup=False)

@@ -266,10 +266,10 @@ def test_layout_is_the_papers_kind_of_map(scenario: str) -> None:
     assert obs.new and obs.dynamic
     kind = "constant_velocity" if scenario == "paper-one-way" else "back_and_forth"
     for d in obs.dynamic:
-        assert d.shape == "square" and d.motion.type == kind
+        assert d.shape == "square" and d.motion["type"] == kind
     for d in obs.dynamic:                   # "a constant speed of 1 m/s", kept for the round trip
-        speed = (math.hypot(*d.motion.velocity_mps) if d.motion.type == "constant_velocity"
-                 else d.motion.speed_mps)
+        speed = (math.hypot(*d.motion["velocity_mps"]) if d.motion["type"] == "constant_velocity"
+                 else d.motion["speed_mps"])
         assert speed == pytest.approx(1.0)
 
 
@@ -282,7 +282,7 @@ def test_the_papers_events_happen(scenario: str, planner: str) -> None:
     The acceptance over 20 seeds (>= 80 % per event and planner) is measured with the same
     detectors and recorded in docs/design.md; three seeds keep the test fast.
     """
-    from fuzzydwa.experiments.runner import run_episode
+    from fuzzydwa.study.run import run_episode
 
     runs = {seed: paper_events(scenario, planner, run_episode(scenario, planner, seed))
             for seed in (0, 1, 2)}

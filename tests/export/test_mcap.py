@@ -15,7 +15,6 @@ pytest.importorskip("mcap")
 from mcap.reader import make_reader  # noqa: E402
 
 from fuzzydwa.cli import cli  # noqa: E402
-from fuzzydwa.experiments.runner import run_episode  # noqa: E402
 from fuzzydwa.export.mcap import (  # noqa: E402
     MCAP_EXTRA_HINT,
     SCHEMAS,
@@ -24,6 +23,7 @@ from fuzzydwa.export.mcap import (  # noqa: E402
     write_episode_mcap,
 )
 from fuzzydwa.scenario import load_scenario  # noqa: E402
+from fuzzydwa.study.run import run_episode  # noqa: E402
 
 PER_INSTANT = ("/scene/robot", "/scene/obstacles", "/tf", "/robot/pose", "/robot/state")
 ONCE = ("/scene/map", "/scene/path", "/scene/trajectory", "/episode/metrics")

@@ -12,11 +12,11 @@ gymnasium = pytest.importorskip("gymnasium")
 
 import fuzzydwa.gym  # noqa: E402,F401  (registers the environment)
 from fuzzydwa.errors import ConfigError, MapError, PlannerError, ScenarioError  # noqa: E402
-from fuzzydwa.experiments.runner import run_episode  # noqa: E402
 from fuzzydwa.gym import ENV_ID, NavigationEnv, PlannerPolicy, RewardWeights  # noqa: E402
 from fuzzydwa.gym.ranges import range_readings  # noqa: E402
 from fuzzydwa.scenario import load_scenario  # noqa: E402
 from fuzzydwa.sim import METRIC_KEYS  # noqa: E402
+from fuzzydwa.study.run import run_episode  # noqa: E402
 
 # A 6 m x 3 m room: the robot starts facing +x; a wall across most of the room at x = 2.5 m
 # (a gap above it) and the goal behind it.

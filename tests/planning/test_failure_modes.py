@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fuzzydwa.experiments.runner import run_episode
+from fuzzydwa.study.run import run_episode
 
 SEEDS = (0, 1)
 # The bare paper algorithms: the recovery layer (on by default) is what rescues classic DWA from

@@ -21,13 +21,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "campaign"))
 from campaign_testkit import BARN_DIR, need  # noqa: E402
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig  # noqa: E402
-from fuzzydwa.experiments.runner import run_episode  # noqa: E402
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem  # noqa: E402
 from fuzzydwa.planning.dwa import dwa_planner  # noqa: E402
 from fuzzydwa.planning.fuzzy_dwa import fuzzy_dwa_planner  # noqa: E402
 from fuzzydwa.planning.window import continuation_check, evaluate_window  # noqa: E402
 from fuzzydwa.scenario import load_scenario  # noqa: E402
 from fuzzydwa.sim import SimSetup, Simulator  # noqa: E402
+from fuzzydwa.study.run import run_episode  # noqa: E402
 from fuzzydwa.world.grid import OccupancyGrid  # noqa: E402
 from fuzzydwa.world.world import ObstacleState, World  # noqa: E402
 

@@ -10,10 +10,11 @@ import pytest
 from matplotlib.text import Annotation
 from PIL import Image
 
-from fuzzydwa.experiments.compare import RunRecord, summarise
-from fuzzydwa.experiments.runner import run_episode
 from fuzzydwa.experiments.verdict import compute_verdict
 from fuzzydwa.scenario.build import load_scenario
+from fuzzydwa.study.records import RunRecord
+from fuzzydwa.study.run import run_episode
+from fuzzydwa.study.summary import summarise
 from fuzzydwa.viz import (
     animate_episode,
     frame_indices,
@@ -166,11 +167,11 @@ def test_summary_figure_shows_every_run(scene, tmp_path):
     _, _, eps = scene
     failed = with_collisions(eps[0], [5])
     failed.metrics["success"] = False
-    runs = [RunRecord(e.planner, s, "ok", {"planner": e.planner, "seed": s, "status": "ok",
-                                           **e.metrics}, e)
-            for s, e in enumerate([failed, *eps])]
-    records = [r.record for r in runs]
-    summary = summarise(runs, list(dict.fromkeys(e.planner for e in eps)))
+    runs = [RunRecord("scene", "scene", "scenario", "h", "scene", e.planner, e.planner, {}, "p",
+                      s, "ok", e.outcome, dict(e.metrics), None, None, 0.0, "test", "0", None,
+                      "scene", e) for s, e in enumerate([failed, *eps])]
+    records = [r.row() for r in runs]
+    summary = summarise(runs, planners=list(dict.fromkeys(e.planner for e in eps))).by_planner()
     fig = plot_summary(summary, records=records)
     assert [a.get_ylabel() for a in fig.axes] == ["success rate (-), 95% Wilson", "time (s)",
                                                   "path length (m)"]

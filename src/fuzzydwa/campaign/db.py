@@ -21,7 +21,8 @@ the simulator reports, including any it gains later, is also kept in ``metrics_j
 
 Durability: WAL journal, ``synchronous=NORMAL`` (a committed run survives a crash or a kill of
 the process; only a power loss can lose the last commits), and a commit after every row. Only
-the process that runs the campaign writes; workers return results to it.
+the process that runs the campaign writes; workers return results to it. A row is a
+:class:`~fuzzydwa.study.records.RunRecord` (:meth:`ResultsDB.insert`, :meth:`ResultsDB.records`).
 """
 
 from __future__ import annotations
@@ -29,15 +30,14 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-from collections.abc import Mapping
-from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from fuzzydwa.campaign.spec import CampaignError
+from fuzzydwa.study.records import RunRecord
 
-__all__ = ["ResultsDB", "RunRecord", "RUN_KEY", "METRIC_COLUMNS", "SCHEMA_VERSION"]
+__all__ = ["ResultsDB", "RUN_KEY", "METRIC_COLUMNS", "SCHEMA_VERSION"]
 
 SCHEMA_VERSION = 1
 
@@ -111,51 +111,6 @@ _INSERT_COLUMNS: tuple[str, ...] = (
 )
 _INSERT_SQL = (f"INSERT OR IGNORE INTO runs ({', '.join(_INSERT_COLUMNS)}) "
                f"VALUES ({', '.join('?' for _ in _INSERT_COLUMNS)})")
-
-
-@dataclass(frozen=True)
-class RunRecord:
-    """One finished run, as stored.
-
-    Attributes:
-        campaign, source, source_kind, source_hash, world, planner, planner_name, params,
-            param_hash, seed: what ran (``planner`` is the variant's label).
-        status: ``"ok"`` or ``"error"`` (the run raised).
-        outcome: the episode's outcome (``reached``, ``timeout``, ...), None on error.
-        metrics: episode metrics plus source-specific ones (``barn_score``), empty on error.
-        error: ``Type: message`` of the exception, None when ok.
-        traceback: the formatted traceback, None when ok.
-        wall_s: wall-clock seconds of the run (building the world included).
-        worker: ``host:pid`` of the process that ran it.
-        package_version: ``fuzzydwa.__version__`` of that process.
-        time_limit_s: the run's simulated time limit.
-    """
-
-    campaign: str
-    source: str
-    source_kind: str
-    source_hash: str
-    world: str
-    planner: str
-    planner_name: str
-    params: Mapping[str, Any]
-    param_hash: str
-    seed: int
-    status: str
-    outcome: str | None
-    metrics: Mapping[str, Any]
-    error: str | None
-    traceback: str | None
-    wall_s: float
-    worker: str
-    package_version: str
-    time_limit_s: float | None = None
-
-    @property
-    def key(self) -> tuple[str, str, str, str, str, str, int]:
-        """The run's identity (:data:`RUN_KEY`)."""
-        return (self.campaign, self.source, self.source_hash, self.world, self.planner,
-                self.param_hash, self.seed)
 
 
 def _now() -> str:
@@ -295,6 +250,19 @@ class ResultsDB:
         cur = self._con.execute(_INSERT_SQL, values)
         self._con.commit()
         return cur.rowcount == 1
+
+    def records(self, campaign: str | None = None) -> list[RunRecord]:
+        """Every stored run (of ``campaign``) as a run record, in insertion order.
+
+        The metrics are the run's own (``metrics_json``: every metric it reported).
+        """
+        return [RunRecord(
+            r["campaign"], r["source"], r["source_kind"], r["source_hash"], r["world"],
+            r["planner"], r["planner_name"], json.loads(r["params_json"]), r["param_hash"],
+            int(r["seed"]), r["status"], r["outcome"],
+            json.loads(r["metrics_json"]) if r["metrics_json"] else {}, r["error"],
+            r["traceback"], float(r["wall_s"]), r["worker"] or "", r["package_version"],
+            r["time_limit_s"]) for r in self.rows(campaign)]
 
     def rows(self, campaign: str | None = None) -> list[dict[str, Any]]:
         """Every stored run (of ``campaign``) as a dict of columns, in insertion order."""

@@ -3,7 +3,7 @@
 One code path serves local worker processes (:class:`concurrent.futures.ProcessPoolExecutor`,
 ``spawn`` start method) and a Dask cluster (``distributed.Client(...).get_executor()``, the same
 ``concurrent.futures`` interface). The process that runs the campaign is the only one that writes
-the database: workers return :class:`~fuzzydwa.campaign.db.RunRecord` lists and every record is
+the database: workers return :class:`~fuzzydwa.study.records.RunRecord` lists and every record is
 committed as soon as its chunk comes back.
 
 Chunks: a task sent to a worker is a list of runs of consecutive worlds (a world is built once
@@ -26,9 +26,7 @@ import logging
 import math
 import multiprocessing
 import os
-import socket
 import time
-import traceback
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -36,10 +34,12 @@ from pathlib import Path
 from typing import Any
 
 import fuzzydwa
-from fuzzydwa.campaign.db import ResultsDB, RunRecord
+from fuzzydwa.campaign.db import ResultsDB
 from fuzzydwa.campaign.sources import ScenarioLike, Source, build_source, source_from_data
-from fuzzydwa.campaign.spec import Campaign, CampaignError, stable_hash
-from fuzzydwa.sim.simulator import Simulator
+from fuzzydwa.campaign.spec import Campaign, CampaignError
+from fuzzydwa.study.progress import Progress
+from fuzzydwa.study.records import RunRecord, error_text, stable_hash
+from fuzzydwa.study.run import run_record
 
 __all__ = [
     "RunTask",
@@ -135,18 +135,11 @@ def plan_runs(campaign: Campaign) -> list[RunTask]:
     return out
 
 
-def _worker_id() -> str:
-    return f"{socket.gethostname()}:{os.getpid()}"
-
-
-def _error_text(exc: BaseException) -> str:
-    text = f"{type(exc).__name__}: {exc}"
-    return text.splitlines()[0] if text.strip() else type(exc).__name__
-
-
 def run_task(task: RunTask, sources: dict[str, Source] | None = None,
              scenarios: dict[tuple[str, str], ScenarioLike] | None = None) -> RunRecord:
-    """Run one episode and describe it; an exception becomes an ``error`` record.
+    """Run one episode and describe it (:func:`fuzzydwa.study.run.run_record`).
+
+    An exception (building the source or the world included) becomes an ``error`` record.
 
     Args:
         task: what to run.
@@ -155,39 +148,21 @@ def run_task(task: RunTask, sources: dict[str, Source] | None = None,
     """
     sources = {} if sources is None else sources
     scenarios = {} if scenarios is None else scenarios
-    t0 = time.perf_counter()
-    metrics: dict[str, Any] = {}
-    outcome: str | None = None
-    error: str | None = None
-    tb: str | None = None
-    limit: float | None = None
-    try:
+
+    def scenario() -> ScenarioLike:
         src = sources.get(task.source_hash)
         if src is None:
-            src = source_from_data(task.source_spec, Path(task.base_dir))
-            sources[task.source_hash] = src
+            src = sources[task.source_hash] = source_from_data(task.source_spec,
+                                                               Path(task.base_dir))
         sc = scenarios.get((task.source_hash, task.world))
         if sc is None:
-            sc = src.scenario(task.world)
-            scenarios[(task.source_hash, task.world)] = sc
-        setup = sc.setup(task.seed)
-        limit = setup.time_limit_s
-        planner = sc.planner(task.planner_name, dict(task.params))
-        episode = Simulator(setup, record_obstacles=False).run(planner)
-        metrics = dict(episode.metrics)
-        extra = getattr(sc, "extra_metrics", None)
-        if extra is not None:
-            metrics.update(extra(metrics))
-        outcome = episode.outcome
-    except Exception as exc:  # a run that raises is recorded, the campaign goes on
-        metrics = {}
-        error = _error_text(exc)
-        tb = traceback.format_exc()
-    return RunRecord(
-        task.campaign, task.source, task.source_kind, task.source_hash, task.world,
-        task.planner, task.planner_name, dict(task.params), task.param_hash, task.seed,
-        "ok" if error is None else "error", outcome, metrics, error, tb,
-        time.perf_counter() - t0, _worker_id(), fuzzydwa.__version__, limit)
+            sc = scenarios[(task.source_hash, task.world)] = src.scenario(task.world)
+        return sc
+
+    return run_record(scenario, task.planner_name, task.seed, task.params,
+                      campaign=task.campaign, source=task.source, source_kind=task.source_kind,
+                      source_hash=task.source_hash, world=task.world, planner=task.planner,
+                      param_hash=task.param_hash)
 
 
 def run_chunk(tasks: Sequence[RunTask]) -> list[RunRecord]:
@@ -229,7 +204,7 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     try:
         client = Client(scheduler, timeout=connect_timeout_s, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise CampaignError(f"cannot connect to the Dask scheduler: {_error_text(exc)}",
+        raise CampaignError(f"cannot connect to the Dask scheduler: {error_text(exc)}",
                             scheduler) from None
     try:
         try:
@@ -338,7 +313,7 @@ def run_campaign(campaign: Campaign, db: ResultsDB, *, workers: int | None = Non
     spec = campaign.spec
     t0 = time.perf_counter()
     with open_executor(workers, scheduler, connect_timeout_s=connect_timeout_s) as (ex, slots), \
-            _progress(progress, name, len(tasks), summary.skipped) as advance:
+            Progress(progress, name, len(tasks), done=summary.skipped) as bar:
         summary.slots = slots
         in_flight: dict[cf.Future[list[RunRecord]], list[RunTask]] = {}
         cost_sum, cost_n = 0.0, 0
@@ -355,7 +330,7 @@ def run_campaign(campaign: Campaign, db: ResultsDB, *, workers: int | None = Non
                     except (cf.BrokenExecutor, RuntimeError) as exc:
                         todo.extendleft(reversed(chunk))
                         broken = True
-                        summary.lost_reason = summary.lost_reason or _error_text(exc)
+                        summary.lost_reason = summary.lost_reason or error_text(exc)
                 if not in_flight:
                     break
                 finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
@@ -365,10 +340,10 @@ def run_campaign(campaign: Campaign, db: ResultsDB, *, workers: int | None = Non
                         records = fut.result()
                     except Exception as exc:  # the infrastructure failed, not the runs
                         summary.lost += len(chunk)
-                        summary.lost_reason = summary.lost_reason or _error_text(exc)
+                        summary.lost_reason = summary.lost_reason or error_text(exc)
                         broken = broken or isinstance(exc, cf.BrokenExecutor)
                         log.warning("a chunk of %d runs was lost: %s", len(chunk),
-                                    _error_text(exc))
+                                    error_text(exc))
                         continue
                     for rec in records:
                         if not db.insert(rec):
@@ -379,7 +354,7 @@ def run_campaign(campaign: Campaign, db: ResultsDB, *, workers: int | None = Non
                             summary.errors += 1
                         cost_sum += rec.wall_s
                         cost_n += 1
-                        advance(rec, summary)
+                        bar.finished(rec)
                         if on_result is not None:
                             on_result(rec, summary)
         except BaseException:
@@ -392,29 +367,3 @@ def run_campaign(campaign: Campaign, db: ResultsDB, *, workers: int | None = Non
     return summary
 
 
-@contextlib.contextmanager
-def _progress(show: bool, name: str, total: int, skipped: int
-              ) -> Iterator[Callable[[RunRecord, CampaignSummary], None]]:
-    if not show:
-        yield lambda rec, summary: None
-        return
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("ok {task.fields[ok]}  errors {task.fields[errors]}"),
-               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn())
-    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
-        task_id = bar.add_task(name, total=total, completed=skipped, ok=0, errors=0)
-
-        def advance(rec: RunRecord, summary: CampaignSummary) -> None:
-            bar.update(task_id, advance=1, ok=summary.ok, errors=summary.errors)
-
-        yield advance

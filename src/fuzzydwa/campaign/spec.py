@@ -5,7 +5,7 @@ mean" suggestion, and every error names the file and the line)::
 
     name: smoke                       # [A-Za-z0-9_.-]+, the `campaign` column of the database
     description: three planners, BARN and random worlds
-    seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2) or an inclusive "A-B[:STEP]"
+    seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2), "A-B[:STEP]" or "A,B,C"
     time_limit_s: 30                  # optional: for sources that set none (s)
     chunk_target_s: 1.0               # wall seconds of work per task sent to a worker
     recovery: {enabled: false}        # optional: recovery settings for every planner
@@ -37,7 +37,6 @@ model below (:class:`ScenarioSourceSpec`, :class:`RandomSourceSpec`,
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 from dataclasses import dataclass
@@ -57,11 +56,11 @@ from fuzzydwa.scenario.schema import (
     read_yaml,
 )
 from fuzzydwa.scenario.schema import line_of as _line_of
+from fuzzydwa.study.records import stable_hash
+from fuzzydwa.study.selection import Selection, expand_selection
 
 __all__ = [
     "CampaignError",
-    "Selection",
-    "expand_selection",
     "DynamicFields",
     "ScenarioSourceSpec",
     "RandomSourceSpec",
@@ -82,72 +81,10 @@ __all__ = [
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
-Selection = int | list[int] | str
-"""World numbers or seeds: a list, a count ``n`` (0 .. n-1), or a string ``"A-B[:STEP]"``
-(inclusive), ``"A,B,C"`` or (BARN worlds only) ``"all"``."""
 
 
 class CampaignError(FuzzyDWAError):
     """A campaign file, a results database or a cluster address is unusable."""
-
-
-def stable_hash(value: Any) -> str:
-    """First 12 hex digits of the SHA-256 of ``value`` as canonical JSON (sorted keys)."""
-    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-def expand_selection(value: Selection, what: str = "selection", *,
-                     allow_all: bool = False) -> list[int] | None:
-    """The integers a selection stands for, in order, without repeats.
-
-    Args:
-        value: a list of non-negative integers, a count ``n`` (meaning ``0 .. n-1``), or a string
-            ``"A-B"`` / ``"A-B:STEP"`` (inclusive), ``"A,B,C"``, or ``"all"``.
-        what: name used in messages.
-        allow_all: accept ``"all"`` (returned as None: the caller lists what exists).
-
-    Raises:
-        ValueError: an unreadable or empty selection, or a negative number.
-    """
-    if isinstance(value, bool):
-        raise ValueError(f"{what} must be a list, a count or a range string, got {value!r}")
-    if isinstance(value, int):
-        if value < 1:
-            raise ValueError(f"{what} count must be >= 1, got {value}")
-        return list(range(value))
-    if isinstance(value, list):
-        out = [int(v) for v in value]
-    else:
-        text = value.strip().lower()
-        if text == "all":
-            if not allow_all:
-                raise ValueError(f"{what}: 'all' is only for BARN worlds")
-            return None
-        out = []
-        try:
-            for part in text.split(","):
-                part = part.strip()
-                rng, _, step_text = part.partition(":")
-                step = int(step_text) if step_text else 1
-                if "-" in rng:
-                    a_text, b_text = rng.split("-", 1)
-                    a, b = int(a_text), int(b_text)
-                    if b < a or step < 1:
-                        raise ValueError
-                    out.extend(range(a, b + 1, step))
-                else:
-                    if step_text:
-                        raise ValueError
-                    out.append(int(rng))
-        except ValueError:
-            raise ValueError(f"{what}: cannot read {value!r} (use a list, a count, 'A-B', "
-                             f"'A-B:STEP' or 'A,B,C')") from None
-    if not out:
-        raise ValueError(f"{what} is empty")
-    if any(v < 0 for v in out):
-        raise ValueError(f"{what} must be >= 0, got {out}")
-    return list(dict.fromkeys(out))
 
 
 def _default_motions() -> tuple[str, ...]:

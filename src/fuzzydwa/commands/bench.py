@@ -63,5 +63,5 @@ def report_command(db_path: Path, out_dir: Path, baseline: str | None, campaign:
 
     report, files = report_from_db(db_path, out_dir, baseline=baseline, campaign=campaign,
                                    n_boot=n_boot, seed=seed)
-    click.echo(f"{report.campaign}: {report.total_runs} runs, baseline {report.baseline}; "
+    click.echo(f"{report.name}: {report.total_runs} runs, baseline {report.baseline}; "
                f"wrote {', '.join(str(f) for f in files)}")

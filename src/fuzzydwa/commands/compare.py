@@ -34,22 +34,28 @@ def parse_planner_weights(items: tuple[str, ...]) -> dict[str, dict[str, object]
 
 
 def parse_figure_seeds(text: str) -> str | list[int]:
-    """``--figure-seeds``: ``default``, ``all``, ``none`` or seeds like ``0,3,7``.
+    """``--figure-seeds``: ``default``, ``all``, ``none``, one seed, or seeds like ``0,3,7``.
+
+    Seeds are written as ``--seeds`` writes them (``0-4``, ``0,3,7``,
+    :mod:`fuzzydwa.study.selection`), except that one number is that seed, not a count: the
+    figure seeds are picked among the seeds run.
 
     Raises:
         click.BadParameter: anything else.
     """
+    from fuzzydwa.errors import ConfigError
+    from fuzzydwa.study.selection import parse_seeds
+
     t = text.strip().lower()
     if t in ("default", "all", "none"):
         return t
+    if t.isdigit():
+        return [int(t)]
     try:
-        seeds = [int(p) for p in t.split(",") if p.strip()]
-    except ValueError:
-        raise click.BadParameter(f"expected default, all, none or seeds like 0,3,7; got "
+        return list(parse_seeds(t, "--figure-seeds"))
+    except ConfigError:
+        raise click.BadParameter(f"expected default, all, none or seeds like 0,3,7 or 0-4; got "
                                  f"'{text}'", param_hint="--figure-seeds") from None
-    if not seeds:
-        raise click.BadParameter("no seeds given", param_hint="--figure-seeds")
-    return seeds
 
 
 def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
@@ -64,9 +70,11 @@ def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
 @click.argument("scenario")
 @click.option("--planners", default=None, metavar="A,B,...",
               help="Comma-separated planner names (default: dwa,astar-dwa,fuzzy-dwa).")
-@click.option("--seeds", type=click.IntRange(min=1), default=None,
-              help="Run seeds 0..N-1 (default: 20 on the paper's scenarios paper-one-way and "
-                   "paper-round-trip, where the verdict needs them; 5 elsewhere).")
+@click.option("--seeds", default=None, metavar="N|A-B[:STEP]|A,B,...",
+              help="Seeds: N runs seeds 0..N-1, or a range or list like 0-9, 0-98:2, 0,3,5 "
+                   "as in campaign files (default: 20 on the paper's scenarios paper-one-way "
+                   "and paper-round-trip, where the verdict needs them; 5 elsewhere; the "
+                   "seeds a reference names with ?seeds=).")
 @click.option("--figure-seeds", "figure_seeds", default="default", show_default=True,
               metavar="default|all|none|S,S,...",
               help="Seeds drawn as small multiples in seeds.png: 'default' is the first seed "
@@ -95,7 +103,7 @@ def _cell(mean: float | None, std: float | None, *, share: bool = False) -> str:
 @click.option("--record-rollouts", is_flag=True,
               help="Keep every evaluated rollout of the window for the episode viewer "
                    "(viewer.html shows them coloured by score; more memory, same results).")
-def compare_command(scenario: str, planners: str | None, seeds: int | None,
+def compare_command(scenario: str, planners: str | None, seeds: str | None,
                     out_dir: Path | None,
                     animate: bool, weights: tuple[str, ...], robot_name: str | None,
                     no_recovery: bool, figures: bool, progress: bool,
@@ -103,12 +111,15 @@ def compare_command(scenario: str, planners: str | None, seeds: int | None,
                     record_rollouts: bool = False, figure_seeds: str = "default") -> None:
     """Compare planners on SCENARIO over several seeds.
 
-    SCENARIO is a bundled name, a YAML path or a reference (barn:..., random:N?..., ros:...,
-    movingai:...).
+    SCENARIO is a bundled name, a YAML path or a reference of any source kind `bench` takes
+    (scenario:NAME, random:N, barn:DIR/world_NNN.npy, ros:MAP.yaml, movingai:MAP.map), with
+    the keys of that kind's campaign entry as options (random:0?size_m=8,8&dynamic=2).
     """
     from fuzzydwa.cli import controller_option, recovery_option, robot_option
-    from fuzzydwa.experiments.compare import TABLE_COLUMNS, compare
-    from fuzzydwa.experiments.results import metric_label
+    from fuzzydwa.experiments.compare import compare
+    from fuzzydwa.study.records import metric_label
+    from fuzzydwa.study.report import TABLE_COLUMNS
+    from fuzzydwa.study.selection import parse_seeds
 
     if animate and out_dir is None:
         raise click.UsageError("--animate needs --out DIR")
@@ -126,7 +137,8 @@ def compare_command(scenario: str, planners: str | None, seeds: int | None,
         if planners is not None and "fuzzy-dwa" not in [p.strip() for p in planners.split(",")]:
             raise click.UsageError("--controller is for fuzzy-dwa, which --planners leaves out")
         planner_params.setdefault("fuzzy-dwa", {}).update(controller_option(controller))
-    result = compare(scenario, planners, seeds, out_dir=out_dir, animate=animate,
+    seed_list = None if seeds is None else parse_seeds(seeds, "--seeds")
+    result = compare(scenario, planners, seed_list, out_dir=out_dir, animate=animate,
                      progress=progress, planner_params=planner_params,
                      common_params=recovery_option(no_recovery), robot=robot,
                      figures=figures, record_rollouts=record_rollouts,
@@ -140,8 +152,13 @@ def compare_command(scenario: str, planners: str | None, seeds: int | None,
     for k, label in TABLE_COLUMNS:
         table.add_row(label, *(_cell(s.value(k), s.spread(k), share=k == "success_rate")
                                for s in result.summary.values()))
+    if any(s.barn_score is not None for s in result.summary.values()):
+        table.add_row("BARN score [95% bootstrap]", *(
+            "n/a" if s.barn_score is None or not s.barn_score.defined else
+            f"{s.barn_score.estimate:.3f} [{s.barn_score.low:.3f}, {s.barn_score.high:.3f}]"
+            for s in result.summary.values()))
     table.add_row("success [95% Wilson]", *(
-        f"{s.successes}/{s.runs} [{s.success_ci.low:.2f}, {s.success_ci.high:.2f}]"
+        f"{s.successes}/{s.runs} [{s.success.low:.2f}, {s.success.high:.2f}]"
         if s.runs else "n/a" for s in result.summary.values()))
     table.add_row("runs (errors)", *(f"{s.runs} ({s.errors})" for s in result.summary.values()))
     console.print(table)

@@ -1,1 +1,11 @@
-"""Experiments: single runs, the paper's comparison, reports."""
+"""The paper's comparison (``fuzzydwa compare``): a study of one scenario with its verdict.
+
+* :mod:`~fuzzydwa.experiments.compare`: every planner on every seed of one scenario (any source
+  kind), figures, the episode viewer and the written outputs.
+* :mod:`~fuzzydwa.experiments.verdict`: the paper's claims and the rule that judges them.
+* :mod:`~fuzzydwa.experiments.report`: the comparison's sections of the study layer's report.
+* :mod:`~fuzzydwa.experiments.results`: what a comparison produced.
+
+Runs, records, the summary, the progress bar and the report writer are the study layer's
+(:mod:`fuzzydwa.study`), shared with ``bench``.
+"""

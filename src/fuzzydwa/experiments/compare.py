@@ -1,32 +1,36 @@
 """The paper's comparison: every planner on every seed of one scenario, summarised and judged.
 
-:func:`compare` runs the episodes (a ``rich`` progress bar on stderr when ``progress`` is
-True), keeps one record per run, summarises them per planner and computes the verdict on the
-paper's claims (:mod:`fuzzydwa.experiments.verdict`). The scenario is anything the project
-accepts (:class:`~fuzzydwa.scenario.build.ScenarioLike`): a bundled name, a YAML path, a
-``barn:``/``random:``/``ros:``/``movingai:`` reference or a loaded scenario. With ``out_dir`` it
-writes:
+:func:`compare` is a study of one scenario (the study layer, :mod:`fuzzydwa.study`): it runs
+every planner on every seed in this process (:func:`fuzzydwa.study.run.run_record`, the one
+progress bar of :mod:`fuzzydwa.study.progress`), keeps the episodes for its figures, summarises
+the records (:func:`fuzzydwa.study.summary.summarise`) and computes the verdict on the paper's
+claims (:mod:`fuzzydwa.experiments.verdict`). The scenario is anything the project accepts
+(:class:`~fuzzydwa.scenario.build.ScenarioLike`): a bundled name, a YAML path, a reference of
+any source kind ``bench`` takes (``scenario:``, ``random:``, ``barn:``, ``ros:``,
+``movingai:``, with the options of that kind's campaign entry) or a loaded scenario. With
+``out_dir`` it writes:
 
 * ``metrics.csv`` and ``metrics.json``: one record per run with ``planner``, ``seed``,
   ``scenario``, ``outcome``, ``status`` (``"ok"`` or ``"error"``), ``error`` (the message, or
-  empty) and the metric keys of ``run.json`` (:data:`~fuzzydwa.sim.episode.METRIC_KEYS`). They
-  are rewritten after every run, so an interrupted comparison keeps what finished.
+  empty) and the metric keys of ``run.json`` (:data:`~fuzzydwa.sim.episode.METRIC_KEYS`), then
+  a source's own (``barn_score``). They are rewritten after every run, so an interrupted
+  comparison keeps what finished.
 * ``summary.json``: ``{planner: {metric: mean, ..., "success_rate": rate, "success_rate_low",
   "success_rate_high"}}``; ``summary_std.json``: the spreads, same layout, plus ``runs``,
-  ``errors``, ``successes`` and ``n`` (runs per mean); ``verdict.json``: every claim's verdict
-  with its interval, n and sign-test p-value.
+  ``errors``, ``successes``, ``distinct_runs``, ``distinct_successes`` and ``n`` (runs per
+  mean); ``verdict.json``: every claim's verdict with its interval, n and sign-test p-value.
 * figures (PNG): the showcase seed (trajectories, snapshots, attitude, velocities, weights),
   ``seeds.png`` (small multiples of the figure seeds: by default the first seed and every seed
   on which a planner failed), ``summary.png`` (per-seed points) and ``differences.png`` (the
-  paired differences behind the verdict); GIFs with ``animate=True``; ``report.html``
-  (:mod:`.report`).
+  paired differences behind the verdict); GIFs with ``animate=True``; ``viewer.html``;
+  ``report.html`` and ``report.md`` (the study layer's writer with this comparison's sections,
+  :mod:`.report`).
 
-How means treat failed runs (:func:`~fuzzydwa.experiments.results.summarise`): success and
-collision counts are averaged over every run that finished; time, length and every other metric
-over the **successful runs only**, so a run that timed out never makes a planner look faster or
-shorter. ``success_rate`` is the share of all runs that succeeded (a run that raised counts as a
-failure and has no metrics), with a 95% Wilson interval. The verdict pairs runs by seed
-(:mod:`fuzzydwa.experiments.verdict`).
+The numbers follow the study layer's rules (:mod:`fuzzydwa.study.summary`): success over every
+run (a run that raised is a failure) with a 95% Wilson interval; collisions over the runs that
+finished; time, length and every other metric over the **successful runs only**, so a run that
+timed out never makes a planner look faster or shorter; identical replays once. The verdict
+pairs runs by seed (:mod:`fuzzydwa.experiments.verdict`).
 
 Compute time: before the timed runs every planner runs :data:`WARMUP_CYCLES` untimed cycles on
 the first seed (its own planner object, thrown away), so numba's compilation or cache loading
@@ -38,40 +42,34 @@ a figure that fails to render is reported in ``CompareResult.figure_errors`` and
 
 from __future__ import annotations
 
-import csv
-import json
 import logging
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError, PlannerError
-from fuzzydwa.experiments.results import (
-    RECORD_KEYS,
-    TABLE_COLUMNS,
-    CompareResult,
-    PlannerSummary,
-    RunRecord,
-    clean_value,
-    summarise,
-)
-from fuzzydwa.experiments.runner import run_episode
-from fuzzydwa.experiments.verdict import SUBJECT, compute_verdict, scenario_kind
+from fuzzydwa.experiments.results import CompareResult
+from fuzzydwa.experiments.verdict import N_BOOT, SUBJECT, compute_verdict, scenario_kind
 from fuzzydwa.planning.weighting import FixedWeights, FuzzyWeights
-from fuzzydwa.scenario.build import ScenarioLike, ScenarioView, load_scenario, with_robot
-from fuzzydwa.sim.episode import METRIC_KEYS, Episode
+from fuzzydwa.scenario.build import (
+    ScenarioLike,
+    ScenarioView,
+    is_reference,
+    load_scenario,
+    with_robot,
+)
+from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimSetup, Simulator
+from fuzzydwa.study.progress import Progress
+from fuzzydwa.study.records import stable_hash, write_json, write_runs
+from fuzzydwa.study.run import run_record
+from fuzzydwa.study.selection import Selection, parse_seeds
+from fuzzydwa.study.summary import planner_means_json, planner_spreads_json, summarise
 
 __all__ = [
-    "RunRecord",
-    "PlannerSummary",
     "CompareResult",
-    "TABLE_COLUMNS",
-    "RECORD_KEYS",
     "compare",
     "default_planners",
     "default_seed_count",
@@ -80,7 +78,6 @@ __all__ = [
     "PAPER_SEEDS",
     "OTHER_SEEDS",
     "WARMUP_CYCLES",
-    "summarise",
     "write_outputs",
 ]
 
@@ -154,21 +151,6 @@ def figure_seed_list(spec: Sequence[int] | str | None, seeds: Sequence[int],
     return tuple(dict.fromkeys(out))
 
 
-def _seed_list(seeds: int | Sequence[int]) -> tuple[int, ...]:
-    if isinstance(seeds, bool):
-        raise ConfigError(f"seeds must be a count or a list of ints, got {seeds!r}", "seeds")
-    if isinstance(seeds, int | np.integer):
-        if int(seeds) < 1:
-            raise ConfigError(f"the number of seeds must be >= 1, got {seeds}", "seeds")
-        return tuple(range(int(seeds)))
-    out = tuple(int(s) for s in seeds)
-    if not out:
-        raise ConfigError("no seeds given", "seeds")
-    if len(set(out)) != len(out):
-        raise ConfigError(f"seeds repeat: {list(out)}", "seeds")
-    return out
-
-
 def _planner_list(planners: Sequence[str] | str | None) -> tuple[str, ...]:
     if planners is None:
         return tuple(default_planners())
@@ -182,27 +164,17 @@ def _planner_list(planners: Sequence[str] | str | None) -> tuple[str, ...]:
     return tuple(items)
 
 
-def _row(planner: str, seed: int, scenario: str, *, episode: Episode | None = None,
-         error: str | None = None) -> dict[str, Any]:
-    row: dict[str, Any] = {"planner": planner, "seed": seed, "scenario": scenario,
-                           "outcome": "error", "status": "error", "error": error or ""}
-    if episode is None:
-        row.update({k: None for k in METRIC_KEYS})
-        return row
-    d = episode.to_dict(series=False)
-    row["scenario"] = d.pop("scenario", scenario)
-    d.pop("planner", None)
-    d.pop("seed", None)
-    row["outcome"] = d.pop("outcome", "")
-    row["status"] = "ok"
-    row["error"] = ""
-    row.update(d)
-    return row
+def _baseline(names: Sequence[str], subject: str) -> str:
+    """The results table's baseline: ``dwa``, else the first planner that is not the subject."""
+    if "dwa" in names:
+        return "dwa"
+    return next((n for n in names if n != subject), names[0])
 
 
 def compare(scenario: str | Path | ScenarioLike,
             planners: Sequence[str] | str | None = None,
-            seeds: int | Sequence[int] | None = None, *, out_dir: str | Path | None = None,
+            seeds: Selection | Sequence[int] | None = None, *,
+            out_dir: str | Path | None = None,
             animate: bool = False, progress: bool = True,
             planner_params: Mapping[str, Mapping[str, Any]] | None = None,
             common_params: Mapping[str, Any] | None = None, robot: RobotConfig | None = None,
@@ -216,8 +188,10 @@ def compare(scenario: str | Path | ScenarioLike,
             ``barn:DIR/world_000.npy``, ...) or a loaded scenario (:class:`ScenarioLike`).
         planners: planner names (a list or ``"a,b,c"``); default: the paper's three planners
             that are registered, else every registered planner.
-        seeds: a count N (seeds 0..N-1) or explicit seeds; default
-            :func:`default_seed_count` (20 on the paper's scenarios, 5 elsewhere).
+        seeds: a count N (seeds 0..N-1), a selection like ``"0-9"`` or ``"0,3,5"``
+            (:mod:`fuzzydwa.study.selection`) or explicit seeds; default: the seeds the
+            reference names (``random:0?seeds=0-9``), else :func:`default_seed_count` (20 on
+            the paper's scenarios, 5 elsewhere).
         out_dir: write tables, figures and ``report.html`` here (nothing is written when None).
         animate: also write one GIF per planner (needs ``out_dir``).
         progress: show a progress bar on stderr.
@@ -246,12 +220,18 @@ def compare(scenario: str | Path | ScenarioLike,
     Raises:
         PlannerError: an unknown planner or invalid parameters (checked before any run).
         ScenarioError: the scenario cannot be loaded.
-        ConfigError: invalid seeds or figure seeds, or ``animate`` without ``out_dir``.
+        ConfigError: invalid seeds or figure seeds, seeds given both in the reference and
+            here, or ``animate`` without ``out_dir``.
     """
     sc: ScenarioLike = load_scenario(scenario) if isinstance(scenario, str | Path) else scenario
     sc = with_robot(sc, robot)
     names = _planner_list(planners)
-    seed_list = _seed_list(default_seed_count(sc.name) if seeds is None else seeds)
+    own = getattr(sc, "default_seeds", None)
+    if seeds is not None and own:
+        raise ConfigError("the reference names its own seeds (?seeds=...): give them there or "
+                          "with --seeds, not both", "seeds")
+    seed_list = tuple(own) if own and seeds is None else parse_seeds(
+        default_seed_count(sc.name) if seeds is None else seeds)
     if not isinstance(figure_seeds, str) and figure_seeds is not None:
         figure_seed_list(figure_seeds, seed_list, ())  # unknown seeds fail before any run
     params = {k: dict(v) for k, v in (planner_params or {}).items()}
@@ -272,31 +252,31 @@ def compare(scenario: str | Path | ScenarioLike,
         out.mkdir(parents=True, exist_ok=True)
 
     warmup_s = _warm_up(sc, names, params, seed_list[0]) if warmup else 0.0
-    runs: list[RunRecord] = []
+    runs = []
+    text = str(scenario) if isinstance(scenario, str | Path) else sc.name
+    where = {"campaign": sc.name, "source": sc.name, "world": sc.name,
+             "source_kind": text.partition(":")[0] if is_reference(text) else "scenario",
+             "source_hash": stable_hash(text)}
+    run_sc: ScenarioLike = _RecordingScenario(sc) if record_rollouts else sc
     t_start = time.perf_counter()
     jobs = [(s, p) for s in seed_list for p in names]
-    with _Progress(progress, len(jobs)) as advance:
+    with Progress(progress, sc.name, len(jobs)) as bar:
         for seed, name in jobs:
-            advance(f"{name} seed {seed}")
-            t0 = time.perf_counter()
-            try:
-                ep = run_episode(_RecordingScenario(sc) if record_rollouts else sc, name, seed,
-                                 params=params.get(name))
-            except Exception as exc:  # a failed run must not lose the others
-                msg = f"{type(exc).__name__}: {exc}"
-                _log.warning("%s on seed %d failed: %s", name, seed, msg, exc_info=True)
-                runs.append(RunRecord(name, seed, "error", _row(name, seed, sc.name, error=msg),
-                                      None, msg, time.perf_counter() - t0))
-            else:
-                runs.append(RunRecord(name, seed, "ok", _row(name, seed, sc.name, episode=ep),
-                                      ep, None, time.perf_counter() - t0))
+            bar.running(f"{name} seed {seed}")
+            rec = run_record(lambda: run_sc, name, seed, params.get(name), keep_episode=True,
+                             record_obstacles=True, **where)
+            if not rec.ok:  # recorded; the comparison goes on
+                _log.warning("%s on seed %d failed: %s", name, seed, rec.error)
+                _log.debug("%s", rec.traceback)
+            runs.append(rec)
+            bar.finished(rec)
             if out is not None:
-                _write_tables(out, runs)
-        advance(None)
+                write_runs(out, runs)
     wall = time.perf_counter() - t_start
-    summary = summarise(runs, names)
-    verdict = compute_verdict(sc.name, [r.record for r in runs], names, subject=subject)
-    result = CompareResult(sc, names, seed_list, runs, summary, verdict, subject, params,
+    study = summarise(runs, name=sc.name, planners=names, sources=[sc.name], n_boot=N_BOOT,
+                      baseline=_baseline(names, subject))
+    verdict = compute_verdict(sc.name, [r.row() for r in runs], names, subject=subject)
+    result = CompareResult(sc, names, seed_list, runs, study, verdict, subject, params,
                            wall_s=wall, weights=weights, warmup_s=warmup_s)
     result.figure_seeds = figure_seed_list(figure_seeds, seed_list, result.failed_seeds())
     if out is not None:
@@ -322,68 +302,6 @@ def _warm_up(sc: ScenarioLike, names: Sequence[str], params: Mapping[str, Mappin
     return time.perf_counter() - t0
 
 
-class _Progress:
-    """A rich progress bar on stderr (or nothing): ``advance(label)`` steps it."""
-
-    def __init__(self, enabled: bool, total: int) -> None:
-        self.enabled = enabled
-        self.total = total
-        self._bar: Any = None
-        self._task: Any = None
-        self._started = False
-
-    def __enter__(self) -> Any:
-        if self.enabled:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-
-            self._bar = Progress(TextColumn("{task.description:<28}"), BarColumn(),
-                                 MofNCompleteColumn(), TimeElapsedColumn(),
-                                 console=Console(stderr=True), transient=False)
-            self._bar.__enter__()
-            self._task = self._bar.add_task("runs", total=self.total)
-        return self.advance
-
-    def advance(self, label: str | None) -> None:
-        if self._bar is None:
-            return
-        if self._started:
-            self._bar.advance(self._task)
-        self._started = True
-        self._bar.update(self._task, description=label or "done")
-
-    def __exit__(self, *exc: object) -> None:
-        if self._bar is not None:
-            self._bar.__exit__(*exc)
-
-
-def _write_tables(out: Path, runs: Sequence[RunRecord]) -> None:
-    rows = [r.record for r in runs]
-    keys = list(RECORD_KEYS)
-    for row in rows:
-        keys.extend(k for k in row if k not in keys)
-    tmp = out / "metrics.csv.tmp"
-    with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        for row in rows:
-            w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in keys})
-    tmp.replace(out / "metrics.csv")
-    _write_json(out / "metrics.json", [{k: clean_value(row.get(k)) for k in keys} for row in rows])
-
-
-def _write_json(path: Path, data: Any) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, allow_nan=False))
-    tmp.replace(path)
-
-
 def write_outputs(result: CompareResult, out_dir: str | Path, *, animate: bool = False,
                   figures: bool = True) -> dict[str, Path]:
     """Write tables, summaries, the verdict, figures, GIFs and ``report.html`` to ``out_dir``.
@@ -398,15 +316,12 @@ def write_outputs(result: CompareResult, out_dir: str | Path, *, animate: bool =
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    _write_tables(out, result.runs)
     files = result.files
-    files["metrics.csv"] = out / "metrics.csv"
-    files["metrics.json"] = out / "metrics.json"
-    for name, data in (("summary.json", result.summary_json()),
-                       ("summary_std.json", result.summary_std_json()),
+    files["metrics.csv"], files["metrics.json"] = write_runs(out, result.runs)
+    for name, data in (("summary.json", planner_means_json(result.summary)),
+                       ("summary_std.json", planner_spreads_json(result.summary)),
                        ("verdict.json", result.verdict.to_dict())):
-        _write_json(out / name, data)
-        files[name] = out / name
+        files[name] = write_json(out / name, data)
     figs: dict[str, Path] = {}
     if figures:
         figs = _render_figures(result, out)
@@ -415,7 +330,7 @@ def write_outputs(result: CompareResult, out_dir: str | Path, *, animate: bool =
     _write_viewer(result, out)  # before the report, which links it
     from fuzzydwa.experiments.report import write_report
 
-    files["report.html"] = write_report(result, out, figs)
+    files["report.html"], files["report.md"] = write_report(result, out, figs)
     return files
 
 
@@ -486,7 +401,7 @@ def _seed_grid(result: CompareResult, plots: Any, wline: str) -> Any:
         setup = _setup(result, s)
         eps = [e for e in (result.episode(p, s) for p in result.planners) if e is not None]
         errors = {r.planner: r.error or "error" for r in result.runs
-                  if r.seed == s and r.status != "ok"}
+                  if r.seed == s and not r.ok}
         panels.append(plots.SeedPanel(s, setup.world, setup.goal_xy, eps, errors))
     return plots.plot_seed_grid(panels, robot_radius_m=result.scenario.robot.radius_m,
                                 title=f"Every figure seed ({result.scenario.name}){wline}")

@@ -1,22 +1,21 @@
-"""``report.html``: the comparison written up for a person, self-contained in one file.
+"""``compare``'s report: the study layer's writer with the sections of the paper's comparison.
 
-PNG figures are embedded as base64; GIFs (large) and other HTML pages beside the report (an
-episode viewer) are linked. Tables are plain HTML: the summary table (``id="summary-table"``)
-shows exactly the numbers of ``summary.json`` (each cell also carries them in ``data-mean`` /
-``data-std``), the verdict table the computed verdict on each claim with its interval, n and
+:func:`write_report` hands the comparison's summary and runs to
+:func:`fuzzydwa.study.report.write_report` (the writer ``fuzzydwa report`` uses for campaigns)
+and adds what only a comparison has: the verdict on the paper's claims (with the paper's
+numbers on its two experiments), the setup, the figures of one seed and of every figure seed,
+the episode viewer and the animations, and the verdict rule in the method. ``report.html`` is
+self-contained (PNG figures embedded; GIFs and the viewer beside it, linked); the verdict table
+(``id="verdict-table"``) shows the computed verdict on each claim with its interval, n and
 sign-test p-value beside the paper's numbers.
 
 Sign convention (the same in the verdict JSON, the console and the campaign report): a change
 is ``(subject - baseline) / baseline * 100`` and a difference ``subject - baseline``; negative
 means the subject is faster / shorter. The paper's "reduces time by 25.6%" is shown as -25.6%.
-
-:data:`REPORT_STYLE`, :func:`embed_png` and :func:`html_page` are shared with the campaign
-report (:mod:`fuzzydwa.campaign.report`), so both look alike.
 """
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
 import html
 import math
@@ -25,12 +24,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
-from fuzzydwa.experiments.results import (
-    RUN_COLUMNS,
-    TABLE_COLUMNS,
-    metric_label,
-    outcome_label,
-)
 from fuzzydwa.experiments.verdict import (
     MIN_PAIRS,
     N_BOOT,
@@ -42,12 +35,14 @@ from fuzzydwa.experiments.verdict import (
     VerdictStatus,
 )
 from fuzzydwa.scenario.build import Scenario
+from fuzzydwa.study.records import metric_label
+from fuzzydwa.study.report import FigureFile, Section, format_number
+from fuzzydwa.study.report import write_report as write_study_report
 
 if TYPE_CHECKING:
     from fuzzydwa.experiments.results import CompareResult
 
-__all__ = ["render_report", "write_report", "format_number", "paper_means", "FIGURE_CAPTIONS",
-           "REPORT_STYLE", "embed_png", "html_page", "status_class", "report_title"]
+__all__ = ["write_report", "paper_means", "FIGURE_CAPTIONS", "status_class", "report_title"]
 
 FIGURE_CAPTIONS: Mapping[str, str] = MappingProxyType({
     "trajectories.png": "Trajectories of every planner on one seed over the map: known obstacles "
@@ -80,63 +75,8 @@ FIGURE_CAPTIONS: Mapping[str, str] = MappingProxyType({
                        "zero is the paper's direction.",
 })
 
-REPORT_STYLE = """
-body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;max-width:1100px;
-margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
-h1{font-size:1.5em;line-height:1.25}h1 .sub{display:block;font-size:.62em;font-weight:normal;
-color:#444;margin-top:.3em}
-h2{border-bottom:1px solid #ddd;padding-bottom:.2em;margin-top:1.6em}
-.scroll{max-width:100%;overflow-x:auto}
-table{border-collapse:collapse;margin:.8em 0;font-size:.88em;max-width:100%}
-th,td{border:1px solid #ccc;padding:.25em .45em;text-align:right;vertical-align:top}
-th{background:#f3f3f3;font-weight:600;white-space:normal}td.l,th.l{text-align:left}
-td{overflow-wrap:break-word}
-table.compact{font-size:.8em}table.compact td{white-space:nowrap}td.num{white-space:nowrap}
-td.claim{min-width:8em}
-table.compact td.l{white-space:normal}
-tr.failed td{background:#fff1f0}
-.holds{background:#dff3df}.does-not-hold{background:#f9dcdc}.not-shown{background:#fff7e0}
-.cannot-be-checked{background:#f1f1f1}
-.badge{font-weight:600;white-space:nowrap}.reason{font-size:.88em;color:#333}
-.caveat{background:#fff7e0;border-left:4px solid #e0b000;padding:.6em .9em}
-.chip{display:inline-block;width:.8em;height:.8em;border-radius:2px;margin-right:.3em;
-vertical-align:baseline}
-figure{margin:1.2em 0}figure img{max-width:100%;border:1px solid #eee}
-figcaption{font-size:.9em;color:#555}code{background:#f4f4f4;padding:0 .2em}
-dl.defs dt{font-weight:600;margin-top:.4em}dl.defs dd{margin-left:1.2em}
-"""
-"""The stylesheet of every fuzzydwa HTML report (compare and campaign)."""
-
-
-def format_number(v: Any, digits: int = 3) -> str:
-    """A table cell: ``n/a`` for None/NaN, yes/no for bools, else ``digits`` decimals."""
-    if v is None:
-        return "n/a"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, int):
-        return str(v)
-    f = float(v)
-    if not math.isfinite(f):
-        return "n/a"
-    return f"{f:.{digits}f}"
-
-
 def _e(text: Any) -> str:
     return html.escape(str(text), quote=True)
-
-
-def embed_png(path: Path, alt: str | None = None) -> str:
-    """An ``<img>`` with the PNG inlined as base64 (the report stays one file)."""
-    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
-    return f'<img alt="{_e(alt or Path(path).name)}" src="data:image/png;base64,{data}">'
-
-
-def html_page(title: str, body: str) -> str:
-    """A whole HTML page with :data:`REPORT_STYLE`."""
-    return ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<meta name=\"viewport\" content=\"width=device-width\"><title>{_e(title)}</title>"
-            f"<style>{REPORT_STYLE}</style></head><body>\n{body}\n</body></html>\n")
 
 
 def status_class(status: VerdictStatus) -> str:
@@ -207,57 +147,6 @@ def _p_cell(p: float) -> str:
     if not math.isfinite(p):
         return "n/a"
     return "&lt; 0.0001" if p < 1e-4 else f"{p:.4f}" if p < 0.01 else f"{p:.3f}"
-
-
-def _summary_cell(result: CompareResult, p: str, k: str) -> str:
-    s = result.summary[p]
-    mean, std = s.value(k), s.spread(k)
-    if k == "success_rate":
-        ci = s.success_ci
-        text = format_number(mean) + ("<br>" + _ci(ci.low, ci.high, 2) if ci.defined else "")
-    else:
-        text = format_number(mean)
-        if mean is not None:
-            text += "<br>± " + format_number(std)
-    return (f'<td class="num" data-planner="{_e(p)}" data-key="{_e(k)}" '
-            f'data-mean="{_e(repr(mean) if mean is not None else "")}" '
-            f'data-std="{_e(repr(std) if std is not None else "")}">{text}</td>')
-
-
-def _summary_table(result: CompareResult) -> str:
-    head = ('<tr><th class="l">planner</th><th>runs</th><th>errors</th>'
-            "<th>successful runs (n of the means)</th>" + "".join(
-                f'<th data-key="{_e(k)}">{_e(label)}</th>' for k, label in TABLE_COLUMNS)
-            + "</tr>")
-    rows = [head]
-    for p in result.summary:
-        s = result.summary[p]
-        cells = [f'<td class="l">{_e(p)}</td><td>{s.runs}</td><td>{s.errors}</td>'
-                 f"<td>{s.successes}</td>"]
-        cells += [_summary_cell(result, p, k) for k, _ in TABLE_COLUMNS]
-        rows.append(f'<tr data-planner="{_e(p)}">' + "".join(cells) + "</tr>")
-    return '<div class="scroll"><table id="summary-table">' + "".join(rows) + "</table></div>"
-
-
-def _runs_table(result: CompareResult) -> str:
-    head = ('<tr><th class="l">planner</th><th>seed</th><th class="l">outcome</th>'
-            + "".join(f'<th data-key="{_e(k)}">{_e(label)}</th>' for k, label in RUN_COLUMNS)
-            + "</tr>")
-    rows = [head]
-    for r in result.runs:
-        rec = r.record
-        if r.status != "ok":
-            rows.append(f'<tr class="failed"><td class="l">{_e(r.planner)}</td><td>{r.seed}</td>'
-                        f'<td class="l" colspan="{len(RUN_COLUMNS) + 1}">error: {_e(r.error)}'
-                        f"</td></tr>")
-            continue
-        cls = "" if rec.get("success") else ' class="failed"'
-        rows.append(f'<tr{cls}><td class="l">{_e(r.planner)}</td><td>{r.seed}</td>'
-                    f'<td class="l">{_e(outcome_label(rec.get("outcome"), rec.get("collisions")))}'
-                    "</td>" + "".join(f"<td>{format_number(rec.get(k), 2)}</td>"
-                                      for k, _ in RUN_COLUMNS) + "</tr>")
-    return ('<div class="scroll"><table id="runs-table" class="compact">' + "".join(rows)
-            + "</table></div>")
 
 
 def _params_text(result: CompareResult, p: str) -> str:
@@ -345,7 +234,7 @@ def _paper_means_table(result: CompareResult) -> str:
     for p in planners:
         s = result.summary.get(p)
         if s is not None and s.runs:
-            ci = s.success_ci
+            ci = s.success
             rate = f"{s.successes}/{s.runs}" + _ci(ci.low, ci.high, 2)
         else:
             rate = "not run"
@@ -416,112 +305,109 @@ def _verdict_section(result: CompareResult) -> str:
     return "".join(parts)
 
 
-_METHOD = """
-<ul>
-<li><b>Success</b>: the robot reached the goal within the time limit without any collision.
-An outcome such as "timeout, 1 collision" is a run that did not reach the goal and collided
-once on the way.</li>
-<li><b>Time</b> is simulated time to the goal (the paper's "planning time"); for a run that did
-not reach the goal it is the elapsed time at the limit. <b>Length</b> is the distance
-driven.</li>
-<li><b>Results table and summary.json</b>: the success rate is over all runs (an error counts as
-a failure) with its 95% Wilson score interval (Wilson 1927; Newcombe 1998, method 3); collisions
-per run are averaged over every run that finished; time, length and every other metric are
-mean ± sample standard deviation over the <i>successful</i> runs only, so a run that timed out
-never makes a planner look faster or shorter.</li>
-<li><b>Verdict rule</b>: time and length are compared over the seeds on which <i>both</i>
-planners of a pair succeeded, paired by seed; two seeds on which both planners drove identical
-runs (a deterministic replay) count once. The change is (subject mean − baseline mean) /
-baseline mean, the difference subject − baseline per pair; negative means the subject is
-faster / shorter. The mean difference gets a 95% percentile bootstrap interval ({n_boot}
-resamples, seeded, so the same runs give the same verdict) and the pairs an exact two-sided
-sign test (binomial, p = 1/2, ties dropped). With at least {min_pairs} distinct pairs a claim
-<i>holds</i> when the interval lies below zero, <i>does not hold</i> when it lies above zero,
-and is <i>not shown</i> when it contains zero; with fewer pairs it is not shown whatever the
-numbers (a percentile bootstrap of 5 values of one sign always excludes zero, and the sign test
-cannot reach 5% below 6 pairs). If a planner never succeeds, the two never succeed on the same
-seed, or a planner was not run, the claim cannot be checked.</li>
-{paper_note}
-<li><b>Compute time</b> per cycle is the planner's wall-clock time; before the timed runs every
-planner runs a few untimed cycles, so numba's compilation is not counted.</li>
-<li>The showcase figures show one seed (the first on which every planner finished); the small
-multiples show the first seed and every seed on which some planner failed.</li>
-</ul>
-"""
+_VERDICT_RULE = (
+    "<b>Verdict rule</b>: time and length are compared over the seeds on which <i>both</i> "
+    "planners of a pair succeeded, paired by seed; two seeds on which both planners drove "
+    "identical runs (a deterministic replay) count once. The change is (subject mean − "
+    "baseline mean) / baseline mean, the difference subject − baseline per pair; negative means "
+    "the subject is faster / shorter. The mean difference gets a 95% percentile bootstrap "
+    "interval ({n_boot} resamples, seeded, so the same runs give the same verdict) and the "
+    "pairs an exact two-sided sign test (binomial, p = 1/2, ties dropped). With at least "
+    "{min_pairs} distinct pairs a claim <i>holds</i> when the interval lies below zero, <i>does "
+    "not hold</i> when it lies above zero, and is <i>not shown</i> when it contains zero; with "
+    "fewer pairs it is not shown whatever the numbers (a percentile bootstrap of 5 values of one "
+    "sign always excludes zero, and the sign test cannot reach 5% below 6 pairs). If a planner "
+    "never succeeds, the two never succeed on the same seed, or a planner was not run, the "
+    "claim cannot be checked.")
+
+_METHOD: tuple[str, ...] = (
+    "<b>Outcomes</b>: an outcome such as \"timeout, 1 collision\" is a run that did not reach "
+    "the goal and collided once on the way. For a run that did not reach the goal the time is "
+    "the elapsed time at the limit.",
+    "<b>summary.json</b> holds the numbers of the results and means tables per planner; the "
+    "paired differences of the results table are the verdict's (same pairs, same resamples).",
+    _VERDICT_RULE.format(n_boot=N_BOOT, min_pairs=MIN_PAIRS),
+    "<b>Compute time</b> per cycle is the planner's wall-clock time; before the timed runs "
+    "every planner runs a few untimed cycles, so numba's compilation is not counted.",
+    "The showcase figures show one seed (the first on which every planner finished); the small "
+    "multiples show the first seed and every seed on which some planner failed.",
+)
+"""What the method of a comparison adds to the study layer's metric definitions."""
 
 
-def _paper_note() -> str:
+def _paper_note() -> list[str]:
     off = [c for c in PAPER_CLAIMS if abs(c.reduction_pct - c.derived_pct) > 0.15]
     if not off:
-        return ""
+        return []
     items = "; ".join(f"{c.kind} {metric_label(c.metric)} vs {c.baseline}: "
                       f"{c.change_pct:+.1f}% stated, {-c.derived_pct:+.1f}% from "
                       f"{c.paper_baseline_mean:.2f} → {c.paper_subject_mean:.2f}" for c in off)
-    return (f"<li><b>The paper's own numbers</b> are not all consistent: {len(off)} of its "
+    return [f"<b>The paper's own numbers</b> are not all consistent: {len(off)} of its "
             f"stated reductions differ from those computed from its reported averages "
-            f"({_e(items)}). Both are shown.</li>")
+            f"({_e(items)}). Both are shown."]
 
 
-def render_report(result: CompareResult, figures: Mapping[str, Path] | None = None) -> str:
-    """The report as one HTML string (PNG figures embedded, GIFs linked by file name)."""
-    figures = dict(figures or {})
-    sc = result.scenario
-    seed = result.showcase_seed()
-    title, wline = report_title(result)
-    sub = f'<span class="sub">{_e(wline)}</span>' if wline else ""
-    out: list[str] = [
-        f"<h1>{_e(title)}{sub}</h1>",
-        f"<p>Planners {_e(', '.join(result.planners))}; {len(result.seeds)} seed(s) each. "
-        f"Generated {_dt.datetime.now().isoformat(timespec='seconds')} by "
-        f"<code>fuzzydwa compare</code>.</p>",
-        "<h2>Verdict on the paper's claims</h2>" if result.verdict.kind is not None
-        else "<h2>Verdict</h2>", _verdict_section(result),
-        "<h2>Results</h2>",
-        "<p>Success rate over all runs with its 95% Wilson interval; collisions per finished "
-        "run; every other metric mean ± sample standard deviation over the successful runs "
-        "only (their number is the column of successful runs; see Method).</p>",
-        _summary_table(result),
-        "<h2>Setup</h2>", _setup_section(result),
-    ]
-    if figures or result.figure_errors:
-        out.append("<h2>Figures</h2>")
-        if seed is not None:
-            out.append(f"<p>The showcase figures show seed {seed}; the small multiples seeds "
-                       f"{_e(', '.join(str(s) for s in result.figure_seeds)) or 'none'}.</p>")
-    for name, path in figures.items():
-        cap = FIGURE_CAPTIONS.get(name, name)
-        out.append(f"<figure>{embed_png(path)}<figcaption>{_e(cap)}</figcaption></figure>")
+def _verdict_markdown(v: Verdict) -> str:
+    lines = [f"- {c.label}: {c.claim}: {c.reason}" for c in v.claims]
+    lines += [f"- {s}" for s in v.sentences()]
+    lines += [f"- {o.label}: the paper's ordering of {metric_label(o.metric)}: {o.reason}"
+              for o in v.orderings]
+    lines += [f"- note: {n}" for n in v.notes]
+    return "\n".join(lines)
+
+
+def _beside(result: CompareResult) -> list[Section]:
+    out = []
     pages = [(k, p) for k, p in result.files.items()
              if k.endswith(".html") and k != "report.html"]
     if pages:
         from fuzzydwa.viz.viewer import VIEWER_FILE, viewer_link_html
 
-        out.append("<h3>Beside this report</h3>")
-        out += [viewer_link_html(p.name) if k == VIEWER_FILE else
-                f'<p><a href="{_e(p.name)}">{_e(p.name)}</a></p>' for k, p in pages]
-    gifs = [(k, p) for k, p in result.files.items() if k.endswith(".gif")]
+        out.append(Section("Beside this report", "".join(
+            viewer_link_html(p.name) if k == VIEWER_FILE else
+            f'<p><a href="{_e(p.name)}">{_e(p.name)}</a></p>' for k, p in pages)))
+    gifs = [p for k, p in result.files.items() if k.endswith(".gif")]
     if gifs:
-        out.append("<h3>Animations</h3><p>Beside this report:</p><ul>" + "".join(
-            f'<li><a href="{_e(p.name)}">{_e(p.name)}</a></li>' for _, p in gifs) + "</ul>")
-    if figures and "weights.png" not in figures and result.subject not in result.planners:
-        out.append(f"<p>No weights figure: {_e(result.subject)} was not run.</p>")
-    for name, msg in result.figure_errors.items():
-        out.append(f"<p><i>{_e(name)} could not be rendered:</i> {_e(msg)}</p>")
-    out += ["<h2>Runs</h2>", "<p>Every run; rows of runs that did not succeed are tinted.</p>",
-            _runs_table(result)]
-    errs = result.errors()
-    if errs:
-        out.append(f"<p>{len(errs)} run(s) raised an error; their results are missing from the "
-                   f"means and they count as failures.</p>")
-    out += ["<h2>Method</h2>", _METHOD.format(paper_note=_paper_note(), n_boot=N_BOOT,
-                                              min_pairs=MIN_PAIRS)]
-    page_title = f"fuzzydwa compare: {sc.name}" + (f" ({wline})" if wline else "")
-    return html_page(page_title, "\n".join(out))
+        out.append(Section("Animations", "<p>Beside this report:</p><ul>" + "".join(
+            f'<li><a href="{_e(p.name)}">{_e(p.name)}</a></li>' for p in gifs) + "</ul>"))
+    return out
 
 
 def write_report(result: CompareResult, out_dir: str | Path,
-                 figures: Mapping[str, Path] | None = None) -> Path:
-    """Write ``report.html`` in ``out_dir`` and return its path."""
-    p = Path(out_dir) / "report.html"
-    p.write_text(render_report(result, figures), encoding="utf-8")
-    return p
+                 figures: Mapping[str, Path] | None = None) -> tuple[Path, Path]:
+    """Write ``report.html`` and ``report.md`` in ``out_dir``; return their paths.
+
+    Args:
+        result: the comparison.
+        out_dir: the folder.
+        figures: the figures drawn, by file name (embedded with their captions).
+    """
+    figures = dict(figures or {})
+    sc = result.scenario
+    title, wline = report_title(result)
+    v = result.verdict
+    seed = result.showcase_seed()
+    note = ""
+    if figures and seed is not None:
+        note = (f"The showcase figures show seed {seed}; the small multiples seeds "
+                f"{_e(', '.join(str(s) for s in result.figure_seeds)) or 'none'}.")
+    if figures and "weights.png" not in figures and result.subject not in result.planners:
+        note += f" No weights figure: {_e(result.subject)} was not run."
+    errs = result.errors()
+    lead = (f"{len(result.seeds)} seed(s) per planner. Generated "
+            f"{_dt.datetime.now().isoformat(timespec='seconds')} by "
+            f"<code>fuzzydwa compare</code>."
+            + (f" {len(errs)} run(s) raised an error; they count as failures and have no "
+               f"metrics." if errs else ""))
+    verdict = Section("Verdict on the paper's claims" if v.kind is not None else "Verdict",
+                      _verdict_section(result), _verdict_markdown(v))
+    files = write_study_report(
+        result.study, result.runs, out_dir, title=title, subtitle=wline, lead=lead,
+        before=[verdict], after=[Section("Setup", _setup_section(result))],
+        figures=[FigureFile(path, FIGURE_CAPTIONS.get(name, name))
+                 for name, path in figures.items()],
+        figures_note=note, figure_errors=result.figure_errors, end=_beside(result),
+        method=[*_METHOD[:3], *_paper_note(), *_METHOD[3:]], charts=False, summary_json=False,
+        page_title=f"fuzzydwa compare: {sc.name}" + (f" ({wline})" if wline else ""))
+    md, page = files[0], files[1]
+    return page, md

@@ -9,14 +9,14 @@ The verdict rule (:func:`judge`), written once here and quoted in the report:
 * Time and length are compared **over the seeds on which both planners of a pair succeeded**
   (reached the goal within the time limit without a collision), paired by seed, so a run that
   timed out or crashed never makes a planner look faster or shorter. Identical replays (two
-  seeds on which both planners drove exactly the same runs, :func:`~fuzzydwa.campaign.stats.
+  seeds on which both planners drove exactly the same runs, :func:`~fuzzydwa.study.stats.
   replay_signature`) count once.
 * Sign convention, everywhere: the **change** is ``(subject - baseline) / baseline * 100`` of
   the paired means and the **difference** ``subject - baseline`` per pair; negative means the
   subject is faster / shorter, which is the paper's direction (the paper's "reduces time by
   25.6%" is a change of -25.6%).
 * The mean paired difference gets a seeded 95% percentile bootstrap interval
-  (:func:`~fuzzydwa.campaign.stats.bootstrap_paired_difference`, 10 000 resamples, seed 0), the
+  (:func:`~fuzzydwa.study.stats.bootstrap_paired_difference`, 10 000 resamples, seed 0), the
   change its interval from the same resamples, and the pairs an exact two-sided sign test
   (``scipy.stats.binomtest``), reported beside it.
 * With at least :data:`MIN_PAIRS` distinct pairs, a claim **holds** when the interval of the
@@ -40,7 +40,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from fuzzydwa.campaign.stats import (
+from fuzzydwa.study.stats import (
     Interval,
     SignTest,
     bootstrap_paired_difference,
@@ -619,7 +619,7 @@ def paired_stats(records: Iterable[Mapping[str, Any]], subject: str, baseline: s
         records: one mapping per run with ``planner``, ``seed``, ``status`` (``"ok"`` or
             ``"error"``; missing means ok), ``success`` and the metric (and, for the failure
             texts and replay detection, ``reached_goal``, ``collisions`` and the other
-            deterministic metrics of :data:`~fuzzydwa.campaign.stats.REPLAY_KEYS`).
+            deterministic metrics of :data:`~fuzzydwa.study.stats.REPLAY_KEYS`).
         subject: the planner the claim is about.
         baseline: the planner it is compared with.
         metric: a metric key (lower is better).

@@ -36,10 +36,10 @@ from pathlib import Path
 from typing import Any
 
 from fuzzydwa.campaign.barn import barn_score
-from fuzzydwa.campaign.db import RunRecord
 from fuzzydwa.campaign.runner import RunTask, run_chunk
 from fuzzydwa.campaign.sources import Source, source_from_data
-from fuzzydwa.campaign.spec import CampaignError, stable_hash
+from fuzzydwa.campaign.spec import CampaignError
+from fuzzydwa.study.records import RunRecord, stable_hash
 
 __all__ = [
     "OBJECTIVES",

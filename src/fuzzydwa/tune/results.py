@@ -14,7 +14,7 @@ import optuna
 
 from fuzzydwa.campaign.runner import RunTask
 from fuzzydwa.campaign.spec import Campaign
-from fuzzydwa.campaign.stats import Interval
+from fuzzydwa.study.stats import Interval
 from fuzzydwa.tune.evaluate import Objective
 from fuzzydwa.tune.space import SearchSpace, Value
 

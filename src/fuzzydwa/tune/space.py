@@ -54,7 +54,6 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import yaml
 
-from fuzzydwa.campaign.spec import stable_hash
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.fuzzy import (
     INPUT_NAMES,
@@ -66,6 +65,7 @@ from fuzzydwa.fuzzy import (
 )
 from fuzzydwa.planning.fuzzy_dwa import PAPER_MAX_GAMMA, ImprovedTerms
 from fuzzydwa.registry import suggest
+from fuzzydwa.study.records import stable_hash
 
 __all__ = [
     "GROUPS",

@@ -28,7 +28,7 @@ to local worker processes or a Dask cluster, exactly as ``fuzzydwa bench`` sends
   or ``--split F`` (a seeded share ``F`` of the campaign's worlds held out of training). After
   the study the paper's and the best controller run on the held-out worlds, and the report
   gives both side by side with paired-bootstrap 95 % intervals on the difference
-  (:func:`fuzzydwa.campaign.stats.bootstrap_paired_difference`).
+  (:func:`fuzzydwa.study.stats.bootstrap_paired_difference`).
 
 Outputs (``--out DIR``): ``best.yaml`` (the best trial's controller with its ``planner:``
 section, loadable by ``fuzzy-dwa``), ``report.md`` with ``history.png``, ``importance.png``
@@ -66,10 +66,10 @@ from fuzzydwa.campaign.spec import (
     load_campaign_file,
     stable_hash,
 )
-from fuzzydwa.campaign.stats import bootstrap_mean, bootstrap_paired_difference
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.planning.factory import make_planner
+from fuzzydwa.study.stats import bootstrap_mean, bootstrap_paired_difference
 from fuzzydwa.tune.evaluate import Evaluator, Objective, Summary, with_params, world_key
 from fuzzydwa.tune.results import (
     HoldoutReport,

@@ -33,14 +33,14 @@ from matplotlib.patches import Circle, Patch, Rectangle
 from matplotlib.text import Annotation
 from numpy.typing import NDArray
 
-from fuzzydwa.experiments.results import outcome_label
 from fuzzydwa.sim.episode import Episode
+from fuzzydwa.study.records import outcome_label
 from fuzzydwa.world.obstacles import DynamicObstacle
 from fuzzydwa.world.world import World
 
 if TYPE_CHECKING:
-    from fuzzydwa.experiments.results import PlannerSummary
     from fuzzydwa.experiments.verdict import Verdict
+    from fuzzydwa.study.summary import GroupSummary
 
 __all__ = [
     "PLANNER_COLORS",
@@ -606,7 +606,7 @@ def plot_weights(episode: Episode, *, title: str | None = None) -> Figure:
     return fig
 
 
-def plot_summary(summary: Mapping[str, PlannerSummary], *,
+def plot_summary(summary: Mapping[str, GroupSummary], *,
                  records: Sequence[Mapping[str, Any]] | None = None,
                  title: str | None = None) -> Figure:
     """Success rate (with its 95% Wilson interval) and time and path length per planner.
@@ -624,7 +624,7 @@ def plot_summary(summary: Mapping[str, PlannerSummary], *,
     x = np.arange(len(names))
     ax = axes[0]
     rates = [summary[n].value("success_rate") for n in names]
-    cis = [summary[n].success_ci for n in names]
+    cis = [summary[n].success for n in names]
     heights = [float(v) if v is not None else 0.0 for v in rates]
     lo = [max(0.0, h - ci.low) if ci.defined else 0.0 for h, ci in zip(heights, cis, strict=True)]
     hi = [max(0.0, ci.high - h) if ci.defined else 0.0 for h, ci in zip(heights, cis,

@@ -115,6 +115,20 @@ def bootstrap_mean(values: Sequence[float] | np.ndarray, *, n_boot: int = 2000,
     return _percentile_bootstrap(x[np.isfinite(x)], n_boot, confidence, seed)
 
 
+def _paired(values: Sequence[float] | np.ndarray, baseline: Sequence[float] | np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Both samples as float arrays.
+
+    Raises:
+        ValueError: they differ in length.
+    """
+    a = np.asarray(values, dtype=float)
+    b = np.asarray(baseline, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"paired samples differ in length: {a.shape} vs {b.shape}")
+    return a, b
+
+
 def bootstrap_paired_difference(values: Sequence[float] | np.ndarray,
                                 baseline: Sequence[float] | np.ndarray, *, n_boot: int = 2000,
                                 confidence: float = 0.95, seed: int = 0) -> Interval:
@@ -133,10 +147,7 @@ def bootstrap_paired_difference(values: Sequence[float] | np.ndarray,
     Raises:
         ValueError: the two sequences differ in length.
     """
-    a = np.asarray(values, dtype=float)
-    b = np.asarray(baseline, dtype=float)
-    if a.shape != b.shape:
-        raise ValueError(f"paired samples differ in length: {a.shape} vs {b.shape}")
+    a, b = _paired(values, baseline)
     d = a - b
     return _percentile_bootstrap(d[np.isfinite(d)], n_boot, confidence, seed)
 
@@ -154,10 +165,7 @@ def bootstrap_relative_change(values: Sequence[float] | np.ndarray,
     Raises:
         ValueError: the two sequences differ in length.
     """
-    a = np.asarray(values, dtype=float)
-    b = np.asarray(baseline, dtype=float)
-    if a.shape != b.shape:
-        raise ValueError(f"paired samples differ in length: {a.shape} vs {b.shape}")
+    a, b = _paired(values, baseline)
     keep = np.isfinite(a) & np.isfinite(b)
     a, b = a[keep], b[keep]
     n = len(a)
@@ -205,10 +213,7 @@ def sign_test(values: Sequence[float] | np.ndarray,
     Raises:
         ValueError: the two sequences differ in length.
     """
-    a = np.asarray(values, dtype=float)
-    b = np.asarray(baseline, dtype=float)
-    if a.shape != b.shape:
-        raise ValueError(f"paired samples differ in length: {a.shape} vs {b.shape}")
+    a, b = _paired(values, baseline)
     d = a - b
     d = d[np.isfinite(d)]
     below, above = int(np.sum(d < 0)), int(np.sum(d > 0))
