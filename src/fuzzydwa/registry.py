@@ -20,7 +20,8 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from typing import Any, Generic, TypeVar
 
 from fuzzydwa.errors import FuzzyDWAError
@@ -29,14 +30,29 @@ __all__ = ["Registry", "suggest", "check_keys"]
 
 T = TypeVar("T")
 
+_MEMO_SIZE = 64
 
-def suggest(word: str, choices: Iterable[str], otherwise: str = "") -> str:
+
+def suggest(word: str, choices: Iterable[str], otherwise: str = "", *,
+            ignore_case: bool = False, cutoff: float = 0.6) -> str:
     """``"; did you mean 'x'?"`` for the closest of ``choices``, or ``otherwise``.
 
     The one "did you mean" of the project: every message that suggests a name uses it.
+
+    Args:
+        word: the misspelt name.
+        choices: the accepted names.
+        otherwise: returned when nothing is close (e.g. ``" (allowed: a, b)"``).
+        ignore_case: match regardless of case (``Pm`` finds ``PM``); the suggestion keeps the
+            choice's own spelling.
+        cutoff: how close a match must be, in ``[0, 1]`` (:func:`difflib.get_close_matches`;
+            lower finds more, which two-letter names such as fuzzy set names need).
     """
-    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1)
-    return f"; did you mean '{close[0]}'?" if close else otherwise
+    names = [str(c) for c in choices]
+    spelt = {(n.lower() if ignore_case else n): n for n in reversed(names)}
+    key = str(word).lower() if ignore_case else str(word)
+    close = difflib.get_close_matches(key, list(spelt), n=1, cutoff=cutoff)
+    return f"; did you mean '{spelt[close[0]]}'?" if close else otherwise
 
 
 def check_keys(keys: Iterable[str], allowed: Sequence[str], what: str, where: str,
@@ -71,6 +87,7 @@ class Registry(Generic[T]):
         self._loaded = not self._builtin
         self._fixed = tuple(fixed)
         self._items: dict[str, T] = {}
+        self._memo: OrderedDict[tuple[Hashable, ...], Any] = OrderedDict()
 
     # -- registration -----------------------------------------------------------------------
     def register(self, name: str) -> Callable[[T], T]:
@@ -90,10 +107,16 @@ class Registry(Generic[T]):
         if name in self._items:
             raise self.error(f"{self.kind} '{name}' is already registered", "registry")
         self._items[name] = factory
+        self._forget(name)
 
     def remove(self, name: str) -> None:
         """Unregister ``name`` (for tests and plugins that replace a part)."""
         self._items.pop(name, None)
+        self._forget(name)
+
+    def _forget(self, name: str) -> None:
+        for key in [k for k in self._memo if k[0] == name]:
+            del self._memo[key]
 
     # -- lookup -----------------------------------------------------------------------------
     def _load(self) -> None:
@@ -136,18 +159,48 @@ class Registry(Generic[T]):
         return [k for k, p in sig.parameters.items()
                 if k not in self._fixed and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
 
+    def required(self, name: str) -> list[str]:
+        """The user parameters of ``name`` that have no default."""
+        sig = inspect.signature(self.get(name))  # type: ignore[arg-type]
+        return [k for k in self.parameters(name) if sig.parameters[k].default is sig.empty]
+
+    def memo(self, name: str, *args: Hashable, where: str | None = None) -> Any:
+        """``factory(*args)`` of ``name``, built once per ``args`` and kept (the 64 newest).
+
+        For parts built from frozen values that callers ask for again and again (the robot
+        model of a :class:`~fuzzydwa.config.RobotConfig`, every planning cycle). What is kept
+        belongs to this registry: registering or removing ``name`` forgets it, so a part is
+        never one of a factory that is no longer registered.
+
+        Raises:
+            error: unknown name.
+        """
+        key = (name, *args)
+        part = self._memo.get(key)
+        if part is not None:
+            return part
+        part = self.get(name, where)(*args)  # type: ignore[operator]
+        self._memo[key] = part
+        while len(self._memo) > _MEMO_SIZE:
+            self._memo.popitem(last=False)
+        return part
+
     def build(self, name: str, params: Mapping[str, Any] | None = None, *,
               where: str | None = None, **fixed: Any) -> Any:
         """Build the part ``name`` from ``params`` (validated keys) and the ``fixed`` ones.
 
         Raises:
-            error: unknown name or parameter, or a value the factory refuses (its
-                ``TypeError``/``ValueError`` becomes this registry's error).
+            error: unknown name or parameter, a missing required parameter, or a value the
+                factory refuses (its ``TypeError``/``ValueError`` becomes this registry's
+                error).
         """
         factory = self.get(name, where)
         params = dict(params or {})
         check_keys(params, self.parameters(name), f"{self.kind} '{name}'", where or name,
                    self.error)
+        for key in self.required(name):
+            if key not in params and key not in fixed:
+                raise self.error(f"{self.kind} '{name}' needs parameter '{key}'", where or name)
         try:
             return factory(**fixed, **params)  # type: ignore[operator]
         except (TypeError, ValueError) as exc:

@@ -5,7 +5,7 @@ mean" suggestion, and every error names the file and the line)::
 
     name: smoke                       # [A-Za-z0-9_.-]+, the `campaign` column of the database
     description: three planners, BARN and random worlds
-    seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2) or an inclusive "A-B[:STEP]"
+    seeds: [0, 1]                     # a list, a count (3 -> 0, 1, 2), "A-B[:STEP]" or "A,B,C"
     time_limit_s: 30                  # optional: for sources that set none (s)
     chunk_target_s: 1.0               # wall seconds of work per task sent to a worker
     recovery: {enabled: false}        # optional: recovery settings for every planner
@@ -37,7 +37,6 @@ model below (:class:`ScenarioSourceSpec`, :class:`RandomSourceSpec`,
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 from dataclasses import dataclass
@@ -45,10 +44,10 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, SerializeAsAny, ValidationError, field_validator, model_validator
 
-from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError
-from fuzzydwa.registry import suggest
+from fuzzydwa.errors import FuzzyDWAError, MapError, PlannerError, ScenarioError
+from fuzzydwa.registry import Registry, suggest
 from fuzzydwa.scenario.schema import (
     RecoverySection,
     RobotSection,
@@ -57,18 +56,19 @@ from fuzzydwa.scenario.schema import (
     read_yaml,
 )
 from fuzzydwa.scenario.schema import line_of as _line_of
+from fuzzydwa.study.records import stable_hash
+from fuzzydwa.study.selection import Selection, expand_selection
 
 __all__ = [
     "CampaignError",
-    "Selection",
-    "expand_selection",
     "DynamicFields",
     "ScenarioSourceSpec",
     "RandomSourceSpec",
     "BarnSourceSpec",
     "MapSourceSpec",
-    "SourceSpec",
-    "SOURCE_SPECS",
+    "SOURCE_KINDS",
+    "source_model",
+    "parse_source",
     "PlannerEntry",
     "PlannerVariant",
     "CampaignSpec",
@@ -81,75 +81,16 @@ __all__ = [
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
-Selection = int | list[int] | str
-"""World numbers or seeds: a list, a count ``n`` (0 .. n-1), or a string ``"A-B[:STEP]"``
-(inclusive), ``"A,B,C"`` or (BARN worlds only) ``"all"``."""
-
-MotionName = Literal["constant_velocity", "back_and_forth", "waypoint_loop"]
-_ALL_MOTIONS: tuple[MotionName, ...] = ("constant_velocity", "back_and_forth", "waypoint_loop")
 
 
 class CampaignError(FuzzyDWAError):
     """A campaign file, a results database or a cluster address is unusable."""
 
 
-def stable_hash(value: Any) -> str:
-    """First 12 hex digits of the SHA-256 of ``value`` as canonical JSON (sorted keys)."""
-    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+def _default_motions() -> tuple[str, ...]:
+    from fuzzydwa.world.obstacles import DEFAULT_CROSSING_MOTIONS
 
-
-def expand_selection(value: Selection, what: str = "selection", *,
-                     allow_all: bool = False) -> list[int] | None:
-    """The integers a selection stands for, in order, without repeats.
-
-    Args:
-        value: a list of non-negative integers, a count ``n`` (meaning ``0 .. n-1``), or a string
-            ``"A-B"`` / ``"A-B:STEP"`` (inclusive), ``"A,B,C"``, or ``"all"``.
-        what: name used in messages.
-        allow_all: accept ``"all"`` (returned as None: the caller lists what exists).
-
-    Raises:
-        ValueError: an unreadable or empty selection, or a negative number.
-    """
-    if isinstance(value, bool):
-        raise ValueError(f"{what} must be a list, a count or a range string, got {value!r}")
-    if isinstance(value, int):
-        if value < 1:
-            raise ValueError(f"{what} count must be >= 1, got {value}")
-        return list(range(value))
-    if isinstance(value, list):
-        out = [int(v) for v in value]
-    else:
-        text = value.strip().lower()
-        if text == "all":
-            if not allow_all:
-                raise ValueError(f"{what}: 'all' is only for BARN worlds")
-            return None
-        out = []
-        try:
-            for part in text.split(","):
-                part = part.strip()
-                rng, _, step_text = part.partition(":")
-                step = int(step_text) if step_text else 1
-                if "-" in rng:
-                    a_text, b_text = rng.split("-", 1)
-                    a, b = int(a_text), int(b_text)
-                    if b < a or step < 1:
-                        raise ValueError
-                    out.extend(range(a, b + 1, step))
-                else:
-                    if step_text:
-                        raise ValueError
-                    out.append(int(rng))
-        except ValueError:
-            raise ValueError(f"{what}: cannot read {value!r} (use a list, a count, 'A-B', "
-                             f"'A-B:STEP' or 'A,B,C')") from None
-    if not out:
-        raise ValueError(f"{what} is empty")
-    if any(v < 0 for v in out):
-        raise ValueError(f"{what} must be >= 0, got {out}")
-    return list(dict.fromkeys(out))
+    return DEFAULT_CROSSING_MOTIONS
 
 
 def _check_selection(value: Selection, what: str, allow_all: bool = False) -> Selection:
@@ -168,15 +109,32 @@ class DynamicFields(_Strict):
         dynamic_speed_mps: speed, or ``[low, high]`` drawn uniformly per obstacle (m/s).
         dynamic_size_m: radius of a disc or half side of a square (m).
         dynamic_shape: ``square``, ``disc`` or ``mixed`` (drawn per obstacle).
-        dynamic_motions: motion models drawn from (uniformly).
+        dynamic_motions: motion models drawn from (uniformly): names of
+            :data:`fuzzydwa.world.obstacles.MOTIONS` that can cross a line (default: the
+            built-in ones, :data:`~fuzzydwa.world.obstacles.DEFAULT_CROSSING_MOTIONS`).
     """
 
     dynamic: Annotated[int, Field(ge=0, le=100)] = 0
     dynamic_speed_mps: NonNeg | tuple[NonNeg, NonNeg] = (0.5, 1.0)
     dynamic_size_m: Positive = 0.25
     dynamic_shape: Literal["square", "disc", "mixed"] = "square"
-    dynamic_motions: list[MotionName] = Field(default_factory=lambda: list(_ALL_MOTIONS),
-                                              min_length=1)
+    dynamic_motions: list[str] = Field(default_factory=lambda: list(_default_motions()),
+                                       min_length=1)
+
+    @field_validator("dynamic_motions")
+    @classmethod
+    def _motions(cls, v: list[str]) -> list[str]:
+        from fuzzydwa.world.obstacles import can_cross  # lazy: keeps parsing light
+
+        for name in v:
+            try:
+                ok = can_cross(name)
+            except FuzzyDWAError as exc:
+                raise ValueError(exc.message) from None
+            if not ok:
+                raise ValueError(f"motion '{name}' cannot be drawn by the random generator (it "
+                                 f"has no crossing())")
+        return v
 
     @field_validator("dynamic_speed_mps")
     @classmethod
@@ -190,6 +148,7 @@ class _SourceBase(_Strict):
     """Keys every source has.
 
     Attributes:
+        type: the source kind (a name of :data:`SOURCE_KINDS`).
         name: label of the source in the database and reports (default: its type; must be unique
             within the campaign).
         time_limit_s: simulated time limit (s); the campaign's ``time_limit_s`` overrides it.
@@ -198,6 +157,7 @@ class _SourceBase(_Strict):
             unset.
     """
 
+    type: str
     name: str | None = None
     time_limit_s: Positive | None = None
     seeds: Selection | None = None
@@ -358,13 +318,45 @@ class MapSourceSpec(_ConfigFields, DynamicFields):
         return self
 
 
-SourceSpec = Annotated[ScenarioSourceSpec | RandomSourceSpec | BarnSourceSpec | MapSourceSpec,
-                       Field(discriminator="type")]
-SOURCE_SPECS: dict[str, type[_SourceBase]] = {
-    "scenario": ScenarioSourceSpec, "random": RandomSourceSpec, "barn": BarnSourceSpec,
-    "ros": MapSourceSpec, "movingai": MapSourceSpec,
-}
-"""Source ``type`` -> its model."""
+SOURCE_KINDS: Registry[Any] = Registry("source kind", error=ScenarioError,
+                                       builtin=("fuzzydwa.campaign.sources",))
+"""Source ``type`` -> its source class (:data:`fuzzydwa.registry.Registry`: a duplicate kind is
+refused, an unknown one suggested). A source class has ``spec_model`` (the pydantic model of
+its campaign entry, one of those above for the built-in kinds), is built as ``cls(spec,
+base_dir, default_time_limit_s)`` and gives the entry of a ``kind:TARGET`` reference with
+``cls.reference(target, text, base_dir)``; the built-in ones are in
+:mod:`fuzzydwa.campaign.sources` (``register_source``)."""
+
+
+def source_model(kind: str, where: str = "sources") -> type[_SourceBase]:
+    """The entry model of the source kind ``kind``.
+
+    Raises:
+        ScenarioError: an unknown kind (with the closest known one).
+    """
+    model: type[_SourceBase] = SOURCE_KINDS.get(kind, where).spec_model
+    return model
+
+
+def parse_source(data: Any, where: str = "sources", root: yaml.Node | None = None
+                 ) -> _SourceBase:
+    """Validate one ``sources`` entry (a mapping with a registered ``type``).
+
+    Args:
+        data: the entry.
+        where: its place, for messages (a file name, a reference).
+        root: the entry's YAML node (for line numbers).
+
+    Raises:
+        ScenarioError: an unknown type or an invalid entry (the first problem, with its key
+            and, with ``root``, its line).
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError(f"a source must be a mapping with a 'type', got {data!r}", where)
+    try:
+        return source_model(str(data.get("type")), where).model_validate(data)
+    except ValidationError as exc:
+        raise _format_error(exc, where, root) from None
 
 
 class PlannerEntry(_Strict):
@@ -433,7 +425,7 @@ class CampaignSpec(_Strict):
     max_chunk: Annotated[int, Field(ge=1, le=10_000)] = 64
     recovery: RecoverySection = {}
     planners: list[PlannerEntry] = Field(min_length=1)
-    sources: list[SourceSpec] = Field(min_length=1)
+    sources: list[SerializeAsAny[_SourceBase]] = Field(min_length=1)
 
     @model_validator(mode="before")
     @classmethod
@@ -448,6 +440,18 @@ class CampaignSpec(_Strict):
     @classmethod
     def _seeds(cls, v: Selection) -> Selection:
         return _check_selection(v, "seeds")
+
+    @field_validator("sources", mode="before")
+    @classmethod
+    def _source_models(cls, v: Any) -> Any:
+        """Entries as the models of their kinds (:data:`SOURCE_KINDS`)."""
+        if not isinstance(v, list):
+            return v
+        try:
+            return [source_model(str(s.get("type"))).model_validate(s) if isinstance(s, dict)
+                    else s for s in v]
+        except FuzzyDWAError as exc:
+            raise ValueError(exc.message) from None
 
     def seed_list(self) -> list[int]:
         """The campaign's seeds."""
@@ -504,38 +508,37 @@ class Campaign:
         return self.spec.name
 
 
-def _source_error(exc: ValidationError, data: dict[str, Any], source: str,
-                  root: yaml.Node | None) -> FuzzyDWAError:
-    """Re-validate the failing source alone so the error path has no union tag in it."""
-    loc = exc.errors()[0]["loc"]
-    if len(loc) >= 3 and loc[0] == "sources" and isinstance(loc[1], int) and \
-            loc[2] in SOURCE_SPECS:
-        i = loc[1]
-        try:
-            SOURCE_SPECS[str(loc[2])].model_validate(data["sources"][i])
-        except ValidationError as sub:
-            e = _format_error(sub, source, _sub_node(root, ("sources", i)))
-            nested = bool(sub.errors()[0]["loc"])
-            return CampaignError(f"sources.{i}{'.' if nested else ': '}{e.message}", e.where)
-    return _format_error(exc, source, root)
+def _parse_sources(data: dict[str, Any], source: str, root: yaml.Node | None
+                   ) -> dict[str, Any]:
+    """``data`` with each ``sources`` entry validated as the model of its kind.
 
-
-def _check_source_types(data: dict[str, Any], source: str, root: yaml.Node | None) -> None:
+    Each error names the entry (``sources.2.size_m: ...``) and its line.
+    """
     sources = data.get("sources")
     if not isinstance(sources, list):
-        return
+        return data
+    out: list[Any] = []
     for i, s in enumerate(sources):
         if not isinstance(s, dict):
+            out.append(s)
             continue
         kind = s.get("type")
         line = _line_of(root, ("sources", i, "type"))
         where = f"{source}:{line}" if line else source
+        kinds = ", ".join(SOURCE_KINDS.names())
         if kind is None:
-            raise CampaignError(f"sources.{i}: missing key 'type' (one of: "
-                                f"{', '.join(SOURCE_SPECS)})", where)
-        if kind not in SOURCE_SPECS:
-            hint = suggest(str(kind), SOURCE_SPECS, f" (one of: {', '.join(SOURCE_SPECS)})")
+            raise CampaignError(f"sources.{i}: missing key 'type' (one of: {kinds})", where)
+        if kind not in SOURCE_KINDS:
+            hint = suggest(str(kind), SOURCE_KINDS.names(), f" (one of: {kinds})")
             raise CampaignError(f"sources.{i}.type: unknown source type '{kind}'{hint}", where)
+        try:
+            out.append(source_model(str(kind)).model_validate(s))
+        except ValidationError as sub:
+            e = _format_error(sub, source, _sub_node(root, ("sources", i)))
+            nested = bool(sub.errors()[0]["loc"])
+            raise CampaignError(f"sources.{i}{'.' if nested else ': '}{e.message}",
+                                e.where) from None
+    return {**data, "sources": out}
 
 
 def _sub_node(root: yaml.Node | None, loc: tuple[int | str, ...]) -> yaml.Node | None:
@@ -569,13 +572,13 @@ def parse_campaign(data: Any, source: str = "<campaign>", root: yaml.Node | None
     """
     if not isinstance(data, dict):
         raise CampaignError("a campaign must be a YAML mapping", source)
-    _check_source_types(data, source, root)
+    data = _parse_sources(data, source, root)
     data = _inline_controllers(data, base_dir if base_dir is not None else Path.cwd(), source,
                                root)
     try:
         spec = CampaignSpec.model_validate(data)
     except ValidationError as exc:
-        e = _source_error(exc, data, source, root)
+        e = _format_error(exc, source, root)
         raise CampaignError(e.message, e.where) from None
     labels: list[str] = []
     for i, src in enumerate(spec.sources):

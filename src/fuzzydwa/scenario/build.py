@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from collections.abc import Callable, Mapping
@@ -29,19 +30,17 @@ from fuzzydwa.scenario.schema import (
 from fuzzydwa.sim.simulator import SimSetup
 from fuzzydwa.world.grid import OccupancyGrid, check_map_cells, load_map
 from fuzzydwa.world.obstacles import (
-    BackAndForth,
-    ConstantVelocity,
+    MOTIONS,
     Disc,
     DynamicObstacle,
     Rect,
     StaticShape,
-    WaypointLoop,
     rasterise,
 )
 from fuzzydwa.world.world import World
 
-__all__ = ["Scenario", "ScenarioLike", "load_scenario", "bundled_scenarios", "make_config",
-           "make_robot", "with_robot"]
+__all__ = ["Scenario", "ScenarioLike", "ScenarioView", "load_scenario", "bundled_scenarios",
+           "make_config", "make_robot", "with_robot"]
 
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
@@ -137,16 +136,8 @@ def _shape(s: ShapeSpec) -> StaticShape:
 
 
 def _dynamic(d: DynamicSpec, i: int, phase_shift: float) -> DynamicObstacle:
-    m = d.motion
-    motion: ConstantVelocity | BackAndForth | WaypointLoop
-    if m.type == "constant_velocity":
-        vx, vy = m.velocity_mps
-        sx, sy = m.start
-        motion = ConstantVelocity((sx + vx * phase_shift, sy + vy * phase_shift), (vx, vy))
-    elif m.type == "back_and_forth":
-        motion = BackAndForth(m.a, m.b, m.speed_mps, m.phase_s + phase_shift)
-    else:
-        motion = WaypointLoop(list(m.waypoints), m.speed_mps, m.phase_s + phase_shift)
+    params = {k: v for k, v in d.motion.items() if k != "type"}
+    motion = MOTIONS.build(d.motion["type"], params).shifted(phase_shift)
     return DynamicObstacle(d.shape, d.size_m, motion, d.name or f"dynamic-{i}")
 
 
@@ -322,6 +313,54 @@ def with_robot(scenario: _S, robot: RobotConfig | None) -> _S:
                             f"(it has no with_robot method)", str(getattr(scenario, "name", "?")))
     out: _S = method(robot)
     return out
+
+
+class ScenarioView:
+    """A scenario seen through one change: all else is the inner scenario's.
+
+    Subclasses override what they change (the time limit of a campaign source's setups, the
+    planners of ``compare --record-rollouts``, ...); ``with_robot`` changes the inner scenario's
+    robot and keeps the change, and any other attribute (``extra_metrics``, ...) is the inner
+    scenario's.
+    """
+
+    def __init__(self, inner: ScenarioLike) -> None:
+        self.inner = inner
+
+    @property
+    def name(self) -> str:
+        """The inner scenario's name."""
+        return self.inner.name
+
+    @property
+    def robot(self) -> RobotConfig:
+        """The inner scenario's robot."""
+        return self.inner.robot
+
+    @property
+    def window(self) -> WindowConfig:
+        """The inner scenario's window."""
+        return self.inner.window
+
+    def setup(self, seed: int | None = None) -> SimSetup:
+        """The inner scenario's setup."""
+        return self.inner.setup(seed)
+
+    def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
+                ) -> Planner:
+        """The inner scenario's planner."""
+        return self.inner.planner(name, overrides)
+
+    def with_robot(self, robot: RobotConfig) -> ScenarioView:
+        """This view of the inner scenario with ``robot`` (see :func:`with_robot`)."""
+        out = copy.copy(self)
+        out.inner = with_robot(self.inner, robot)
+        return out
+
+    def __getattr__(self, item: str) -> Any:
+        if item == "inner":  # not set yet (while copying)
+            raise AttributeError(item)
+        return getattr(self.inner, item)
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:

@@ -19,6 +19,7 @@ import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -32,14 +33,14 @@ from matplotlib.patches import Circle, Patch, Rectangle
 from matplotlib.text import Annotation
 from numpy.typing import NDArray
 
-from fuzzydwa.experiments.results import outcome_label
 from fuzzydwa.sim.episode import Episode
-from fuzzydwa.world.obstacles import BackAndForth, DynamicObstacle, WaypointLoop
+from fuzzydwa.study.records import outcome_label
+from fuzzydwa.world.obstacles import DynamicObstacle
 from fuzzydwa.world.world import World
 
 if TYPE_CHECKING:
-    from fuzzydwa.experiments.results import PlannerSummary
     from fuzzydwa.experiments.verdict import Verdict
+    from fuzzydwa.study.summary import GroupSummary
 
 __all__ = [
     "PLANNER_COLORS",
@@ -75,8 +76,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-PLANNER_COLORS: dict[str, str] = {"dwa": "#1f77b4", "astar-dwa": "#2ca02c",
-                                  "fuzzy-dwa": "#d62728"}
+PLANNER_COLORS: Mapping[str, str] = MappingProxyType({"dwa": "#1f77b4", "astar-dwa": "#2ca02c",
+                                                    "fuzzy-dwa": "#d62728"})
 """Fixed colours of the paper's planners."""
 _EXTRA_COLORS = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22",
                  "#393b79", "#ad494a", "#637939", "#843c39")
@@ -206,16 +207,10 @@ def obstacle_patch(obstacle: DynamicObstacle, xy: Sequence[float] | FloatArray,
 def moving_path(obstacle: DynamicObstacle, t_end_s: float) -> FloatArray:
     """The polyline a moving obstacle's centre follows ``(n, 2)``, each stretch drawn once.
 
-    A shuttle is its segment, a loop its closed polygon, anything else sampled over
-    ``[0, t_end_s]``.
+    The motion's own :meth:`~fuzzydwa.world.obstacles.Motion.path`: a shuttle is its segment, a
+    loop its closed polygon, anything else sampled over ``[0, t_end_s]``.
     """
-    m = obstacle.motion
-    if isinstance(m, BackAndForth):
-        return np.array([m.a, m.b], dtype=float)
-    if isinstance(m, WaypointLoop):
-        pts = np.asarray(m.waypoints, dtype=float)
-        return np.vstack([pts, pts[:1]])
-    return np.asarray(m.position(np.linspace(0.0, max(t_end_s, 1e-6), 200)), dtype=float)
+    return np.asarray(obstacle.motion.path(t_end_s), dtype=float)
 
 
 def draw_moving_paths(ax: Axes, world: World, t_end_s: float) -> None:
@@ -611,7 +606,7 @@ def plot_weights(episode: Episode, *, title: str | None = None) -> Figure:
     return fig
 
 
-def plot_summary(summary: Mapping[str, PlannerSummary], *,
+def plot_summary(summary: Mapping[str, GroupSummary], *,
                  records: Sequence[Mapping[str, Any]] | None = None,
                  title: str | None = None) -> Figure:
     """Success rate (with its 95% Wilson interval) and time and path length per planner.
@@ -629,7 +624,7 @@ def plot_summary(summary: Mapping[str, PlannerSummary], *,
     x = np.arange(len(names))
     ax = axes[0]
     rates = [summary[n].value("success_rate") for n in names]
-    cis = [summary[n].success_ci for n in names]
+    cis = [summary[n].success for n in names]
     heights = [float(v) if v is not None else 0.0 for v in rates]
     lo = [max(0.0, h - ci.low) if ci.defined else 0.0 for h, ci in zip(heights, cis, strict=True)]
     hi = [max(0.0, ci.high - h) if ci.defined else 0.0 for h, ci in zip(heights, cis,
