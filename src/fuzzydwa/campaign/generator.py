@@ -37,6 +37,7 @@ __all__ = [
     "sample_start_goal",
     "connected",
     "crossing_obstacles",
+    "path_blocked_share",
 ]
 
 BoolArray = NDArray[np.bool_]
@@ -205,7 +206,8 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
                        fraction: tuple[float, float] = (0.25, 0.75),
                        half_span_m: tuple[float, float] = (1.5, 4.0),
                        axis_xy: Sequence[float] | None = None, angle_jitter_deg: float = 30.0,
-                       robot_speed_mps: float = 1.0, keep_clear_m: float = 1.0
+                       robot_speed_mps: float = 1.0, keep_clear_m: float = 1.0,
+                       grid: OccupancyGrid | None = None, attempts: int = 50
                        ) -> tuple[DynamicObstacle, ...]:
     """Moving obstacles that cross the straight line from start to goal.
 
@@ -220,8 +222,13 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
     * ``waypoint_loop``: a rhombus round the crossing (``half_span`` across the line, half that
       along it), random phase.
 
-    At time 0 every obstacle keeps ``keep_clear_m`` plus its size from the start (redrawn up to
-    20 times, then kept).
+    At time 0 every obstacle keeps ``keep_clear_m`` plus its size from the start. With ``grid``
+    (the true static map) its path round the crossing (within the half span plus its size) also
+    stays in free space (:func:`path_blocked_share`): a moving obstacle does not pass through
+    walls, where no sensor could see it coming and no real one could go. A draw that fails is
+    redrawn, with a shorter span after each half of the ``attempts``; when none passes, the one
+    that keeps the start clear with the least of its path in obstacles is kept (a map without
+    room for the motion there).
 
     Args:
         rng: the generator to draw from.
@@ -238,6 +245,8 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
         angle_jitter_deg: the direction turns by up to this much.
         robot_speed_mps: for timing one-way passes.
         keep_clear_m: free distance round the start at time 0 (m).
+        grid: the true static map the paths must keep out of (not checked when None).
+        attempts: draws per obstacle before the best one is kept.
     """
     s = np.asarray(start_xy, dtype=float)
     g = np.asarray(goal_xy, dtype=float)
@@ -253,7 +262,9 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
         shp = shape if shape != "mixed" else ("square" if rng.uniform() < 0.5 else "disc")
         sp = float(rng.uniform(*speed_mps)) if isinstance(speed_mps, tuple) else float(speed_mps)
         motion: Motion | None = None
-        for _ in range(20):
+        best: tuple[float, Motion] | None = None
+        extent = size_m * (math.sqrt(2) if shp == "square" else 1.0)
+        for attempt in range(attempts):
             f = float(rng.uniform(*fraction))
             c = s + f * line
             a = math.radians(float(rng.uniform(-angle_jitter_deg, angle_jitter_deg)))
@@ -261,13 +272,54 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
                           base[0] * math.sin(a) + base[1] * math.cos(a)])
             if rng.uniform() < 0.5:
                 n = -n
-            half = float(rng.uniform(*half_span_m))
+            half = float(rng.uniform(*half_span_m)) * (0.5 ** (2 * attempt // attempts))
             motion = model.crossing(rng, Crossing(c, n, u, half, sp, f, length,
                                                   robot_speed_mps))
             p = np.asarray(motion.position(np.array(0.0)), dtype=float).reshape(2)
-            if float(np.hypot(*(p - s))) >= keep_clear_m + size_m * math.sqrt(2):
+            if float(np.hypot(*(p - s))) < keep_clear_m + size_m * math.sqrt(2):
+                continue
+            blocked = 0.0 if grid is None else path_blocked_share(
+                motion, grid, extent, near=((float(c[0]), float(c[1])), half + extent))
+            if blocked == 0.0:
                 break
+            if best is None or blocked < best[0]:
+                best = (blocked, motion)
+        else:
+            if best is not None:
+                motion = best[1]
         assert motion is not None
         out.append(DynamicObstacle("square" if shp == "square" else "disc", size_m, motion,
                                    f"dynamic-{k}"))
     return tuple(out)
+
+
+def path_blocked_share(motion: Motion, grid: OccupancyGrid, clearance_m: float, *,
+                       near: tuple[tuple[float, float], float] | None = None) -> float:
+    """Share of a motion's path where the obstacle would overlap ``grid``.
+
+    The centre is sampled every half cell of travel from time 0 for twice the map's diagonal
+    (a full period of any loop or shuttle that fits in the map, a whole pass of a constant
+    velocity); a sample overlaps when the map's clearance there is below ``clearance_m`` (the
+    obstacle's radius, or a square's half diagonal). Only samples inside the map count (outside,
+    the obstacle has left the world) and, with ``near = (centre, radius)``, only those within
+    ``radius`` of ``centre`` (where a one-way pass meets the robot, not where it enters and
+    leaves the map).
+    """
+    speed = float(np.hypot(*np.asarray(motion.velocity_at(np.array(0.0)), dtype=float)))
+    if speed <= 0.0:
+        speed = 1.0
+    h, w = grid.occupied.shape
+    res = grid.resolution_m
+    diag = math.hypot(w * res, h * res)
+    n = int(math.ceil(2.0 * diag / (0.5 * res))) + 1
+    xy = np.asarray(motion.position(np.linspace(0.0, 2.0 * diag / speed, n)),
+                    dtype=float).reshape(-1, 2)
+    ox, oy = grid.origin_xy_m
+    keep = ((xy[:, 0] >= ox) & (xy[:, 0] <= ox + w * res)
+            & (xy[:, 1] >= oy) & (xy[:, 1] <= oy + h * res))
+    if near is not None:
+        (cx, cy), radius = near
+        keep &= np.hypot(xy[:, 0] - cx, xy[:, 1] - cy) <= radius
+    if not keep.any():
+        return 0.0
+    return float(np.mean(grid.distance.lookup(xy[keep]) < clearance_m))

@@ -170,14 +170,15 @@ class SourceScenario:
         return {}
 
     def _dynamic(self, dyn: DynamicFields, rng: np.random.Generator, start: tuple[float, float],
-                 goal: tuple[float, float], **kwargs: Any) -> tuple[DynamicObstacle, ...]:
+                 goal: tuple[float, float], grid: OccupancyGrid | None = None, **kwargs: Any
+                 ) -> tuple[DynamicObstacle, ...]:
         if dyn.dynamic == 0:
             return ()
         return crossing_obstacles(
             rng, start, goal, dyn.dynamic, speed_mps=dyn.dynamic_speed_mps,
             size_m=dyn.dynamic_size_m, shape=dyn.dynamic_shape, motions=dyn.dynamic_motions,
             robot_speed_mps=self.robot.v_max_mps,
-            keep_clear_m=self.robot.radius_m + 0.5, **kwargs)
+            keep_clear_m=self.robot.radius_m + 0.5, grid=grid, **kwargs)
 
 
 class GridScenario(SourceScenario):
@@ -231,7 +232,7 @@ class GridScenario(SourceScenario):
                                         max_separation_m=self.max_separation_m,
                                         labels=self._labels)
         heading = math.atan2(goal[1] - start[1], goal[0] - start[0])
-        dyn = self._dynamic(self._dyn, rng, start, goal)
+        dyn = self._dynamic(self._dyn, rng, start, goal, true)
         world = World(known, true, dyn)
         return SimSetup(world, self.robot, self.window, self.sensor, (*start, heading), goal,
                         self.time_limit_s, self.name, seed)
@@ -284,7 +285,7 @@ class BarnScenario(SourceScenario):
         dyn = self._dynamic(self._dyn, rng, (start[0], start[1]), goal,
                             fraction=((y0 - start[1]) / span, (y1 - start[1]) / span),
                             half_span_m=(0.5 * half_width, half_width), axis_xy=(1.0, 0.0),
-                            angle_jitter_deg=0.0)
+                            angle_jitter_deg=0.0, grid=true)
         return SimSetup(World(known, true, dyn), self.robot, self.window, self.sensor, start,
                         goal, self.time_limit_s, self.name, seed)
 
