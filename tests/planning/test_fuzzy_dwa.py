@@ -108,3 +108,16 @@ def test_bad_improved_terms_are_rejected() -> None:
         make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), {"terms": {"a": -1.0}})
     with pytest.raises(FuzzyDWAError):
         make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), {"terms": {"nope": 1.0}})
+
+
+def test_fuzzy_dwa_checks_its_stops_for_a_rest_horizon_and_refuses_a_negative_one() -> None:
+    from fuzzydwa.errors import FuzzyDWAError
+    from fuzzydwa.planning.fuzzy_dwa import REST_HORIZON_S
+
+    robot, window = RobotConfig(), WindowConfig()
+    planner = make_planner("fuzzy-dwa", robot, window, {"recovery": False})
+    assert planner.rest_horizon_s == REST_HORIZON_S > 0
+    bare = make_planner("fuzzy-dwa", robot, window, {"rest_horizon_s": 0, "recovery": False})
+    assert bare.rest_horizon_s == 0.0
+    with pytest.raises(FuzzyDWAError, match="rest_horizon_s"):
+        make_planner("fuzzy-dwa", robot, window, {"rest_horizon_s": -1.0})

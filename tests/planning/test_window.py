@@ -376,3 +376,39 @@ def test_a_robot_that_cannot_stop_out_of_the_way_may_drive_out_of_it():
     # held obstacles (a planner that does not predict): nothing comes, so braking is fine
     held = evaluate_window(pose, vel, grid.distance, obstacles, robot, window, predict=False)
     assert held.admissible.all()
+
+
+def test_a_stop_must_stay_clear_for_the_rest_horizon() -> None:
+    # Robot cruising at 0.3 m/s toward x; an obstacle 7 m ahead coming at 0.8 m/s. Every
+    # braking continuation stops within 1.5 s and keeps clear over the 3 s horizon, but the
+    # obstacle reaches where the robot stops about 7 s from now: with a 6 s rest horizon no
+    # stop there is safe, and evaluate_window says so.
+    occ = np.zeros((80, 200), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    grid = from_array(occ, 0.1, (0.0, 0.0))
+    obstacles = ObstacleState(np.array([[12.0, 4.0]]), np.array([[-0.8, 0.0]]),
+                              np.array([0.25]), np.array([False]), np.arange(1))
+    robot, window = RobotConfig(), WindowConfig()
+    pose, vel = (5.0, 4.0, 0.0), (0.3, 0.0)
+    cmds = sample_window(vel, robot, window)
+    short = continuation_check(pose, cmds, grid.distance, obstacles, robot, window,
+                               predict=True)
+    assert short.clear().all()
+    rest = continuation_check(pose, cmds, grid.distance, obstacles, robot, window,
+                              predict=True, rest_horizon_s=6.0)
+    assert rest.steps == short.steps + 60
+    assert not rest.clear().any()
+    # The contact it finds comes after the stop, in the rest phase.
+    assert (rest.first_contact >= short.steps).all()
+    np.testing.assert_array_equal(rest.min_static, short.min_static)
+    assert evaluate_window(pose, vel, grid.distance, obstacles, robot, window,
+                           predict=True).admissible.all()
+    batch = evaluate_window(pose, vel, grid.distance, obstacles, robot, window, predict=True,
+                            rest_horizon_s=6.0)
+    # What is left is judged by evading (driving on, turning away), never by stopping there.
+    assert batch.admissible.sum() < len(cmds)
+    # Held obstacles never move: the rest horizon changes nothing for a planner that does not
+    # predict.
+    held = continuation_check(pose, cmds, grid.distance, obstacles, robot, window,
+                              predict=False, rest_horizon_s=6.0)
+    assert held.steps == short.steps

@@ -42,6 +42,12 @@ __all__ = ["fuzzy_dwa_planner", "improved_terms", "ImprovedTerms", "PAPER_MAX_GA
 PAPER_MAX_GAMMA = 0.3
 """The paper's cap on the velocity weight gamma (Table 2)."""
 
+REST_HORIZON_S = 6.0
+"""How long, once stopped, fuzzy-dwa's braking continuations must stay clear of predicted
+moving obstacles beyond the horizon (s). Chosen on a development campaign (50 random worlds
+with 4 moving obstacles and the two ROS maps, 3 seeds, none of them the acceptance campaign's):
+runs with a collision 38 -> 33 of 156 and contacts 68 -> 46 against 0 s, 36 and 52 at 4 s."""
+
 PLANNER_SETTINGS: tuple[str, ...] = ("max_gamma", "terms")
 """Keys a controller file's optional ``planner:`` section may hold (see :func:`load_controller`)."""
 
@@ -124,8 +130,8 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       predict_obstacles: bool = True, rejoin: bool = True,
                       rejoin_threshold_m: float = 0.3, lookahead_m: float = 2.0,
                       replan: bool = True, inflation_margin_m: float = 0.15,
-                      prediction: str | Mapping[str, Any] = "history"
-                      ) -> SampledLocalPlanner:
+                      prediction: str | Mapping[str, Any] = "history",
+                      rest_horizon_s: float = REST_HORIZON_S) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
     Args:
@@ -151,6 +157,9 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
             ``history`` (default; beyond the paper) is the paper's constant velocity except
             for an obstacle whose own track shows it repeating a motion (a shuttle reversing
             where it reversed before); ``constant-velocity`` is the paper's prediction alone.
+        rest_horizon_s: how long, once stopped, a sample's braking continuation must stay clear
+            of the predicted moving obstacles beyond the 3 s horizon (s; beyond the paper, 0
+            for the paper's check alone).
     """
     name = "fuzzy-dwa"
     settings: dict[str, Any] = {}
@@ -192,6 +201,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                               rejoin=rejoin, rejoin_threshold_m=rejoin_threshold_m,
                               lookahead_m=lookahead_m, replan=replan),
         predict_obstacles=predict_obstacles, prediction=prediction,
+        rest_horizon_s=rest_horizon_s,
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

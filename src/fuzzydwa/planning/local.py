@@ -64,6 +64,9 @@ class SampledLocalPlanner:
             (:data:`~fuzzydwa.planning.prediction.PREDICTORS`: ``constant-velocity``,
             ``history``), ``{type: name, **params}`` or a predictor.
         dynamic_margin_m: clearance kept from moving obstacles beyond the footprint (m).
+        rest_horizon_s: with predicted moving obstacles, how long a sample's braking
+            continuation must stay clear once stopped, beyond the rollout horizon (s; 0: the
+            horizon alone); see :func:`~fuzzydwa.planning.window.continuation_check`.
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
     """
@@ -72,8 +75,8 @@ class SampledLocalPlanner:
                  critics: Sequence[Critic], weighting: WeightPolicy, targeting: TargetPolicy,
                  predict_obstacles: bool = False, dynamic_margin_m: float = 0.0,
                  record_rollouts: bool = False,
-                 prediction: str | Mapping[str, Any] | Predictor = "constant-velocity"
-                 ) -> None:
+                 prediction: str | Mapping[str, Any] | Predictor = "constant-velocity",
+                 rest_horizon_s: float = 0.0) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
@@ -94,9 +97,10 @@ class SampledLocalPlanner:
         self.predictor = build_predictor(
             dict(prediction) if isinstance(prediction, Mapping) else prediction,
             f"{name}: prediction")
-        validate_values({"dynamic_margin_m": dynamic_margin_m}, name,
-                        non_negative=("dynamic_margin_m",))
+        validate_values({"dynamic_margin_m": dynamic_margin_m, "rest_horizon_s": rest_horizon_s},
+                        name, non_negative=("dynamic_margin_m", "rest_horizon_s"))
         self.dynamic_margin_m = float(dynamic_margin_m)
+        self.rest_horizon_s = float(rest_horizon_s)
         self.record_rollouts = bool(record_rollouts)
         self._problem: Problem | None = None
 
@@ -164,7 +168,8 @@ class SampledLocalPlanner:
             self.predictor.observe(obs.time_s, obs.obstacles)
         batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
                                 self.robot, self.window, predict=self.prediction,
-                                dynamic_margin_m=self.dynamic_margin_m)
+                                dynamic_margin_m=self.dynamic_margin_m,
+                                rest_horizon_s=self.rest_horizon_s)
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple(float(by_name[n]) for n in self.critic_names)
@@ -259,8 +264,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                     weights: Sequence[float] | Mapping[str, float] | None = None,
                     target: str | Mapping[str, Any] = "goal", predict_obstacles: bool = False,
                     dynamic_margin_m: float = 0.0, name: str = "sampled",
-                    prediction: str | Mapping[str, Any] = "constant-velocity"
-                    ) -> SampledLocalPlanner:
+                    prediction: str | Mapping[str, Any] = "constant-velocity",
+                    rest_horizon_s: float = 0.0) -> SampledLocalPlanner:
     """A planner assembled from registered parts.
 
     The defaults are classic DWA's parts (Fox et al.'s three critics and weights, aiming at
@@ -279,6 +284,7 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         name: the planner's name in records.
         prediction: how predicted obstacles move (``constant-velocity``, ``history`` or
             ``{type: history, **params}``).
+        rest_horizon_s: how long a stop must stay clear of predicted obstacles (s).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
         raise PlannerError("critics must be a list of critic names or {type: ...} entries",
@@ -295,4 +301,4 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                              "weighting", robot=robot, window=window),
         targeting=build_part(TARGETS, target, "target", robot=robot, window=window),
         predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m,
-        prediction=prediction)
+        prediction=prediction, rest_horizon_s=rest_horizon_s)

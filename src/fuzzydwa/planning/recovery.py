@@ -336,6 +336,8 @@ class RecoveringPlanner:
         check = continuation_check(obs.pose, np.asarray([command], dtype=float),
                                    obs.known_grid.distance, obs.obstacles, p.robot, p.window,
                                    predict=getattr(self.inner, "prediction", False),
+                                   rest_horizon_s=float(getattr(self.inner, "rest_horizon_s",
+                                                                0.0)),
                                    dynamic_margin_m=float(getattr(self.inner,
                                                                   "dynamic_margin_m", 0.0)))
         return bool(check.clear(0.0)[0])

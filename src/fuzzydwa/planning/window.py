@@ -269,7 +269,8 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
                     field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
                     window: WindowConfig, *, predict: Prediction,
                     commands: FloatArray | None = None,
-                    dynamic_margin_m: float = 0.0) -> RolloutBatch:
+                    dynamic_margin_m: float = 0.0, rest_horizon_s: float = 0.0
+                    ) -> RolloutBatch:
     """Sample the window, roll out, check clearance and the braking admissibility Va.
 
     Va, the promise of Fox et al. (and the paper's equation 5) that the robot can stop before
@@ -284,7 +285,8 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
     With moving obstacles sensed, a sample whose braking continuation keeps clear of the
     static map but not of a moving obstacle is judged by its evasive continuation instead
     (:func:`evasion_check`): a robot that cannot stop out of an obstacle's way may still drive
-    out of it.
+    out of it. ``rest_horizon_s``: how long, once stopped, the braking continuation must stay
+    clear of predicted moving obstacles beyond the horizon (:func:`continuation_check`).
     """
     if commands is None:
         commands = sample_window(velocity, robot, window)
@@ -298,7 +300,8 @@ def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, flo
     brake = brake_command(velocity, robot, window)
     candidates = np.vstack([commands, np.asarray([brake], dtype=float)])
     check = continuation_check(pose, candidates, field, obstacles, robot, window,
-                               predict=predict, dynamic_margin_m=dynamic_margin_m)
+                               predict=predict, dynamic_margin_m=dynamic_margin_m,
+                               rest_horizon_s=rest_horizon_s)
     if len(obstacles):
         # Only candidates that braking keeps clear of the map but not of a moving obstacle can
         # be saved by evading (or be compared by when they are reached, in the fallback, which
@@ -438,8 +441,8 @@ def _footprint_clearance_now(pose: tuple[float, float, float], field: DistanceFi
 
 def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
                        field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
-                       window: WindowConfig, *, predict: Prediction, dynamic_margin_m: float = 0.0
-                       ) -> ContinuationCheck:
+                       window: WindowConfig, *, predict: Prediction, dynamic_margin_m: float = 0.0,
+                       rest_horizon_s: float = 0.0) -> ContinuationCheck:
     """Clearance along the motion each command really leads to if the robot then brakes.
 
     The continuation of a command ``(v, w)``: one step of ``dt`` at ``(v, w)`` (the cycle it is
@@ -450,11 +453,19 @@ def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
     simulator's own Euler update, so the continuation of the command a planner sends next cycle
     when it brakes is exactly the rest of this one: a robot that found one admissible command
     always has one more.
+
+    With predicted moving obstacles, ``rest_horizon_s`` more of standing still is checked: a
+    robot as sluggish as the paper's cannot get out of the way of an obstacle that arrives
+    where it stopped soon after, so a stop is safe only where no predicted obstacle comes for
+    a while (braking's promise, Fraichard & Asama's inevitable collision states, over a longer
+    time). Held obstacles (no prediction) do not move, so nothing changes then.
     """
     dt = window.dt_s
     cmds = np.ascontiguousarray(commands, dtype=np.float64)
     t_stop = robot_model(robot).stop_time(cmds)
     n = max(window.steps, int(math.ceil(t_stop / dt - 1e-9)) + 1)
+    if rest_horizon_s > 0 and predict is not False and len(obstacles):
+        n += int(math.ceil(rest_horizon_s / dt - 1e-9))
     return _run_continuations(pose, cmds, np.zeros_like(cmds), 1, n, field, obstacles, robot,
                               window, predict=predict, dynamic_margin_m=dynamic_margin_m)
 
