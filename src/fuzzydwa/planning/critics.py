@@ -9,6 +9,11 @@ Registered critics (:data:`fuzzydwa.planning.parts.CRITICS`), each ``(robot=, wi
 ``dist`` and ``new-velocity`` (the paper's improved terms, section 3.2.2). A new critic is one
 class in its own module registered with ``@CRITICS.register("my-critic")``; planners pick it by
 name (``planner: sampled`` with ``critics: [...]`` in a scenario file).
+
+Each built-in critic also has a compiled term kernel (``*_term_kernel``, the same arithmetic as
+its ``score``, one sample at a time) and offers it with ``fused_term()``; a planner whose
+critics all do runs its cycles fused (:mod:`fuzzydwa.planning.fused`). A critic without one
+(a user's) makes its planner run the named parts instead, with nothing else changed.
 """
 
 from __future__ import annotations
@@ -21,7 +26,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
-from fuzzydwa.planning.parts import CRITICS, Cycle
+from fuzzydwa.planning.base import Observation
+from fuzzydwa.planning.parts import CRITICS, Cycle, FusedTerm
 from fuzzydwa.world.grid import DistanceField, bilinear_at
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
@@ -42,6 +48,18 @@ __all__ = [
     "PassableHeadingCritic",
     "DistCritic",
     "NewVelocityCritic",
+    "KIND_HEADING",
+    "KIND_CLEARANCE",
+    "KIND_VELOCITY",
+    "KIND_PASSABLE_HEADING",
+    "KIND_DIST",
+    "KIND_NEW_VELOCITY",
+    "heading_term_kernel",
+    "clearance_term_kernel",
+    "velocity_term_kernel",
+    "passable_heading_term_kernel",
+    "dist_term_kernel",
+    "new_velocity_term_kernel",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -191,6 +209,139 @@ def relative_velocity(rollouts: FloatArray, commands: FloatArray,
 
 
 # ---------------------------------------------------------------------------------------------
+# Compiled term kernels (the fused cycle's; the same arithmetic as the functions above)
+# ---------------------------------------------------------------------------------------------
+
+KIND_HEADING = 0
+"""Term kernel of :class:`HeadingCritic` (:func:`heading_term_kernel`)."""
+KIND_CLEARANCE = 1
+"""Term kernel of :class:`ClearanceCritic` (:func:`clearance_term_kernel`)."""
+KIND_VELOCITY = 2
+"""Term kernel of :class:`VelocityCritic` (:func:`velocity_term_kernel`)."""
+KIND_PASSABLE_HEADING = 3
+"""Term kernel of :class:`PassableHeadingCritic` (:func:`passable_heading_term_kernel`)."""
+KIND_DIST = 4
+"""Term kernel of :class:`DistCritic` (:func:`dist_term_kernel`)."""
+KIND_NEW_VELOCITY = 5
+"""Term kernel of :class:`NewVelocityCritic` (:func:`new_velocity_term_kernel`)."""
+
+
+@numba.njit(cache=True, inline="always")
+def _heading_one(bearing: float, end_theta: float) -> float:
+    a = bearing - end_theta
+    return 180.0 - abs((a + math.pi) % (2.0 * math.pi) - math.pi) * (180.0 / math.pi)
+
+
+@numba.njit(cache=True)
+def heading_term_kernel(bearing: FloatArray, end_theta: FloatArray, out: FloatArray) -> None:
+    """:func:`heading`, from NumPy's ``arctan2`` bearings and the end headings.
+
+    ``bearing``: of the target seen from each rollout's end point.
+    """
+    for i in range(out.shape[0]):
+        out[i] = _heading_one(bearing[i], end_theta[i])
+
+
+@numba.njit(cache=True)
+def clearance_term_kernel(min_clearance: FloatArray, cap: float, out: FloatArray) -> None:
+    """:func:`clearance`: the rollout's smallest clearance clipped to ``[0, cap]``."""
+    for i in range(out.shape[0]):
+        out[i] = min(max(min_clearance[i], 0.0), cap)
+
+
+@numba.njit(cache=True)
+def velocity_term_kernel(v: FloatArray, out: FloatArray) -> None:
+    """:func:`velocity`: the sample's ``v``."""
+    for i in range(out.shape[0]):
+        out[i] = v[i]
+
+
+@numba.njit(cache=True)
+def passable_heading_term_kernel(bearing: FloatArray, bearing_moved: FloatArray,
+                                 end_x: FloatArray, end_y: FloatArray, end_theta: FloatArray,
+                                 x0: float, y0: float, sectors: FloatArray, range_m: float,
+                                 floor: float, out: FloatArray) -> None:
+    """:func:`passable_heading`, from NumPy's ``arctan2`` bearings.
+
+    ``bearing``: of the target from each end point; ``bearing_moved``: of each end point from
+    the robot.
+    """
+    n = sectors.shape[0]
+    for i in range(out.shape[0]):
+        base = _heading_one(bearing[i], end_theta[i])
+        dx = end_x[i] - x0
+        dy = end_y[i] - y0
+        b = bearing_moved[i] if math.hypot(dx, dy) > 1e-6 else end_theta[i]
+        idx = int((b + math.pi) / (2 * math.pi) * n)
+        idx = min(max(idx, 0), n - 1)
+        factor = min(max(sectors[idx] / range_m, floor), 1.0)
+        out[i] = base * factor
+
+
+@numba.njit(cache=True)
+def dist_term_kernel(min_clearance: FloatArray, end_x: FloatArray, end_y: FloatArray,
+                     x0: float, y0: float, tx: float, ty: float, a: float, b: float, cap: float,
+                     travel2: float, out: FloatArray) -> None:
+    """:class:`DistCritic`'s term; ``travel2`` is twice the farthest a rollout travels."""
+    d_now = math.hypot(tx - x0, ty - y0)
+    lowest = np.inf
+    for i in range(out.shape[0]):
+        progress = d_now - math.hypot(tx - end_x[i], ty - end_y[i])
+        out[i] = progress
+        lowest = min(lowest, progress)
+    for i in range(out.shape[0]):
+        c = min(max(min_clearance[i], 0.0), cap)
+        out[i] = a * c / cap + b * (out[i] - lowest) / travel2
+
+
+@numba.njit(cache=True)
+def new_velocity_term_kernel(v: FloatArray, w: FloatArray, x0: float, y0: float, th0: float,
+                             dt: float, steps: int, obs_pos: FloatArray, obs_vel: FloatArray,
+                             obs_size: FloatArray, m: float, n: float, range_m: float,
+                             step: int, v_max: float, out: FloatArray) -> None:
+    """:class:`NewVelocityCritic`'s term (:func:`relative_velocity`).
+
+    The heading after ``step`` steps is the rollout kernel's, ``th0 + w dt (step + 1)``.
+    """
+    b = out.shape[0]
+    k = obs_pos.shape[0]
+    fastest = 0.0
+    for q in range(k):
+        fastest = max(fastest, math.hypot(obs_vel[q, 0], obs_vel[q, 1]))
+    s_max2 = 2 * (v_max + fastest)
+    near = -1
+    if k > 0:
+        best = np.inf
+        for q in range(k):
+            e = math.hypot(obs_pos[q, 0] - x0, obs_pos[q, 1] - y0) - obs_size[q]
+            if e < best:
+                best = e
+                near = q
+        if best > range_m:
+            near = -1
+    if near < 0:
+        for i in range(b):
+            out[i] = m * v[i] / v_max + n * 0.0 / s_max2
+        return
+    rx = obs_pos[near, 0] - x0
+    ry = obs_pos[near, 1] - y0
+    u = max(math.hypot(rx, ry), 1e-9)
+    ux = rx / u
+    uy = ry / u
+    j = min(step, steps - 1)
+    top = -np.inf
+    for i in range(b):
+        th = th0 + w[i] * dt * (j + 1)
+        vx = v[i] * math.cos(th) - obs_vel[near, 0]
+        vy = v[i] * math.sin(th) - obs_vel[near, 1]
+        closing = vx * ux + vy * uy
+        out[i] = closing
+        top = max(top, closing)
+    for i in range(b):
+        out[i] = m * v[i] / v_max + n * (top - out[i]) / s_max2
+
+
+# ---------------------------------------------------------------------------------------------
 # Registered critics
 # ---------------------------------------------------------------------------------------------
 
@@ -223,6 +374,10 @@ class CriticBase:
         """Rejects nothing."""
         return None
 
+    def fused_term(self) -> FusedTerm | None:
+        """This critic's compiled term for the fused cycle (None: it has none)."""
+        return None
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"
 
@@ -237,6 +392,10 @@ class HeadingCritic(CriticBase):
         """Raw ``(B,)`` scores."""
         return heading(cycle.batch.rollouts, cycle.target)
 
+    def fused_term(self) -> FusedTerm:
+        """:func:`heading_term_kernel`."""
+        return FusedTerm(KIND_HEADING)
+
 
 @CRITICS.register("clearance")
 class ClearanceCritic(CriticBase):
@@ -248,6 +407,10 @@ class ClearanceCritic(CriticBase):
         """Raw ``(B,)`` scores."""
         return clearance(cycle.batch.min_clearance, self.window.clearance_cap_m)
 
+    def fused_term(self) -> FusedTerm:
+        """:func:`clearance_term_kernel`."""
+        return FusedTerm(KIND_CLEARANCE, (self.window.clearance_cap_m,))
+
 
 @CRITICS.register("velocity")
 class VelocityCritic(CriticBase):
@@ -258,6 +421,10 @@ class VelocityCritic(CriticBase):
     def score(self, cycle: Cycle) -> FloatArray:
         """Raw ``(B,)`` scores."""
         return velocity(cycle.batch.commands)
+
+    def fused_term(self) -> FusedTerm:
+        """:func:`velocity_term_kernel`."""
+        return FusedTerm(KIND_VELOCITY)
 
 
 @CRITICS.register("passable-heading")
@@ -287,11 +454,19 @@ class PassableHeadingCritic(CriticBase):
 
     def prepare(self, cycle: Cycle) -> None:
         """Probe the polar histogram once for the cycle."""
-        field = cycle.obs.known_grid.distance
-        cycle.shared[f"{self.name}.sectors"] = passable_sectors(
-            cycle.obs.pose, field, cycle.obs.obstacles, n_sectors=self.sectors,
-            range_m=self.passable_range_m, radius_m=self.robot.radius_m,
-            step_m=max(field.resolution_m, 0.05))
+        cycle.shared[f"{self.name}.sectors"] = self.sector_ranges(cycle.obs)
+
+    def sector_ranges(self, obs: Observation) -> FloatArray:
+        """The free range of each sector around the robot (:func:`passable_sectors`)."""
+        field = obs.known_grid.distance
+        return passable_sectors(obs.pose, field, obs.obstacles, n_sectors=self.sectors,
+                                range_m=self.passable_range_m, radius_m=self.robot.radius_m,
+                                step_m=max(field.resolution_m, 0.05))
+
+    def fused_term(self) -> FusedTerm:
+        """:func:`passable_heading_term_kernel`, with the sectors probed once per cycle."""
+        return FusedTerm(KIND_PASSABLE_HEADING, (self.passable_range_m, self.blocked_floor),
+                         self.sector_ranges)
 
     def score(self, cycle: Cycle) -> FloatArray:
         """Raw ``(B,)`` scores."""
@@ -325,6 +500,12 @@ class DistCritic(CriticBase):
         return np.asarray(self.a * clearance(batch.min_clearance, cap) / cap
                           + self.b * goal_progress(batch.rollouts, cycle.target,
                                                    cycle.obs.pose) / (2 * travel))
+
+    def fused_term(self) -> FusedTerm:
+        """:func:`dist_term_kernel`."""
+        cap = self.window.clearance_cap_m
+        travel = self.robot.v_max_mps * self.window.horizon_s
+        return FusedTerm(KIND_DIST, (self.a, self.b, cap, 2 * travel))
 
 
 @CRITICS.register("new-velocity")
@@ -361,3 +542,8 @@ class NewVelocityCritic(CriticBase):
                                if len(obs.obstacles) else 0.0)
         return np.asarray(self.m * velocity(batch.commands) / r.v_max_mps
                           + self.n * dv / (2 * s_max))
+
+    def fused_term(self) -> FusedTerm:
+        """:func:`new_velocity_term_kernel`."""
+        return FusedTerm(KIND_NEW_VELOCITY, (self.m, self.n, self.dynamic_range_m,
+                                             float(self.velocity_step), self.robot.v_max_mps))

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.fused import FusedCycle, fused_terms
 from fuzzydwa.planning.parts import (
     CRITICS,
     PLANNERS,
@@ -62,6 +63,11 @@ class SampledLocalPlanner:
         dynamic_margin_m: clearance kept from moving obstacles beyond the footprint (m).
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
+
+    When every critic has a compiled term (the built-in ones do) the cycle runs fused
+    (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
+    ``fuse = False`` (an attribute) runs the named parts every cycle instead; so do a critic
+    without a kernel and ``record_rollouts``.
     """
 
     def __init__(self, *, name: str, robot: RobotConfig, window: WindowConfig,
@@ -89,7 +95,10 @@ class SampledLocalPlanner:
                         non_negative=("dynamic_margin_m",))
         self.dynamic_margin_m = float(dynamic_margin_m)
         self.record_rollouts = bool(record_rollouts)
+        self.fuse = True
         self._problem: Problem | None = None
+        self._fused: FusedCycle | None = None
+        self._fused_key: tuple[Any, ...] = ()
 
     @property
     def term_names(self) -> tuple[str, ...]:
@@ -143,12 +152,24 @@ class SampledLocalPlanner:
     def plan(self, obs: Observation) -> Decision:
         """Sample the window, score every admissible rollout, return the best command."""
         _ = self.problem
-        batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
-                                self.robot, self.window, predict=self.predict_obstacles,
-                                dynamic_margin_m=self.dynamic_margin_m)
+        fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
+        if fused is None:
+            batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance,
+                                    obs.obstacles, self.robot, self.window,
+                                    predict=self.predict_obstacles,
+                                    dynamic_margin_m=self.dynamic_margin_m)
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple(float(by_name[n]) for n in self.critic_names)
+        if fused is not None:
+            decision = fused.run(obs, target, weights, info, self.critic_names)
+            if decision is not None:
+                return decision
+            # Cycles the fused path hands back (the fallback): the parts, from scratch.
+            batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance,
+                                    obs.obstacles, self.robot, self.window,
+                                    predict=self.predict_obstacles,
+                                    dynamic_margin_m=self.dynamic_margin_m)
         cycle = Cycle(obs, batch, target, self.robot, self.window)
         for c in self.critics:
             c.prepare(cycle)
@@ -173,6 +194,20 @@ class SampledLocalPlanner:
         return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
+
+
+    def _fused_cycle(self) -> FusedCycle | None:
+        """The fused cycle of these parts, or None when a critic has no compiled term."""
+        key = (self.robot, self.window, self.critics, self.predict_obstacles,
+               self.dynamic_margin_m)
+        if len(key) != len(self._fused_key) or any(
+                a is not b for a, b in zip(key, self._fused_key, strict=True)):
+            terms = fused_terms(self.critics)
+            self._fused = None if terms is None else FusedCycle(
+                self.robot, self.window, terms, predict=self.predict_obstacles,
+                dynamic_margin_m=self.dynamic_margin_m)
+            self._fused_key = key
+        return self._fused
 
 
 # --- Episode viewer: recording the evaluated rollouts (off unless asked for) ----------------

@@ -18,7 +18,7 @@ first use, so nothing here imports an implementation.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -31,8 +31,8 @@ from fuzzydwa.planning.base import Observation, Problem
 from fuzzydwa.planning.window import RolloutBatch
 from fuzzydwa.registry import Registry
 
-__all__ = ["Cycle", "Critic", "WeightPolicy", "TargetPolicy", "CRITICS", "WEIGHTINGS",
-           "TARGETS", "PLANNERS"]
+__all__ = ["Cycle", "Critic", "FusedTerm", "WeightPolicy", "TargetPolicy", "CRITICS",
+           "WEIGHTINGS", "TARGETS", "PLANNERS"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -59,6 +59,28 @@ class Cycle:
     shared: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class FusedTerm:
+    """A critic's compiled term, for the fused cycle (:mod:`fuzzydwa.planning.fused`).
+
+    A critic may offer one with a method ``fused_term() -> FusedTerm | None``: the term its
+    ``score`` computes, as one of the term kernels the fused cycle knows (the built-in
+    critics' kernels in :mod:`fuzzydwa.planning.critics`), and no rejection. A planner whose
+    critics all offer one runs its cycles fused; any other critic (a user's, without a
+    kernel) runs every cycle of its planner through the named parts as before.
+
+    Attributes:
+        kind: which term kernel (``KIND_*`` of :mod:`fuzzydwa.planning.critics`).
+        params: the term's constants, in the order its kernel reads them.
+        data: what the term needs computed once per cycle from the observation (what its
+            ``prepare`` computes, e.g. the passable heading's sector ranges), or None.
+    """
+
+    kind: int
+    params: tuple[float, ...] = ()
+    data: Callable[[Observation], FloatArray] | None = None
+
+
 @runtime_checkable
 class Critic(Protocol):
     """One evaluation term.
@@ -67,7 +89,8 @@ class Critic(Protocol):
     cycle before any critic scores; ``score`` returns raw ``(B,)`` finite values, larger is
     better, that depend only on the cycle (the weights and the normalisation are
     :func:`~fuzzydwa.planning.scoring.score`'s); ``reject`` returns a ``(B,)`` mask of samples
-    this critic forbids, or None.
+    this critic forbids, or None. A critic may also offer a compiled term
+    (:class:`FusedTerm`, optional, not part of the protocol).
     """
 
     name: str

@@ -1,0 +1,950 @@
+"""The fused cycle: one compiled pass over the window for planners whose critics all have kernels.
+
+:class:`~fuzzydwa.planning.local.SampledLocalPlanner` runs a cycle as named parts: the window
+(:func:`~fuzzydwa.planning.window.evaluate_window`), then every critic's ``prepare``, ``score``
+and ``reject``, then :func:`~fuzzydwa.planning.scoring.score`. At the paper's window (55
+samples) that is dominated by fixed costs (dozens of small numpy calls, Python per critic),
+and the braking continuation of every sample, with two trigonometric calls per step, costs
+more than the rollouts. When every critic of a planner has a compiled term
+(:meth:`~fuzzydwa.planning.critics.CriticBase.fused_term`), the planner runs the same cycle
+here instead, in two compiled calls:
+
+1. :func:`_window_phase`: sampling, rollouts fused with their clearance (nothing of shape
+   ``(B, T, 3)`` is stored), the braking continuation of every candidate, the evasive one
+   where it is needed, the admissibility tiers and the safety-margin factor;
+2. NumPy's ``arctan2`` of the rollouts' end points (NumPy's vectorised ``arctan2`` and the C
+   library's differ in the last bit for some inputs; the reference critics use NumPy's, so
+   this one call stays NumPy's);
+3. :func:`_score_phase`: each critic's term through its own kernel (in
+   :mod:`fuzzydwa.planning.critics`), the normalisation by the sum over admissible samples
+   (NumPy's pairwise summation, written out), the weights, the margin factor and the argmax.
+
+Every value that reaches a decision is computed with the reference paths' arithmetic, in their
+order, so a fused cycle returns exactly the :class:`~fuzzydwa.planning.base.Decision` of the
+generic one (``tests/planning/test_fused.py``, ``tests/test_golden.py``). Two shortcuts are
+taken where they provably change nothing:
+
+* **Braking continuations, bounded first.** Each candidate's continuation is first run with
+  the heading's cosine and sine advanced by rotation (a small-angle series per step) instead of
+  two library calls per step, with a rigorous bound on how far its positions, hence its
+  clearances, can be from the exact ones (:func:`_continuation_error`). A candidate whose
+  bounds decide every test the cycle applies (contact, safety margin) keeps them; only the
+  others (clearance within the margin, where the margin factor needs the exact value, or
+  within the bound of a threshold) are run again by the exact kernel
+  (:func:`fuzzydwa.robot._braking_disc_kernel`). Their values are then the reference's.
+* **Moving obstacles out of reach are skipped.** A predicted track whose surface stays farther
+  from every point any rollout can reach than the clearance cap (rollouts) or the safety
+  margin (continuation bounds) cannot change a clipped clearance term or a test; exact
+  re-runs and the evasive continuation still see every track.
+
+A cycle with no admissible sample whose brake is not clear either (the fallback compares exact
+continuation values of every candidate) is handed back to the generic path, which recomputes
+it from scratch; so are polygon footprints' continuations' shortcuts (they run the exact
+general kernel) and any robot model other than :class:`~fuzzydwa.robot.DiffDrive`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.planning.base import Decision, Observation, PlanStatus, TermScore
+from fuzzydwa.planning.critics import (
+    KIND_CLEARANCE,
+    KIND_DIST,
+    KIND_HEADING,
+    KIND_PASSABLE_HEADING,
+    KIND_VELOCITY,
+    clearance_term_kernel,
+    dist_term_kernel,
+    heading_term_kernel,
+    new_velocity_term_kernel,
+    passable_heading_term_kernel,
+    velocity_term_kernel,
+)
+from fuzzydwa.planning.parts import FusedTerm
+from fuzzydwa.planning.window import CONTACT_TOLERANCE_M, _clearance_kernel, prediction
+from fuzzydwa.robot import DiffDrive, _braking_disc_kernel, _continuation_kernel, robot_model
+from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
+from fuzzydwa.world.grid import bilinear_at
+from fuzzydwa.world.obstacles import surface_distance
+
+__all__ = ["FusedCycle", "fused_terms"]
+
+FloatArray = NDArray[np.float64]
+
+_U = 2.0 ** -53
+"""Unit roundoff of float64."""
+
+
+def fused_terms(critics: Sequence[object]) -> tuple[FusedTerm, ...] | None:
+    """The compiled terms of ``critics``, or None when any of them has none.
+
+    A critic's ``fused_term()`` is trusted only while the class that defines it also defines
+    the ``score``, ``prepare`` and ``reject`` the critic uses: a subclass that overrides one of
+    them (a user's variant of a built-in critic) runs through the generic path.
+    """
+    out = []
+    for c in critics:
+        fn = getattr(c, "fused_term", None)
+        if fn is None:
+            return None
+        owner = next((k for k in type(c).__mro__ if "fused_term" in vars(k)), None)
+        if owner is None:
+            return None
+        for method in ("score", "prepare", "reject"):
+            if getattr(type(c), method, None) is not getattr(owner, method, None):
+                return None
+        term = fn()
+        if term is None:
+            return None
+        out.append(term)
+    return tuple(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# Phase 1: window, rollouts, clearance, continuations, tiers
+# ---------------------------------------------------------------------------------------------
+
+# Rows of the float workspace ``ws`` (columns: candidates, the brake command last).
+_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID = range(13)
+_ROWS = 13
+# Indices of the parameter vector ``p``.
+(_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
+ _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST) = range(14)
+_NP = 14
+# Integer results of phase 1.
+_R_B, _R_NADM, _R_NCONTACT, _R_NMARGIN, _R_BRAKE_OK, _R_NONE, _R_NEXACT = range(7)
+
+
+@numba.njit(cache=True)
+def _axis(lo: float, hi: float, res: float, cap: int, out: FloatArray) -> int:
+    # :func:`fuzzydwa.planning.window._axis_samples` (and NumPy's linspace), written out.
+    if hi < lo:
+        hi = lo
+    n = int(math.floor((hi - lo) / res + 1e-9)) + 1
+    last = lo + res * float(n - 1)
+    m = n + 1 if hi - last > 1e-9 else n
+    if m > cap:
+        div = cap - 1
+        delta = hi - lo
+        if div > 0:
+            step = delta / div
+            if step == 0:
+                for i in range(cap):
+                    out[i] = (float(i) / div) * delta + lo
+            else:
+                for i in range(cap):
+                    out[i] = float(i) * step + lo
+            out[cap - 1] = hi
+        else:
+            out[0] = 0.0 * delta + lo
+        return cap
+    for i in range(n):
+        out[i] = lo + res * float(i)
+    if m > n:
+        out[n] = hi
+    return m
+
+
+@numba.njit(cache=True, inline="always")
+def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_res: float,
+                     x: float, y: float, eps: float) -> tuple[float, float]:
+    """``(value, bound)``: the field near ``(x, y)``, and how far from it it may be.
+
+    The bound covers :func:`bilinear_at` at any point within ``eps`` of ``(x, y)`` per
+    coordinate; it is inf where such a point may lie in another cell or off the grid (where
+    the interpolant's slope changes or it jumps to ``-res``). Computed with
+    ``inv_res = 1 / res`` (a product, not a quotient: the bound covers that too).
+    """
+    h, w = values.shape
+    gx = (x - ox) * inv_res - 0.5
+    gy = (y - oy) * inv_res - 0.5
+    eg_x = eps * inv_res + 16.0 * _U * (abs(gx) + 2.0)
+    eg_y = eps * inv_res + 16.0 * _U * (abs(gy) + 2.0)
+    if not (gx >= -0.5 + eg_x and gy >= -0.5 + eg_y and gx <= w - 0.5 - eg_x
+            and gy <= h - 0.5 - eg_y):
+        if not (gx >= -0.5 - eg_x and gy >= -0.5 - eg_y and gx <= w - 0.5 + eg_x
+                and gy <= h - 0.5 + eg_y):
+            return -res, 0.0  # off the grid, and so is every point that near
+        return -res, np.inf
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    # Another cell is within reach: the interpolant's slope changes there.
+    if (fx < eg_x and x0 > 0) or (fx > 1.0 - eg_x and x1 < w - 1) \
+            or (fy < eg_y and y0 > 0) or (fy > 1.0 - eg_y and y1 < h - 1):
+        return 0.0, np.inf
+    v00 = values[y0, x0]
+    v10 = values[y0, x1]
+    v01 = values[y1, x0]
+    v11 = values[y1, x1]
+    val = (v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy
+    dx = max(abs(v10 - v00), abs(v11 - v01))
+    dy = max(abs(v01 - v00), abs(v11 - v10))
+    big = max(max(abs(v00), abs(v10)), max(abs(v01), abs(v11)))
+    return val, dx * eg_x + dy * eg_y + 32.0 * _U * (big + 1.0)
+
+
+@numba.njit(cache=True)
+def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float, dt: float,
+                         n: int, a_v: float, a_w: float, field: FloatArray, ox: float,
+                         oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                         obs_square: NDArray[np.bool_], idx: NDArray[np.int64], m: int,
+                         eps: float, eps_d: float) -> tuple[float, float, float, float]:
+    """Bounds ``(lo_s, hi_s, lo_d, hi_d)`` along the braking continuation of ``(v0, w0)``.
+
+    On the smallest field value and nearest-surface distance as
+    :func:`fuzzydwa.robot._braking_disc_kernel` computes them (before the radius and margin
+    are subtracted): the same steps, with the heading's cosine and sine advanced by rotation.
+    ``eps`` bounds the resulting position error per coordinate. Only the ``m`` tracks of
+    ``idx`` are looked at (the others are out of reach, see :func:`_window_phase`).
+    """
+    tk = obs_xy.shape[1]
+    t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+    inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
+    inv_res = 1.0 / res
+    x = x0
+    y = y0
+    c = math.cos(th0)
+    sn = math.sin(th0)
+    # The heading turns by w0 s dt per step, with s falling by dt / t_stop per step: the turn
+    # itself is rotated by a fixed angle each step.
+    alpha = w0 * dt
+    beta = alpha * dt * inv_t
+    cd = math.cos(alpha)
+    sd = math.sin(alpha)
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    lo_s = np.inf
+    hi_s = np.inf
+    lo_d = np.inf
+    hi_d = np.inf
+    for j in range(n):
+        # the exact kernel's steps (its branches taken alike), s as a product
+        if j == 0:
+            s = 1.0
+        elif t_stop > j * dt:
+            s = 1.0 - j * dt * inv_t
+        else:
+            s = 0.0
+        if s > 0.0:
+            v = v0 * s
+            x += v * c * dt
+            y += v * sn * dt
+            c, sn = c * cd - sn * sd, sn * cd + c * sd
+            cd, sd = cd * cb + sd * sb, sd * cb - cd * sb
+            val, err = _bilinear_bounds(field, ox, oy, res, inv_res, x, y, eps)
+            if val - err < lo_s:
+                lo_s = val - err
+            if val + err < hi_s:
+                hi_s = val + err
+        elif m == 0 or tk == 1:
+            break
+        if m > 0:
+            jj = j if tk > 1 else 0
+            dd = np.inf
+            for r in range(m):
+                q = idx[r]
+                e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                                     obs_square[q])
+                if e < dd:
+                    dd = e
+            if dd - eps_d < lo_d:
+                lo_d = dd - eps_d
+            if dd + eps_d < hi_d:
+                hi_d = dd + eps_d
+    return lo_s, hi_s, lo_d, hi_d
+
+
+@numba.njit(cache=True)
+def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
+                  steps: int, cap_v: int, cap_w: int, field: FloatArray, ox: float, oy: float,
+                  res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                  obs_square: NDArray[np.bool_], now_xy: FloatArray, now_size: FloatArray,
+                  now_square: NDArray[np.bool_], kind: int, inradius: float,
+                  outline: FloatArray, interior: FloatArray, vertices: FloatArray,
+                  axis_v: FloatArray, axis_w: FloatArray, ws: FloatArray,
+                  ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
+    """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
+
+    Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
+    admissible mask into ``ok`` and the counts into ``out``. ``out[_R_B]`` is the number of
+    samples B, or ``-needed`` columns when ``ws`` is too small (nothing else is written then).
+    """
+    v_min = p[_P_VMIN]
+    v_max = p[_P_VMAX]
+    w_max = p[_P_WMAX]
+    a_v = p[_P_AV]
+    a_w = p[_P_AW]
+    dt = p[_P_DT]
+    radius = p[_P_RADIUS]
+    dyn = p[_P_DYN]
+    margin = p[_P_MARGIN]
+    cap = p[_P_CAP]
+    # -- the window (DiffDrive.reachable, sample_window) ---------------------------------------
+    v_lo = max(v_min, vc - a_v * dt)
+    v_hi = min(v_max, vc + a_v * dt)
+    w_lo = max(-w_max, wc - a_w * dt)
+    w_hi = min(w_max, wc + a_w * dt)
+    nv = _axis(v_lo, v_hi, p[_P_VRES], cap_v, axis_v)
+    nw = _axis(w_lo, w_hi, p[_P_WRES], cap_w, axis_w)
+    b = nv * nw
+    if b + 1 > ws.shape[1]:
+        out[_R_B] = -(b + 1)
+        return
+    out[_R_B] = b
+    for i in range(nv):
+        for j in range(nw):
+            ws[_V, i * nw + j] = axis_v[i]
+            ws[_W, i * nw + j] = axis_w[j]
+    # the arc-keeping brake (DiffDrive.brake), the last candidate
+    t_b = max(abs(vc) / a_v, abs(wc) / a_w)
+    if t_b <= dt:
+        ws[_V, b] = 0.0
+        ws[_W, b] = 0.0
+    else:
+        sb = 1.0 - dt / t_b
+        ws[_V, b] = vc * sb
+        ws[_W, b] = wc * sb
+    nc = b + 1
+    k = obs_xy.shape[0]
+    tk = obs_xy.shape[1]
+    # -- tracks that can reach a rollout / a continuation within what matters ------------------
+    t_max = 0.0
+    v_abs = 0.0
+    for i in range(nc):
+        t_max = max(t_max, max(abs(ws[_V, i]) / a_v, abs(ws[_W, i]) / a_w))
+        v_abs = max(v_abs, abs(ws[_V, i]))
+    n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
+    # Per track: how close its surface comes to the robot's start, and how far it moves over
+    # the rollout / continuation steps. A sample's rollout (continuation) stays within its
+    # path length of the start, so a track farther than that plus the clearance cap (the
+    # safety margin) cannot change its clipped clearance (its continuation's tests).
+    gap = np.empty(k)
+    spr_r = np.zeros(k)
+    spr_c = np.zeros(k)
+    for q in range(k):
+        cx = obs_xy[q, 0, 0]
+        cy = obs_xy[q, 0, 1]
+        if tk > 1:
+            for j in range(min(tk, n)):
+                dm = math.sqrt((obs_xy[q, j, 0] - cx) ** 2 + (obs_xy[q, j, 1] - cy) ** 2)
+                if j < steps:
+                    spr_r[q] = max(spr_r[q], dm)
+                spr_c[q] = max(spr_c[q], dm)
+        extent = obs_size[q] * (1.4142135623730951 * (1.0 + 1e-12) if obs_square[q] else 1.0)
+        gap[q] = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - extent - radius - dyn - 1e-6
+    idx = np.empty(k, dtype=np.int64)
+    rdm = radius + dyn
+    # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
+    c0 = math.cos(th0)
+    s0 = math.sin(th0)
+    for i in range(b):
+        v = ws[_V, i]
+        w = ws[_W, i]
+        reach = abs(v) * dt * steps * (1.0 + 1e-9)
+        m = 0
+        for q in range(k):
+            if gap[q] - reach - spr_r[q] < cap:
+                idx[m] = q
+                m += 1
+        cw = math.cos(w * dt)
+        sw = math.sin(w * dt)
+        x = x0
+        y = y0
+        c = c0
+        sn = s0
+        ms = np.inf
+        md = np.inf
+        for j in range(steps):
+            x += v * c * dt
+            y += v * sn * dt
+            c, sn = c * cw - sn * sw, sn * cw + c * sw
+            jj = j if tk > 1 else 0
+            if kind == 0:
+                d = bilinear_at(field, ox, oy, res, x, y)
+                d -= radius
+                if d < ms:
+                    ms = d
+                if m > 0:
+                    dd = np.inf  # nearest_surface over the tracks in reach
+                    for r in range(m):
+                        q = idx[r]
+                        e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
+                                             obs_size[q], obs_square[q])
+                        if e < dd:
+                            dd = e
+                    dd -= rdm
+                    if dd < md:
+                        md = dd
+            else:
+                pth = th0 + w * dt * (j + 1)
+                d = static_reach(field, ox, oy, res, x, y, pth, kind, radius, inradius,
+                                 outline, interior)
+                d -= radius
+                if d < ms:
+                    ms = d
+                if m > 0:
+                    dd = np.inf  # nearest_moving_reach over the tracks in reach
+                    for r in range(m):
+                        q = idx[r]
+                        e = moving_reach(x, y, pth, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
+                                         obs_size[q], obs_square[q], kind, radius, vertices)
+                        if e < dd:
+                            dd = e
+                    dd -= rdm
+                    if dd < md:
+                        md = dd
+        ws[_MC, i] = min(ms, md)
+        ws[_EX, i] = x
+        ws[_EY, i] = y
+        ws[_ETH, i] = th0 + w * dt * steps
+    # -- the clearance now, as current_clearance computes it -----------------------------------
+    if kind == 0:
+        now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
+        now_d = np.inf
+        if now_xy.shape[0] > 0:
+            e = np.inf
+            for q in range(now_xy.shape[0]):
+                ddx = abs(x0 - now_xy[q, 0])
+                ddy = abs(y0 - now_xy[q, 1])
+                if now_square[q]:
+                    qx = ddx - now_size[q]
+                    qy = ddy - now_size[q]
+                    dq = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
+                else:
+                    dq = math.hypot(ddx, ddy) - now_size[q]
+                if dq < e:
+                    e = dq
+            now_d = e - radius - dyn
+    else:
+        held = np.empty((now_xy.shape[0], 1, 2))
+        for q in range(now_xy.shape[0]):
+            held[q, 0, 0] = now_xy[q, 0]
+            held[q, 0, 1] = now_xy[q, 1]
+        one_x = np.full((1, 1), x0)
+        one_y = np.full((1, 1), y0)
+        one_t = np.full((1, 1), th0)
+        r_s, r_d, _ = _footprint_now(one_x, one_y, one_t, field, ox, oy, res, held, now_size,
+                                     now_square, radius, dyn, kind, inradius, outline,
+                                     interior, vertices)
+        now_s = r_s[0]
+        now_d = r_d[0]
+    thr_s = min(0.0, now_s - CONTACT_TOLERANCE_M)
+    thr_d = min(0.0, now_d - CONTACT_TOLERANCE_M)
+    # -- braking continuations --------------------------------------------------------------------
+    n_exact = 0
+    exact_rows = np.empty(nc, dtype=np.int64)
+    if kind == 0:
+        eps = _continuation_error(x0, y0, th0, v_abs, w_max, dt, n)
+        eps_d = 2.0 * eps + 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + 1.0
+                                         + _largest(obs_xy))
+        hi_cut = max(margin, thr_s)
+        hi_cut_d = max(margin, thr_d)
+        for i in range(nc):
+            v0 = ws[_V, i]
+            w0 = ws[_W, i]
+            # the continuation's path length: |v0| dt (1 + sum of the braking factors)
+            t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+            reach = abs(v0) * (dt + 0.5 * t_stop) * (1.0 + 1e-9)
+            m = 0
+            for q in range(k):
+                if gap[q] - reach - spr_c[q] < margin:
+                    idx[m] = q
+                    m += 1
+            lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
+                x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
+                obs_square, idx, m, eps, eps_d)
+            lo_s -= radius
+            hi_s -= radius
+            lo_d -= radius + dyn
+            hi_d -= radius + dyn
+            ws[_LOS, i] = lo_s
+            ws[_HIS, i] = hi_s
+            ws[_LOD, i] = lo_d
+            ws[_HID, i] = hi_d
+            if hi_s < thr_s:  # touches the map for certain: no test can pass
+                ws[_CMS, i] = hi_s
+                ws[_CMD, i] = hi_d
+            elif lo_s >= hi_cut and (lo_d >= hi_cut_d or hi_d < thr_d):
+                ws[_CMS, i] = lo_s
+                ws[_CMD, i] = lo_d if lo_d >= hi_cut_d else hi_d
+            else:
+                exact_rows[n_exact] = i
+                n_exact += 1
+        if n_exact > 0:
+            sub = np.empty((n_exact, 2))
+            for r in range(n_exact):
+                sub[r, 0] = ws[_V, exact_rows[r]]
+                sub[r, 1] = ws[_W, exact_rows[r]]
+            e_ms, e_md, _ = _braking_disc_kernel(x0, y0, th0, sub, dt, n, a_v, a_w, field, ox,
+                                                 oy, res, _prefix(obs_xy, n), obs_size,
+                                                 obs_square, radius, dyn, thr_s, thr_d)
+            for r in range(n_exact):
+                ws[_CMS, exact_rows[r]] = e_ms[r]
+                ws[_CMD, exact_rows[r]] = e_md[r]
+    else:
+        cmds = np.empty((nc, 2))
+        for i in range(nc):
+            cmds[i, 0] = ws[_V, i]
+            cmds[i, 1] = ws[_W, i]
+        e_ms, e_md, _ = _continuation_kernel(
+            x0, y0, th0, cmds, np.zeros((nc, 2)), 1, v_min, v_max, w_max, dt, n, a_v, a_w,
+            field, ox, oy, res, _prefix(obs_xy, n), obs_size, obs_square, radius, dyn, thr_s,
+            thr_d, kind, inradius, outline, interior, vertices)
+        for i in range(nc):
+            ws[_CMS, i] = e_ms[i]
+            ws[_CMD, i] = e_md[i]
+        n_exact = nc
+    out[_R_NEXACT] = n_exact
+    # -- evasive continuations where braking keeps clear of the map but not of a mover -------
+    if now_xy.shape[0] > 0:
+        n_need = 0
+        need = np.empty(nc, dtype=np.int64)
+        for i in range(nc):
+            if ws[_CMS, i] >= thr_s and not ws[_CMD, i] >= thr_d:
+                need[n_need] = i
+                n_need += 1
+        if n_need > 0:
+            hold = steps
+            n_e = hold + int(math.ceil(p[_P_LONGEST] / dt - 1e-9)) + 1
+            sub = np.empty((n_need, 2))
+            acc = np.empty((n_need, 2))
+            for r in range(n_need):
+                sub[r, 0] = ws[_V, need[r]]
+                sub[r, 1] = ws[_W, need[r]]
+                acc[r, 0] = sub[r, 0] - vc
+                acc[r, 1] = sub[r, 1] - wc
+            e_ms, e_md, _ = _continuation_kernel(
+                x0, y0, th0, sub, acc, hold, v_min, v_max, w_max, dt, n_e, a_v, a_w, field,
+                ox, oy, res, _prefix(obs_xy, n_e), obs_size, obs_square, radius, dyn, thr_s,
+                thr_d, kind, inradius, outline, interior, vertices)
+            # _with_evasion: the evasive values where they keep clear of both
+            for r in range(n_need):
+                i = need[r]
+                if e_ms[r] >= thr_s and e_md[r] >= thr_d:
+                    ws[_CMS, i] = min(ws[_CMS, i], e_ms[r])
+                    ws[_CMD, i] = e_md[r]
+    # -- the tiers (window._tiers) and the margin factor ----------------------------------------
+    msp = p[_P_MSPEED]
+    n_contact = 0
+    any_contact = False
+    for i in range(nc):
+        clear = ws[_CMS, i] >= thr_s and ws[_CMD, i] >= thr_d
+        ok[i] = clear
+        if i < b:
+            if clear:
+                any_contact = True
+            else:
+                n_contact += 1
+    out[_R_BRAKE_OK] = 1 if ok[b] else 0
+    if not any_contact:
+        for i in range(b):
+            ok[i] = False
+        out[_R_NADM] = 0
+        out[_R_NCONTACT] = b
+        out[_R_NMARGIN] = 0
+        out[_R_NONE] = 1
+        return
+    out[_R_NONE] = 0
+    contact = np.empty(nc, dtype=np.bool_)
+    any_ok = False
+    for i in range(nc):
+        contact[i] = ok[i]
+        outside = ws[_CMS, i] >= margin and ws[_CMD, i] >= margin
+        ok[i] = contact[i] and (outside or abs(ws[_V, i]) <= msp + 1e-12)
+        if i < b and ok[i]:
+            any_ok = True
+    if not any_ok:
+        slowest = np.inf
+        for i in range(b):
+            if contact[i]:
+                slowest = min(slowest, abs(ws[_V, i]))
+        for i in range(nc):
+            ok[i] = contact[i] and abs(ws[_V, i]) <= slowest + 1e-12
+    n_adm = 0
+    n_margin = 0
+    for i in range(b):
+        if ok[i]:
+            n_adm += 1
+        elif contact[i]:
+            n_margin += 1
+    out[_R_NADM] = n_adm
+    out[_R_NCONTACT] = n_contact
+    out[_R_NMARGIN] = n_margin
+    for i in range(b):
+        if margin <= 0:
+            ws[_FACTOR, i] = 1.0
+        else:
+            f = min(ws[_CMS, i], ws[_CMD, i]) / margin
+            ws[_FACTOR, i] = min(max(f, 0.05), 1.0)
+
+
+@numba.njit(cache=True)
+def _footprint_now(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: FloatArray,
+                   ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                   obs_square: NDArray[np.bool_], radius: float, dyn: float, kind: int,
+                   inradius: float, outline: FloatArray, interior: FloatArray,
+                   vertices: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+    # window._clearance_kernel on one pose (its _footprint_clearance_now).
+    return _clearance_kernel(xs, ys, ths, field, ox, oy, res, obs_xy, obs_size, obs_square,
+                             radius, dyn, kind, inradius, outline, interior, vertices)
+
+
+@numba.njit(cache=True, inline="always")
+def _prefix(obs_xy: FloatArray, n: int) -> FloatArray:
+    # The first n predicted steps (the reference kernels get exactly that many).
+    if obs_xy.shape[1] > 1:
+        return obs_xy[:, :n, :]
+    return obs_xy
+
+
+@numba.njit(cache=True)
+def _largest(obs_xy: FloatArray) -> float:
+    m = 0.0
+    for q in range(obs_xy.shape[0]):
+        for j in range(obs_xy.shape[1]):
+            m = max(m, abs(obs_xy[q, j, 0]) + abs(obs_xy[q, j, 1]))
+    return m
+
+
+@numba.njit(cache=True)
+def _continuation_error(x0: float, y0: float, th0: float, v_abs: float, w_max: float,
+                        dt: float, n: int) -> float:
+    """A bound on the position error of :func:`_continuation_bounds` after ``n`` steps.
+
+    Per coordinate, against the exact kernel. The exact kernel takes cos and sin of the
+    accumulated heading (each within an ulp). The bounds advance them by a rotation per step,
+    the turn of each step itself advanced by a rotation: after j steps the turn is within
+    ``4 j u`` of its cosine and sine and the heading's within ``j (8 + Theta + 2 j) u``
+    (rotations' rounding, the heading's own rounding, the braking factor taken as a product).
+    Each step adds ``|v| dt`` times that, plus the rounding of the position sums. Four times
+    that.
+    """
+    travel = v_abs * dt * n
+    theta = abs(th0) + n * w_max * dt + 1.0
+    scale = abs(x0) + abs(y0) + travel + 1.0
+    return 4.0 * _U * n * (travel * (8.0 + theta + 2.0 * n) + 4.0 * scale + 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Phase 2: terms, normalisation, weights, choice
+# ---------------------------------------------------------------------------------------------
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_leaf(a: FloatArray, lo: int, n: int) -> float:
+    # A block of NumPy's pairwise summation: sequential below 8, eight accumulators to 128.
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[lo + i]
+        return res
+    r0 = a[lo]
+    r1 = a[lo + 1]
+    r2 = a[lo + 2]
+    r3 = a[lo + 3]
+    r4 = a[lo + 4]
+    r5 = a[lo + 5]
+    r6 = a[lo + 6]
+    r7 = a[lo + 7]
+    i = 8
+    m = n - (n % 8)
+    while i < m:
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@numba.njit(cache=True)
+def _pairwise(a: FloatArray, lo: int, n: int) -> float:
+    """NumPy's pairwise summation of ``a[lo:lo + n]`` (what ``np.sum`` of float64 does).
+
+    Above 128 values it splits in two halves (the first a multiple of 8 long) and adds their
+    sums; here the recursion runs on an explicit stack (numba's cache does not keep recursive
+    functions reliably).
+    """
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    s_lo = np.empty(64, dtype=np.int64)
+    s_n = np.empty(64, dtype=np.int64)
+    s_state = np.zeros(64, dtype=np.int64)
+    s_left = np.zeros(64)
+    top = 1
+    s_lo[0] = lo
+    s_n[0] = n
+    s_state[0] = 0
+    result = 0.0
+    while top > 0:
+        f = top - 1
+        fl = s_lo[f]
+        fn = s_n[f]
+        n2 = fn // 2
+        n2 -= n2 % 8
+        if fn <= 128 or s_state[f] == 2:
+            if fn <= 128:
+                val = _pairwise_leaf(a, fl, fn)
+            else:
+                val = s_left[f] + result  # result holds the right half's sum
+            top -= 1
+            if top == 0:
+                return val
+            p = top - 1
+            if s_state[p] == 1:
+                s_left[p] = val
+                s_state[p] = 2
+                # then the right half
+                s_lo[top] = s_lo[p] + (s_n[p] // 2 - (s_n[p] // 2) % 8)
+                s_n[top] = s_n[p] - (s_n[p] // 2 - (s_n[p] // 2) % 8)
+                s_state[top] = 0
+                top += 1
+            else:
+                result = val
+        else:
+            s_state[f] = 1
+            s_lo[top] = fl
+            s_n[top] = n2
+            s_state[top] = 0
+            top += 1
+    return result
+
+
+@numba.njit(cache=True)
+def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: FloatArray,
+                 data: FloatArray, data_at: NDArray[np.int64], ws: FloatArray,
+                 bearing_t: FloatArray, bearing_m: FloatArray, ok: NDArray[np.bool_],
+                 x0: float, y0: float, th0: float, tx: float, ty: float, dt: float,
+                 steps: int, obs_pos: FloatArray, obs_vel: FloatArray, obs_size: FloatArray,
+                 raw: FloatArray, norm: FloatArray, total: FloatArray) -> int:
+    """Phase 2 of a fused cycle; returns the best index or -1.
+
+    Every term, then :func:`~fuzzydwa.planning.scoring.score`'s normalisation, weights,
+    margin factor and argmax.
+    """
+    nt = kinds.shape[0]
+    v = ws[_V, :b]
+    w = ws[_W, :b]
+    for t in range(nt):
+        kd = kinds[t]
+        row = raw[t, :b]
+        pr = params[t]
+        if kd == KIND_HEADING:
+            heading_term_kernel(bearing_t, ws[_ETH, :b], row)
+        elif kd == KIND_CLEARANCE:
+            clearance_term_kernel(ws[_MC, :b], pr[0], row)
+        elif kd == KIND_VELOCITY:
+            velocity_term_kernel(v, row)
+        elif kd == KIND_PASSABLE_HEADING:
+            passable_heading_term_kernel(bearing_t, bearing_m, ws[_EX, :b], ws[_EY, :b],
+                                         ws[_ETH, :b], x0, y0,
+                                         data[data_at[t]:data_at[t + 1]], pr[0], pr[1], row)
+        elif kd == KIND_DIST:
+            dist_term_kernel(ws[_MC, :b], ws[_EX, :b], ws[_EY, :b], x0, y0, tx, ty, pr[0],
+                             pr[1], pr[2], pr[3], row)
+        else:  # KIND_NEW_VELOCITY
+            new_velocity_term_kernel(v, w, x0, y0, th0, dt, steps, obs_pos, obs_vel, obs_size,
+                                     pr[0], pr[1], pr[2], int(pr[3]), pr[4], row)
+    any_ok = False
+    for i in range(b):
+        total[i] = 0.0
+        if ok[i]:
+            any_ok = True
+    tmp = np.empty(b)
+    for t in range(nt):
+        for i in range(b):
+            tmp[i] = raw[t, i] if ok[i] else 0.0
+        s = 0.0 + _pairwise(tmp, 0, b)
+        wt = weights[t]
+        for i in range(b):
+            nrm = 0.0 if s <= 0.0 else tmp[i] / s
+            norm[t, i] = nrm
+            total[i] += wt * nrm
+    if not any_ok:
+        return -1
+    best = -1
+    top = -np.inf
+    for i in range(b):
+        if ok[i]:
+            g = total[i] * ws[_FACTOR, i]
+            total[i] = g
+            if best < 0 or g > top:
+                best = i
+                top = g
+        else:
+            total[i] = -np.inf
+    return best
+
+
+# ---------------------------------------------------------------------------------------------
+# The Python side
+# ---------------------------------------------------------------------------------------------
+
+class FusedCycle:
+    """One planner's fused cycle (see the module docstring); reused every cycle.
+
+    Args:
+        robot, window: the planner's configs.
+        terms: the critics' compiled terms, in critic order (:func:`fused_terms`).
+        predict: advance moving obstacles along rollouts at their sensed velocity.
+        dynamic_margin_m: clearance kept from moving obstacles beyond the footprint (m).
+    """
+
+    def __init__(self, robot: RobotConfig, window: WindowConfig, terms: tuple[FusedTerm, ...],
+                 *, predict: bool, dynamic_margin_m: float) -> None:
+        self.robot = robot
+        self.window = window
+        self.terms = terms
+        self.predict = bool(predict)
+        model = robot_model(robot)
+        self.supported = type(model) is DiffDrive
+        fp = footprint_of(robot)
+        self._fp = fp
+        self._kind = int(fp.kind)
+        self._inradius = float(fp.inradius_m)
+        self._outline = np.ascontiguousarray(fp.outline, dtype=np.float64)
+        self._interior = np.ascontiguousarray(fp.interior, dtype=np.float64)
+        self._vertices = np.ascontiguousarray(fp.vertices, dtype=np.float64)
+        p = np.zeros(_NP)
+        p[_P_VMIN] = robot.v_min_mps
+        p[_P_VMAX] = robot.v_max_mps
+        p[_P_WMAX] = robot.w_max_radps
+        p[_P_AV] = robot.a_v_mps2
+        p[_P_AW] = robot.a_w_radps2
+        p[_P_DT] = window.dt_s
+        p[_P_VRES] = window.v_resolution_mps
+        p[_P_WRES] = window.w_resolution_radps
+        p[_P_RADIUS] = float(robot.radius_m)
+        p[_P_DYN] = float(dynamic_margin_m)
+        p[_P_MARGIN] = robot.safety_margin_m
+        p[_P_MSPEED] = robot.margin_speed_mps
+        p[_P_CAP] = window.clearance_cap_m
+        p[_P_LONGEST] = model.longest_stop() if self.supported else 0.0
+        self._p = p
+        self._steps = int(window.steps)
+        dt = window.dt_s
+        self._times = dt * np.arange(1, self._steps + 1, dtype=float)
+        n_e = self._steps + int(math.ceil(p[_P_LONGEST] / dt - 1e-9)) + 1
+        # Every continuation (braking or evasive) is at most n_e steps long.
+        self._times_all = dt * np.arange(1, max(n_e, self._steps) + 1, dtype=float)
+        self._cap_v = int(window.max_samples_v)
+        self._cap_w = int(window.max_samples_w)
+        self._axis_v = np.empty(self._cap_v)
+        self._axis_w = np.empty(self._cap_w)
+        self._out = np.zeros(7, dtype=np.int64)
+        self._kinds = np.asarray([t.kind for t in terms], dtype=np.int64)
+        width = max([len(t.params) for t in terms] + [1])
+        self._params = np.zeros((len(terms), width))
+        for i, t in enumerate(terms):
+            self._params[i, :len(t.params)] = t.params
+        self._needs_move_bearing = any(t.kind == KIND_PASSABLE_HEADING for t in terms)
+        self._needs_target_bearing = any(t.kind in (KIND_HEADING, KIND_PASSABLE_HEADING)
+                                         for t in terms)
+        self._empty2 = np.zeros((0, 2))
+        self._empty3 = np.zeros((0, 1, 2))
+        self._empty1 = np.zeros(0)
+        self._emptyb = np.zeros(0, dtype=bool)
+        self._grow(max(64, min(self._cap_v * self._cap_w, 4096)) + 1)
+
+    def _grow(self, columns: int) -> None:
+        self._ws = np.zeros((_ROWS, columns))
+        self._ok = np.zeros(columns, dtype=bool)
+        nt = len(self.terms)
+        self._raw = np.zeros((nt, columns))
+        self._norm = np.zeros((nt, columns))
+        self._total = np.zeros(columns)
+        self._bt = np.zeros(columns)
+        self._bm = np.zeros(columns)
+
+    def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
+            info: Mapping[str, float], names: tuple[str, ...]) -> Decision | None:
+        """The cycle's decision, or None where the generic path must decide (fallback)."""
+        if not self.supported:
+            return None
+        field = obs.known_grid.distance
+        ob = obs.obstacles
+        k = len(ob)
+        if k:
+            obs_xy = prediction(ob, self._times_all if self.predict else self._times,
+                                predict=self.predict)
+            if obs_xy.shape[0] != k:
+                return None  # tracks that are not one per obstacle: the generic path
+            size = ob.size.astype(np.float64)
+            square = ob.is_square
+            pos = np.ascontiguousarray(ob.position, dtype=np.float64)
+        else:
+            obs_xy, size, square, pos = self._empty3, self._empty1, self._emptyb, self._empty2
+        pose = obs.pose
+        x0, y0, th0 = float(pose[0]), float(pose[1]), float(pose[2])
+        vc, wc = float(obs.velocity[0]), float(obs.velocity[1])
+        out = self._out
+        values = field.values
+        ox, oy = field.origin_xy_m
+        res = field.resolution_m
+        while True:
+            _window_phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
+                          values, ox, oy, res, obs_xy, size, square, pos, size, square,
+                          self._kind, self._inradius, self._outline, self._interior,
+                          self._vertices, self._axis_v, self._axis_w, self._ws, self._ok, out)
+            if out[_R_B] >= 0:
+                break
+            self._grow(int(-out[_R_B]))
+        b = int(out[_R_B])
+        ws = self._ws
+        if out[_R_NONE]:
+            rejected = {"collision": b} if b else {}
+        else:
+            rejected = {key: int(val) for key, val in (("collision", out[_R_NCONTACT]),
+                                                       ("margin", out[_R_NMARGIN])) if val}
+        if out[_R_NADM] == 0:
+            if not out[_R_BRAKE_OK]:
+                return None  # the fallback compares exact continuations: generic path
+            brake = (float(ws[_V, b]), float(ws[_W, b]))
+            return Decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
+                            rejected, -1, info, weight_names=names)
+        tx, ty = float(target[0]), float(target[1])
+        bt, bm = self._bt, self._bm
+        if self._needs_target_bearing:
+            bt = np.arctan2(ty - ws[_EY, :b], tx - ws[_EX, :b])
+        if self._needs_move_bearing:
+            bm = np.arctan2(ws[_EY, :b] - y0, ws[_EX, :b] - x0)
+        data, data_at = self._data(obs)
+        wts = np.asarray(weights, dtype=np.float64)
+        vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
+        best = _score_phase(b, self._kinds, self._params, wts, data, data_at, ws, bt, bm,
+                            self._ok, x0, y0, th0, tx, ty, self.window.dt_s, self._steps, pos,
+                            vel, size, self._raw, self._norm, self._total)
+        if best < 0:  # pragma: no cover - phase 1 found an admissible sample
+            return None
+        breakdown = tuple(TermScore(name, float(self._raw[t, best]), float(self._norm[t, best]),
+                                    float(weights[t])) for t, name in enumerate(names))
+        return Decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK, target,
+                        weights, breakdown, b, int(out[_R_NADM]), rejected, best,
+                        info, weight_names=names)
+
+    def _data(self, obs: Observation) -> tuple[FloatArray, NDArray[np.int64]]:
+        parts = [t.data(obs) if t.data is not None else self._empty1 for t in self.terms]
+        at = np.zeros(len(parts) + 1, dtype=np.int64)
+        at[1:] = np.cumsum([len(x) for x in parts])
+        data = np.concatenate(parts) if len(parts) > 1 else np.asarray(parts[0], dtype=float)
+        return np.ascontiguousarray(data, dtype=np.float64), at

@@ -1,0 +1,255 @@
+"""The fused cycle (fuzzydwa.planning.fused) decides exactly as the named parts do.
+
+Every planner preset is run twice on the same random windows, once fused and once through the
+parts (``fuse = False``), and every field of every decision must be equal: static and moving
+obstacles, disc and polygon footprints, obstacles predicted or held, windows where braking
+meets a moving obstacle (evasive continuations), where nothing is admissible (the fallback),
+and robots with and without a safety margin. The shortcuts the fused cycle takes are checked
+on their own: the continuation bounds bracket the exact kernel's values, NumPy's pairwise sum
+and window sampling are reproduced bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+
+import numpy as np
+import pytest
+
+import fuzzydwa.planning.fused as fused
+import fuzzydwa.planning.window as window_mod
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.planning.base import Decision, Observation, Problem
+from fuzzydwa.planning.critics import CriticBase, HeadingCritic
+from fuzzydwa.planning.factory import make_planner
+from fuzzydwa.planning.local import SampledLocalPlanner, sampled_planner
+from fuzzydwa.planning.parts import CRITICS, Cycle
+from fuzzydwa.robot import _braking_disc_kernel
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.obstacles import Disc, Rect, rasterise
+from fuzzydwa.world.world import ObstacleState
+
+ROBOTS = {
+    "paper": RobotConfig(),
+    "agile": RobotConfig(w_max_radps=math.radians(60), a_v_mps2=2.0,
+                         a_w_radps2=math.radians(150)),
+    "rectangle": RobotConfig(footprint=((-0.25, -0.2), (0.3, -0.2), (0.3, 0.2), (-0.25, 0.2))),
+    "reversing, no margin": RobotConfig(safety_margin_m=0.0, v_min_mps=-0.3),
+}
+
+
+def _world(rng: np.random.Generator, n: int = 120, res: float = 0.1) -> OccupancyGrid:
+    occ = np.zeros((n, n), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    base = OccupancyGrid(occ, res)
+    side = n * res
+    shapes: list[Rect | Disc] = []
+    for _ in range(int(rng.integers(4, 14))):
+        x, y = rng.uniform(1, side - 1, 2)
+        w, h = rng.uniform(0.2, 2.0, 2)
+        shapes.append(Rect(x, y, x + w, y + h))
+    for _ in range(int(rng.integers(0, 8))):
+        x, y = rng.uniform(1, side - 1, 2)
+        shapes.append(Disc(x, y, rng.uniform(0.1, 0.6)))
+    return base.with_occupied(occ | rasterise(base, shapes))
+
+
+def _state(rng: np.random.Generator, grid: OccupancyGrid, robot: RobotConfig, k: int):
+    side = grid.width_m
+    while True:  # from well clear to touching (some starts overlap the map)
+        x, y = rng.uniform(0.5, side - 0.5, 2)
+        if float(grid.distance.lookup(np.array([x, y]))) > robot.radius_m * rng.uniform(0.3, 1.6):
+            break
+    vel = (float(rng.uniform(robot.v_min_mps, robot.v_max_mps)),
+           float(rng.uniform(-robot.w_max_radps, robot.w_max_radps)))
+    ang = rng.uniform(-math.pi, math.pi, k)
+    dist = rng.uniform(0.3, 4.0, k)
+    pos = np.column_stack([x + dist * np.cos(ang), y + dist * np.sin(ang)])
+    # moving obstacles, most of them heading for the robot
+    aim = np.column_stack([x - pos[:, 0], y - pos[:, 1]]) / dist[:, None]
+    vel_obs = aim * rng.uniform(0.0, 1.2, (k, 1)) + rng.uniform(-0.4, 0.4, (k, 2))
+    obstacles = ObstacleState(position=pos, velocity=vel_obs, size=rng.uniform(0.1, 0.5, k),
+                              is_square=rng.random(k) < 0.5, index=np.arange(k))
+    goal = (float(rng.uniform(1, side - 1)), float(rng.uniform(1, side - 1)))
+    return (float(x), float(y), float(rng.uniform(-7, 7))), vel, obstacles, goal
+
+
+def _fields(d: Decision) -> tuple[object, ...]:
+    return (d.command, d.status, d.target_xy, d.weights, d.terms, d.n_samples, d.n_admissible,
+            dict(d.rejected), d.best_index, dict(d.info), d.mode, d.reverse_mps,
+            d.weight_names)
+
+
+class _Count:
+    """Counts the generic path's evasive continuations and the fused path's hand-backs."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.evasions = 0
+        self.handed_back = 0
+        self.exact_reruns = 0
+        evasion, run, phase = window_mod.evasion_check, fused.FusedCycle.run, \
+            fused._window_phase
+
+        def count_evasion(*a, **k):
+            self.evasions += 1
+            return evasion(*a, **k)
+
+        def count_run(cycle, *a, **k):
+            d = run(cycle, *a, **k)
+            self.handed_back += d is None
+            return d
+
+        def count_phase(*a):
+            phase(*a)
+            self.exact_reruns += int(a[-1][fused._R_NEXACT])
+
+        monkeypatch.setattr(window_mod, "evasion_check", count_evasion)
+        monkeypatch.setattr(fused.FusedCycle, "run", count_run)
+        monkeypatch.setattr(fused, "_window_phase", count_phase)
+
+
+def _compare(planner_name: str, robot: RobotConfig, params: dict, seed: int, worlds: int = 2,
+             states: int = 10) -> int:
+    rng = np.random.default_rng(seed)
+    win = WindowConfig()
+    checked = 0
+    for _ in range(worlds):
+        grid = _world(rng)
+        a = make_planner(planner_name, robot, win, dict(params, recovery={"enabled": False}))
+        b = make_planner(planner_name, robot, win, dict(params, recovery={"enabled": False}))
+        assert isinstance(b, SampledLocalPlanner)
+        b.fuse = False
+        for _ in range(states):
+            pose, vel, obstacles, goal = _state(rng, grid, robot, int(rng.integers(0, 6)))
+            try:
+                a.reset(Problem(pose, goal, grid, robot, win))
+            except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
+                continue
+            b.reset(Problem(pose, goal, grid, robot, win))
+            for c in range(3):  # the fuzzy weights' first cycle, then the controller's
+                obs = Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal)
+                da, db = a.plan(obs), b.plan(obs)
+                assert _fields(da) == _fields(db), (planner_name, pose, vel, c)
+                checked += 1
+                vel = db.command
+    return checked
+
+
+@pytest.mark.parametrize("robot", sorted(ROBOTS))
+@pytest.mark.parametrize("planner,params", [
+    ("dwa", {}), ("dwa", {"predict_obstacles": True}), ("astar-dwa", {}),
+    ("fuzzy-dwa", {}), ("fuzzy-dwa", {"predict_obstacles": False})])
+def test_fused_cycle_decides_as_the_parts_do(robot, planner, params, monkeypatch) -> None:
+    count = _Count(monkeypatch)
+    seed = zlib.crc32(f"{robot}/{planner}/{sorted(params)}".encode()) % 1000
+    assert _compare(planner, ROBOTS[robot], params, seed) > 20
+    # the comparison met evasive continuations
+    assert count.evasions > 0
+
+
+def test_the_cases_the_shortcuts_cannot_decide_were_met(monkeypatch) -> None:
+    """Exact re-runs of continuations (within the margin) and hand-backs (the fallback)."""
+    count = _Count(monkeypatch)
+    for seed in range(3):
+        _compare("fuzzy-dwa", ROBOTS["paper"], {}, 100 + seed, worlds=2, states=12)
+        _compare("dwa", ROBOTS["reversing, no margin"], {}, 200 + seed, worlds=2, states=12)
+    assert count.exact_reruns > 0
+    assert count.handed_back > 0
+
+
+def test_continuation_bounds_bracket_the_exact_kernel() -> None:
+    rng = np.random.default_rng(7)
+    grid = _world(rng)
+    field = grid.distance
+    robot = RobotConfig()
+    dt, a_v, a_w = 0.1, robot.a_v_mps2, robot.a_w_radps2
+    k = 4
+    idx = np.arange(k, dtype=np.int64)
+    for trial in range(40):
+        x, y = rng.uniform(1.0, grid.width_m - 1.0, 2)
+        th0 = float(rng.uniform(-20, 20))
+        cmds = np.column_stack([rng.uniform(0, 1.0, 30), rng.uniform(-0.4, 0.4, 30)])
+        n = int(rng.integers(20, 60))
+        pos = np.column_stack([x + rng.uniform(-3, 3, k), y + rng.uniform(-3, 3, k)])
+        times = dt * np.arange(1, n + 1)
+        obs_xy = (pos[:, None, :] + rng.uniform(-1, 1, (k, 1, 2)) * times[None, :, None]
+                  if trial % 2 else pos[:, None, :])
+        obs_xy = np.ascontiguousarray(obs_xy)
+        size = rng.uniform(0.1, 0.4, k)
+        square = rng.random(k) < 0.5
+        eps = fused._continuation_error(x, y, th0, 1.0, robot.w_max_radps, dt, n)
+        ms, md, _ = _braking_disc_kernel(x, y, th0, cmds, dt, n, a_v, a_w, field.values,
+                                         field.origin_xy_m[0], field.origin_xy_m[1],
+                                         field.resolution_m, obs_xy, size, square, 0.0, 0.0,
+                                         -1.0, -1.0)
+        for i in range(len(cmds)):
+            lo_s, hi_s, lo_d, hi_d = fused._continuation_bounds(
+                x, y, th0, cmds[i, 0], cmds[i, 1], dt, n, a_v, a_w, field.values,
+                field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m, obs_xy, size,
+                square, idx, k, eps, 2 * eps + 1e-12)
+            assert lo_s <= ms[i] <= hi_s
+            assert lo_d <= md[i] <= hi_d
+            assert hi_s - lo_s < 1e-9 or not math.isfinite(hi_s - lo_s)
+
+
+def test_pairwise_sum_and_window_axes_are_numpys() -> None:
+    rng = np.random.default_rng(3)
+    for n in [1, 2, 7, 8, 9, 15, 16, 17, 127, 128, 129, 255, 256, 257, 1000, 5003]:
+        a = rng.normal(size=n) * 10.0 ** rng.uniform(-3, 3, n)
+        assert 0.0 + fused._pairwise(a, 0, n) == np.sum(a)
+    out = np.empty(101)
+    for _ in range(300):
+        lo = float(rng.uniform(-1, 1))
+        hi = lo + float(rng.choice([0.0, 1e-3, 0.02, 0.3, 2.0]))
+        res = float(rng.choice([0.01, 0.013, math.radians(1.0), 0.5]))
+        cap = int(rng.integers(1, 102))
+        m = fused._axis(lo, hi, res, cap, out)
+        want = window_mod._axis_samples(lo, hi, res, cap)
+        assert np.array_equal(out[:m], want)
+
+
+# -- what fuses and what does not ---------------------------------------------------------
+
+class _Quiet(CriticBase):
+    """A user's critic without a kernel."""
+
+    default_name = "quiet"
+
+    def score(self, cycle: Cycle) -> np.ndarray:
+        return np.asarray(cycle.batch.commands[:, 0] * 0.0 + 1.0)
+
+
+class _Flipped(HeadingCritic):
+    """A user's variant of a built-in critic: its score overrides the kernel's."""
+
+    def score(self, cycle: Cycle) -> np.ndarray:
+        return 180.0 - super().score(cycle)
+
+
+def test_critics_without_a_kernel_run_the_parts() -> None:
+    robot, win = RobotConfig(), WindowConfig()
+    base = sampled_planner(robot=robot, window=win)
+    assert fused.fused_terms(base.critics) is not None
+    assert base._fused_cycle() is not None
+    CRITICS.add("test-quiet", _Quiet)
+    try:
+        mixed = sampled_planner(robot=robot, window=win,
+                                critics=["heading", "clearance", "test-quiet"],
+                                weights=[0.5, 0.3, 0.2])
+    finally:
+        CRITICS.remove("test-quiet")
+    assert fused.fused_terms(mixed.critics) is None and mixed._fused_cycle() is None
+    flipped = SampledLocalPlanner(name="f", robot=robot, window=win,
+                                  critics=[_Flipped(robot=robot, window=win),
+                                           *base.critics[1:]],
+                                  weighting=base.weighting, targeting=base.targeting)
+    assert flipped._fused_cycle() is None
+    # both still plan
+    grid = _world(np.random.default_rng(1))
+    pose, goal = (2.0, 2.0, 0.3), (9.0, 9.0)
+    for planner in (mixed, flipped):
+        planner.reset(Problem(pose, goal, grid, robot, win))
+        d = planner.plan(Observation(0.0, pose, (0.3, 0.0), grid, 0, ObstacleState.empty(),
+                                     goal))
+        assert d.n_samples > 0
