@@ -183,14 +183,29 @@ def test_continuation_bounds_bracket_the_exact_kernel() -> None:
                                          field.origin_xy_m[0], field.origin_xy_m[1],
                                          field.resolution_m, obs_xy, size, square, 0.0, 0.0,
                                          -1.0, -1.0)
+        track_step = np.zeros(k)
+        if obs_xy.shape[1] > 1:
+            track_step = np.hypot(*np.diff(obs_xy, axis=1).transpose(2, 0, 1)).max(axis=1) \
+                * (1 + 1e-9)
+        scratch = np.empty((2, k))
+        clamp = 1.3
+        lip = math.sqrt(2) * field.clamped_step(clamp) / field.resolution_m * (1 + 1e-9)
+        cut_s, cut_d = 0.4, 0.5
         for i in range(len(cmds)):
+            args = (x, y, th0, cmds[i, 0], cmds[i, 1], dt, n, a_v, a_w, field.values,
+                    field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m, obs_xy,
+                    size, square, idx, k, track_step, eps, 2 * eps + 1e-12)
+            # every step looked up: the bounds bracket the exact values
             lo_s, hi_s, lo_d, hi_d = fused._continuation_bounds(
-                x, y, th0, cmds[i, 0], cmds[i, 1], dt, n, a_v, a_w, field.values,
-                field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m, obs_xy, size,
-                square, idx, k, eps, 2 * eps + 1e-12)
+                *args, math.inf, clamp, cut_s, math.inf, scratch[0], scratch[1])
             assert lo_s <= ms[i] <= hi_s
             assert lo_d <= md[i] <= hi_d
             assert hi_s - lo_s < 1e-9 or not math.isfinite(hi_s - lo_s)
+            # steps certainly above the cuts skipped: the bounds bracket them below the cuts
+            lo_s, hi_s, lo_d, hi_d = fused._continuation_bounds(
+                *args, lip, clamp, cut_s, cut_d, scratch[0], scratch[1])
+            assert min(lo_s, cut_s) <= ms[i] <= hi_s
+            assert min(lo_d, cut_d) <= md[i] <= hi_d
 
 
 def test_pairwise_sum_and_window_axes_are_numpys() -> None:

@@ -154,10 +154,12 @@ def _axis(lo: float, hi: float, res: float, cap: int, out: FloatArray) -> int:
 
 @numba.njit(cache=True, inline="always")
 def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_res: float,
-                     x: float, y: float, eps: float) -> tuple[float, float]:
-    """``(value, bound)``: the field near ``(x, y)``, and how far from it it may be.
+                     x: float, y: float, eps: float, clamp: float
+                     ) -> tuple[float, float, float]:
+    """``(value, bound, clamped)``: the field near ``(x, y)``, and how far from it it may be.
 
-    The bound covers :func:`bilinear_at` at any point within ``eps`` of ``(x, y)`` per
+    ``clamped`` is the interpolant of the values clamped at ``clamp`` there (within the same
+    bound). The bound covers :func:`bilinear_at` at any point within ``eps`` of ``(x, y)`` per
     coordinate; it is inf where such a point may lie in another cell or off the grid (where
     the interpolant's slope changes or it jumps to ``-res``). Computed with
     ``inv_res = 1 / res`` (a product, not a quotient: the bound covers that too).
@@ -171,8 +173,8 @@ def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_r
             and gy <= h - 0.5 - eg_y):
         if not (gx >= -0.5 - eg_x and gy >= -0.5 - eg_y and gx <= w - 0.5 + eg_x
                 and gy <= h - 0.5 + eg_y):
-            return -res, 0.0  # off the grid, and so is every point that near
-        return -res, np.inf
+            return -res, 0.0, -np.inf  # off the grid, and so is every point that near
+        return -res, np.inf, -np.inf
     gx = min(max(gx, 0.0), w - 1.0)
     gy = min(max(gy, 0.0), h - 1.0)
     x0 = min(int(gx), max(w - 2, 0))
@@ -184,16 +186,51 @@ def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_r
     # Another cell is within reach: the interpolant's slope changes there.
     if (fx < eg_x and x0 > 0) or (fx > 1.0 - eg_x and x1 < w - 1) \
             or (fy < eg_y and y0 > 0) or (fy > 1.0 - eg_y and y1 < h - 1):
-        return 0.0, np.inf
+        return 0.0, np.inf, -np.inf
     v00 = values[y0, x0]
     v10 = values[y0, x1]
     v01 = values[y1, x0]
     v11 = values[y1, x1]
     val = (v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy
+    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
+           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
     dx = max(abs(v10 - v00), abs(v11 - v01))
     dy = max(abs(v01 - v00), abs(v11 - v10))
     big = max(max(abs(v00), abs(v10)), max(abs(v01), abs(v11)))
-    return val, dx * eg_x + dy * eg_y + 32.0 * _U * (big + 1.0)
+    return val, dx * eg_x + dy * eg_y + 32.0 * _U * (big + 1.0), low
+
+
+@numba.njit(cache=True, inline="always")
+def _bilinear_low(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
+                  clamp: float) -> tuple[float, float, float]:
+    """``(value, clamped, big)``: :func:`bilinear_at` exactly, and more at the same point.
+
+    ``value`` is computed with :func:`bilinear_at`'s arithmetic (written out); ``clamped`` is
+    the interpolant of the values clamped at ``clamp`` (-inf off the grid); ``big`` the
+    largest corner value's magnitude (for rounding bounds).
+    """
+    h, w = values.shape
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res, -np.inf, 0.0
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    v00 = values[y0, x0]
+    v10 = values[y0, x1]
+    v01 = values[y1, x0]
+    v11 = values[y1, x1]
+    val = float((v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy)
+    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
+           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
+    big = max(max(abs(v00), abs(v10)), max(abs(v01), abs(v11)))
+    return val, low, big
 
 
 @numba.njit(cache=True)
@@ -201,7 +238,9 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
                          n: int, a_v: float, a_w: float, field: FloatArray, ox: float,
                          oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                          obs_square: NDArray[np.bool_], idx: NDArray[np.int64], m: int,
-                         eps: float, eps_d: float) -> tuple[float, float, float, float]:
+                         track_step: FloatArray, eps: float, eps_d: float, lip: float,
+                         clamp: float, cut_s: float, cut_d: float, budget_d: FloatArray,
+                         used_d: FloatArray) -> tuple[float, float, float, float]:
     """Bounds ``(lo_s, hi_s, lo_d, hi_d)`` along the braking continuation of ``(v0, w0)``.
 
     On the smallest field value and nearest-surface distance as
@@ -209,11 +248,24 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     are subtracted): the same steps, with the heading's cosine and sine advanced by rotation.
     ``eps`` bounds the resulting position error per coordinate. Only the ``m`` tracks of
     ``idx`` are looked at (the others are out of reach, see :func:`_window_phase`).
+
+    Steps whose values are certainly at least ``cut_s`` (field) or ``cut_d`` (a track) are
+    not looked up: after each lookup, the field (Lipschitz constant ``lip`` per metre for its
+    values clamped at ``clamp``, see :meth:`~fuzzydwa.world.grid.DistanceField.clamped_step`)
+    and each track's distance (1 per metre of the robot's path, plus the track's own
+    ``track_step`` per step) cannot fall below the cut within the distance left. Such steps
+    change no bound that can decide a test at or below the cuts.
     """
     tk = obs_xy.shape[1]
+    h, w = field.shape
+    xmin = ox
+    xmax = ox + w * res
+    ymin = oy
+    ymax = oy + h * res
     t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
     inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
     inv_res = 1.0 / res
+    inv_lip = (1.0 / lip) * (1.0 - 1e-12)
     x = x0
     y = y0
     c = math.cos(th0)
@@ -230,6 +282,11 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     hi_s = np.inf
     lo_d = np.inf
     hi_d = np.inf
+    budget = -1.0
+    since = 0.0
+    for r in range(m):
+        budget_d[r] = -1.0
+        used_d[r] = 0.0
     for j in range(n):
         # the exact kernel's steps (its branches taken alike), s as a product
         if j == 0:
@@ -238,17 +295,25 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
             s = 1.0 - j * dt * inv_t
         else:
             s = 0.0
+        step = 0.0
         if s > 0.0:
             v = v0 * s
             x += v * c * dt
             y += v * sn * dt
             c, sn = c * cd - sn * sd, sn * cd + c * sd
             cd, sd = cd * cb + sd * sb, sd * cb - cd * sb
-            val, err = _bilinear_bounds(field, ox, oy, res, inv_res, x, y, eps)
-            if val - err < lo_s:
-                lo_s = val - err
-            if val + err < hi_s:
-                hi_s = val + err
+            step = abs(v) * dt * (1.0 + 1e-9)
+            since += step
+            if since > budget:
+                val, err, low = _bilinear_bounds(field, ox, oy, res, inv_res, x, y, eps, clamp)
+                if val - err < lo_s:
+                    lo_s = val - err
+                if val + err < hi_s:
+                    hi_s = val + err
+                since = 0.0
+                edge = min(min(x - xmin, xmax - x), min(y - ymin, ymax - y))
+                budget = min((low - err - cut_s) * inv_lip, edge) - 4.0 * eps \
+                    - 1e-9 * (1.0 + abs(x) + abs(y))
         elif m == 0 or tk == 1:
             break
         if m > 0:
@@ -256,8 +321,13 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
             dd = np.inf
             for r in range(m):
                 q = idx[r]
+                used_d[r] += step + track_step[q]
+                if used_d[r] <= budget_d[r]:
+                    continue
                 e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
                                      obs_square[q])
+                used_d[r] = 0.0
+                budget_d[r] = e - eps_d - cut_d - 1e-9 * (1.0 + abs(e))
                 if e < dd:
                     dd = e
             if dd - eps_d < lo_d:
@@ -274,8 +344,9 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
                   obs_square: NDArray[np.bool_], now_xy: FloatArray, now_size: FloatArray,
                   now_square: NDArray[np.bool_], kind: int, inradius: float,
                   outline: FloatArray, interior: FloatArray, vertices: FloatArray,
-                  axis_v: FloatArray, axis_w: FloatArray, ws: FloatArray,
-                  ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
+                  axis_v: FloatArray, axis_w: FloatArray, lip: float, clamp: float,
+                  lip_r: float, clamp_r: float, ws: FloatArray, ok: NDArray[np.bool_],
+                  out: NDArray[np.int64]) -> None:
     """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
 
     Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
@@ -347,7 +418,25 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         gap[q] = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - extent - radius - dyn - 1e-6
     idx = np.empty(k, dtype=np.int64)
     rdm = radius + dyn
+    # how far each track moves in one step (0 held)
+    track_step = np.zeros(k)
+    for q in range(k):
+        for j in range(min(tk, n + 1) - 1):
+            track_step[q] = max(track_step[q], math.sqrt(
+                (obs_xy[q, j + 1, 0] - obs_xy[q, j, 0]) ** 2
+                + (obs_xy[q, j + 1, 1] - obs_xy[q, j, 1]) ** 2) * (1.0 + 1e-9))
+    budget_d = np.empty(k)
+    used_d = np.empty(k)
+    # rounding of a surface distance anywhere a rollout or continuation reaches
+    slack_d = 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + _largest(obs_xy)
+                           + _largest_size(obs_size) + 1.0)
     # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
+    fh, fw = field.shape
+    xmin = ox
+    xmax = ox + fw * res
+    ymin = oy
+    ymax = oy + fh * res
+    inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
     c0 = math.cos(th0)
     s0 = math.sin(th0)
     for i in range(b):
@@ -367,22 +456,50 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         sn = s0
         ms = np.inf
         md = np.inf
+        # Lookups that cannot lower the clipped minimum are skipped (as in
+        # _continuation_bounds): the map by its certificate, each track by distance.
+        step = abs(v) * dt * (1.0 + 1e-9)
+        since = 0.0
+        budget = -1.0
+        # can the rollout come near the grid's edge (where the field jumps)?
+        near_edge = not (min(min(x0 - xmin, xmax - x0), min(y0 - ymin, ymax - y0))
+                         > 2.0 * reach + 1e-6 * (1.0 + abs(x0) + abs(y0)))
+        for r in range(m):
+            budget_d[r] = -1.0
+            used_d[r] = 0.0
         for j in range(steps):
             x += v * c * dt
             y += v * sn * dt
             c, sn = c * cw - sn * sw, sn * cw + c * sw
             jj = j if tk > 1 else 0
             if kind == 0:
-                d = bilinear_at(field, ox, oy, res, x, y)
-                d -= radius
-                if d < ms:
-                    ms = d
+                since += step
+                if since > budget:
+                    d, low, big = _bilinear_low(field, ox, oy, res, x, y, clamp_r)
+                    d -= radius
+                    if d < ms:
+                        ms = d
+                    since = 0.0
+                    cut = min(ms, cap) + radius
+                    cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                    budget = (low - 16.0 * _U * (big + clamp_r + 1.0) - cut) * inv_lip_r
+                    if near_edge:
+                        budget = min(budget, min(min(x - xmin, xmax - x),
+                                                 min(y - ymin, ymax - y))
+                                     - 1e-9 * (1.0 + abs(x) + abs(y)))
                 if m > 0:
                     dd = np.inf  # nearest_surface over the tracks in reach
+                    cut = min(md, cap) + rdm
+                    cut += 8.0 * _U * (abs(cut) + rdm + 1.0)
                     for r in range(m):
                         q = idx[r]
+                        used_d[r] += step + track_step[q]
+                        if used_d[r] <= budget_d[r]:
+                            continue
                         e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
                                              obs_size[q], obs_square[q])
+                        used_d[r] = 0.0
+                        budget_d[r] = e - cut - slack_d
                         if e < dd:
                             dd = e
                     dd -= rdm
@@ -465,7 +582,8 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
                     m += 1
             lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
                 x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
-                obs_square, idx, m, eps, eps_d)
+                obs_square, idx, m, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
+                rdm + hi_cut_d, budget_d, used_d)
             lo_s -= radius
             hi_s -= radius
             lo_d -= radius + dyn
@@ -616,6 +734,14 @@ def _largest(obs_xy: FloatArray) -> float:
     for q in range(obs_xy.shape[0]):
         for j in range(obs_xy.shape[1]):
             m = max(m, abs(obs_xy[q, j, 0]) + abs(obs_xy[q, j, 1]))
+    return m
+
+
+@numba.njit(cache=True)
+def _largest_size(size: FloatArray) -> float:
+    m = 0.0
+    for q in range(size.shape[0]):
+        m = max(m, abs(size[q]))
     return m
 
 
@@ -841,6 +967,11 @@ class FusedCycle:
         p[_P_CAP] = window.clearance_cap_m
         p[_P_LONGEST] = model.longest_stop() if self.supported else 0.0
         self._p = p
+        # Clamp of the map's certificate: a metre above the margin the continuations are
+        # checked against (well below where locally updated fields may jump).
+        self._clamp = float(robot.radius_m) + robot.safety_margin_m + 1.0
+        # and of the rollouts' (their clearance matters up to the cap)
+        self._clamp_r = float(robot.radius_m) + window.clearance_cap_m + 0.5
         self._steps = int(window.steps)
         dt = window.dt_s
         self._times = dt * np.arange(1, self._steps + 1, dtype=float)
@@ -899,13 +1030,20 @@ class FusedCycle:
         vc, wc = float(obs.velocity[0]), float(obs.velocity[1])
         out = self._out
         values = field.values
+        # the continuation bounds' Lipschitz certificate of the map (see _continuation_bounds)
+        # (a flat field has none: any positive constant bounds its slope)
+        lip = max(math.sqrt(2.0) * field.clamped_step(self._clamp) / field.resolution_m
+                  * (1.0 + 1e-9), 1e-300)
+        lip_r = max(math.sqrt(2.0) * field.clamped_step(self._clamp_r) / field.resolution_m
+                    * (1.0 + 1e-9), 1e-300)
         ox, oy = field.origin_xy_m
         res = field.resolution_m
         while True:
             _window_phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
                           values, ox, oy, res, obs_xy, size, square, pos, size, square,
                           self._kind, self._inradius, self._outline, self._interior,
-                          self._vertices, self._axis_v, self._axis_w, self._ws, self._ok, out)
+                          self._vertices, self._axis_v, self._axis_w, lip, self._clamp,
+                          lip_r, self._clamp_r, self._ws, self._ok, out)
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))

@@ -113,6 +113,8 @@ class OccupancyGrid:
     origin_xy_m: tuple[float, float] = (0.0, 0.0)
     source: str = "<array>"
     _dist: DistanceField | None = field(default=None, init=False, repr=False, compare=False)
+    _inflated: dict[float, OccupancyGrid] = field(default_factory=dict, init=False, repr=False,
+                                                  compare=False)
 
     def __post_init__(self) -> None:
         occ = np.asarray(self.occupied, dtype=bool)
@@ -218,8 +220,15 @@ class OccupancyGrid:
         """
         if radius_m <= 0:
             return self
+        hit = self._inflated.get(radius_m)  # grids are immutable: one per radius
+        if hit is not None:
+            return hit
         d = self.distance.cell_centre_distance_m
-        return self.with_occupied(d < radius_m, source=f"{self.source} (inflated {radius_m:g} m)")
+        out = self.with_occupied(d < radius_m, source=f"{self.source} (inflated {radius_m:g} m)")
+        if len(self._inflated) >= 8:
+            self._inflated.pop(next(iter(self._inflated)))
+        self._inflated[radius_m] = out
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,6 +249,24 @@ class DistanceField:
     values: FloatArray
     resolution_m: float
     origin_xy_m: tuple[float, float]
+    _steps: dict[float, float] = field(default_factory=dict, init=False, repr=False,
+                                       compare=False)
+
+    def clamped_step(self, cap: float) -> float:
+        """The largest change of ``min(value, cap)`` between two side-by-side cells (m).
+
+        A Lipschitz certificate for the planners' kernels: the interpolant of the clamped
+        values changes by at most ``sqrt(2) * step / resolution`` per metre, and it never
+        exceeds the field itself, so ``field(q) >= clamped(p) - that * |q - p|`` inside the grid.
+        An exact distance transform gives ``resolution`` (or less); a field updated locally
+        (:meth:`with_obstacles`) keeps that below its exact range. Computed once per cap.
+        """
+        hit = self._steps.get(cap)
+        if hit is None:
+            hit = self._steps[cap] = float(_clamped_step(self.values, float(cap), 0,
+                                                         self.values.shape[0], 0,
+                                                         self.values.shape[1]))
+        return hit
 
     @classmethod
     def from_grid(cls, grid: OccupancyGrid) -> DistanceField:
@@ -290,7 +317,13 @@ class DistanceField:
         values = self.values.copy()
         values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
         values.setflags(write=False)
-        return DistanceField(values, res, self.origin_xy_m)
+        out = DistanceField(values, res, self.origin_xy_m)
+        # Certificates carry over: only pairs touching the window changed.
+        for cap, step in self._steps.items():
+            out._steps[cap] = max(step, float(_clamped_step(values, cap, max(y0 - 1, 0),
+                                                            min(y1 + 1, h), max(x0 - 1, 0),
+                                                            min(x1 + 1, w))))
+        return out
 
     @property
     def cell_centre_distance_m(self) -> FloatArray:
@@ -301,6 +334,11 @@ class DistanceField:
         """Bilinearly interpolated clearance at world points ``(..., 2)``; shape ``(...)``."""
         p = np.asarray(xy, dtype=float)
         return bilinear(self.values, self.origin_xy_m, self.resolution_m, p[..., 0], p[..., 1])
+
+    def at(self, x: float, y: float) -> float:
+        """:meth:`lookup` of the one point ``(x, y)`` (m)."""
+        return float(_bilinear_one(self.values, self.origin_xy_m[0], self.origin_xy_m[1],
+                                   self.resolution_m, float(x), float(y)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -326,6 +364,30 @@ def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, 
     fy = gy - y0
     return float((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
                  + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
+
+
+@numba.njit(cache=True)
+def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1: int) -> float:
+    # DistanceField.clamped_step over rows r0:r1, columns c0:c1 (pairs inside that block).
+    m = 0.0
+    for i in range(r0, r1):
+        for j in range(c0, c1):
+            a = min(values[i, j], cap)
+            if j + 1 < c1:
+                d = abs(a - min(values[i, j + 1], cap))
+                if not d <= m:
+                    m = d if d == d else np.inf
+            if i + 1 < r1:
+                d = abs(a - min(values[i + 1, j], cap))
+                if not d <= m:
+                    m = d if d == d else np.inf
+    return m
+
+
+@numba.njit(cache=True)
+def _bilinear_one(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
+                  ) -> float:
+    return bilinear_at(values, ox, oy, res, x, y)
 
 
 @numba.njit(cache=True)
