@@ -11,13 +11,14 @@ import logging
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.planning.astar import WorldPath, plan_path
 from fuzzydwa.planning.subgoals import PathTracker, key_subgoals
-from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.grid import OccupancyGrid, bilinear_at
 
 __all__ = ["RouteFollower", "FollowerConfig"]
 
@@ -252,11 +253,37 @@ class RouteFollower:
         """
         assert self._grid is not None
         field = self._grid.distance
-        res = field.resolution_m
-        lengths = np.hypot(*(targets - p).T)
-        n = max(int(math.ceil(float(lengths.max(initial=0.0)) / (0.5 * res))), 1) + 1
-        t = np.linspace(0.0, 1.0, n)
-        seg = p[None, None, :] + t[None, :, None] * (targets - p)[:, None, :]  # (k, n, 2)
-        d = field.lookup(seg)
-        need = np.minimum(np.minimum(d[:, 0], d[:, -1]), self.radius_m) - 1e-6
-        return np.asarray((d >= need[:, None]).all(axis=1))
+        out = np.empty(len(targets), dtype=bool)
+        _visible_kernel(field.values, field.origin_xy_m[0], field.origin_xy_m[1],
+                        field.resolution_m, float(p[0]), float(p[1]),
+                        np.ascontiguousarray(targets, dtype=np.float64), float(self.radius_m),
+                        out)
+        return out
+
+
+@numba.njit(cache=True)
+def _visible_kernel(values: FloatArray, ox: float, oy: float, res: float, px: float,
+                    py: float, targets: FloatArray, radius: float, out: NDArray[np.bool_]
+                    ) -> None:
+    # RouteFollower._visible: every segment sampled at the same n points (linspace over the
+    # longest), each point's clearance at least min(its ends', radius) - 1e-6.
+    k = targets.shape[0]
+    longest = 0.0
+    for i in range(k):
+        longest = max(longest, math.hypot(targets[i, 0] - px, targets[i, 1] - py))
+    n = max(int(math.ceil(longest / (0.5 * res))), 1) + 1
+    step = 1.0 / (n - 1)
+    for i in range(k):
+        dx = targets[i, 0] - px
+        dy = targets[i, 1] - py
+        d0 = bilinear_at(values, ox, oy, res, px + 0.0 * dx, py + 0.0 * dy)
+        d1 = bilinear_at(values, ox, oy, res, px + 1.0 * dx, py + 1.0 * dy)
+        need = min(min(d0, d1), radius) - 1e-6
+        ok = d0 >= need and d1 >= need
+        j = 1
+        while ok and j < n - 1:
+            t = j * step
+            if bilinear_at(values, ox, oy, res, px + t * dx, py + t * dy) < need:
+                ok = False
+            j += 1
+        out[i] = ok

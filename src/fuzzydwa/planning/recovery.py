@@ -298,28 +298,30 @@ class RecoveringPlanner:
         hist = self._history
         if not hist:
             return None
+        # Each test is two conditions; the distance moved (the costlier one) is worked out
+        # only when the other holds.
         if hist[0].t <= obs.time_s - c.stuck_time_s + 1e-9:
-            window, moved = self._window(obs.time_s, c.stuck_time_s)
-            before = min([self._best_goal] + [h.goal_dist for h in hist if h.t < window[0].t])
+            window = self._window(obs.time_s, c.stuck_time_s)
+            first_t = window[0].t
+            before = min([self._best_goal] + [h.goal_dist for h in hist if h.t < first_t])
             if not math.isfinite(before):
                 before = window[0].goal_dist
             closer = before - min(h.goal_dist for h in window)
-            if moved < c.progress_m and closer < c.progress_m:
+            if closer < c.progress_m and _moved(window) < c.progress_m:
                 return "no progress"
         if hist[0].t <= obs.time_s - c.oscillation_time_s + 1e-9:
-            window, moved = self._window(obs.time_s, c.oscillation_time_s)
+            window = self._window(obs.time_s, c.oscillation_time_s)
             w_min = 0.1 * self.problem.robot.w_max_radps
             signs = [math.copysign(1.0, h.w_cmd) for h in window if abs(h.w_cmd) > w_min]
             flips = sum(1 for a, b in zip(signs, signs[1:], strict=False) if a != b)
-            if flips >= c.oscillation_flips and moved < c.oscillation_distance_m:
+            if flips >= c.oscillation_flips and _moved(window) < c.oscillation_distance_m:
                 return "oscillation"
         return None
 
-    def _window(self, now: float, span_s: float) -> tuple[list[_Sample], float]:
-        """The history of the last ``span_s`` and how far the robot got from its start."""
-        window = [h for h in self._history if h.t >= now - span_s - 1e-9]
-        x0, y0 = window[0].x, window[0].y
-        return window, max(math.hypot(h.x - x0, h.y - y0) for h in window)
+    def _window(self, now: float, span_s: float) -> list[_Sample]:
+        """The history of the last ``span_s``."""
+        limit = now - span_s - 1e-9
+        return [h for h in self._history if h.t >= limit]
 
     # -- what the behaviours share ---------------------------------------------------------
     @property
@@ -347,6 +349,12 @@ class RecoveringPlanner:
         p = self.problem
         cmd = brake_command(obs.velocity, p.robot, p.window)
         return cmd if self.safe(obs, cmd) else decision.command
+
+
+def _moved(window: list[_Sample]) -> float:
+    """How far the robot got from where ``window`` began (m)."""
+    x0, y0 = window[0].x, window[0].y
+    return max(math.hypot(h.x - x0, h.y - y0) for h in window)
 
 
 class _Behaviour:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -31,8 +32,6 @@ BoolArray = NDArray[np.bool_]
 
 # Points closer than this (in cell units) to a cell boundary also test the cell on the other side.
 _EDGE_EPS = 1e-9
-# Work-array budget (elements) for batched geometry, to bound memory on long paths.
-_CHUNK_ELEMS = 1 << 20
 
 
 def _as_points(points: NDArray[np.floating] | list[tuple[float, float]], name: str) -> FloatArray:
@@ -72,59 +71,66 @@ def segments_collision_free(grid: OccupancyGrid, starts: NDArray[np.floating],
     if len(a2) == 0:
         return out
     o = np.asarray(grid.origin_xy_m)
-    ua = (a2 - o) / grid.resolution_m
-    ub = (b2 - o) / grid.resolution_m
-    finite = np.all(np.isfinite(ua), axis=1) & np.all(np.isfinite(ub), axis=1)
-    out[~finite] = False
-    idx = np.flatnonzero(finite)
-    if len(idx):
-        # Group segments of similar length (grid lines crossed) so the padded work arrays of a
-        # chunk stay small: about 16 values per crossing and segment.
-        span = np.abs(np.floor(ub[idx]) - np.floor(ua[idx])).sum(axis=1) + 2
-        order = np.argsort(span, kind="stable")
-        idx = idx[order]
-        span = span[order]
-        start = 0
-        while start < len(idx):
-            stop = start + 1
-            while stop < len(idx) and (stop + 1 - start) * 16 * span[stop] <= _CHUNK_ELEMS:
-                stop += 1
-            sel = idx[start:stop]
-            out[sel] = _free_chunk(grid.occupied, ua[sel], ub[sel])
-            start = stop
+    ua = np.ascontiguousarray((a2 - o) / grid.resolution_m)
+    ub = np.ascontiguousarray((b2 - o) / grid.resolution_m)
+    _segments_free_kernel(grid.occupied, ua, ub, out)
     return out.reshape(()) if single else out
 
 
-def _free_chunk(occ: BoolArray, ua: FloatArray, ub: FloatArray) -> BoolArray:
-    """Supercover test of segments ``ua -> ub`` given in cell units (origin at cell (0, 0))."""
+@numba.njit(cache=True)
+def _segments_free_kernel(occ: BoolArray, ua: FloatArray, ub: FloatArray, out: BoolArray
+                          ) -> None:
+    """Supercover test of segments ``ua -> ub`` given in cell units (origin at cell (0, 0)).
+
+    Per segment, the parameters where it meets the grid lines (clipped to ``[0, 1]``), its
+    ends and the midpoints between consecutive parameters are the points tested; each point
+    tests the cells at ``+-1e-9`` cell on both axes, so a point on a cell boundary tests both
+    cells. Blocked: an occupied cell or one off the grid; non-finite ends are blocked.
+    """
     h, w = occ.shape
-    d = ub - ua
-    lo = np.floor(np.minimum(ua, ub))
-    n_lines = (np.floor(np.maximum(ua, ub)) - lo).astype(np.int64)  # lines crossed per axis
-    m = max(int(n_lines.max(initial=0)), 0)
-    ts = [np.zeros((len(ua), 1)), np.ones((len(ua), 1))]
-    if m > 0:
-        j = np.arange(1, m + 1, dtype=np.float64)
-        for axis in (0, 1):
-            lines = lo[:, axis : axis + 1] + j  # grid lines k with lo < k <= hi
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (lines - ua[:, axis : axis + 1]) / d[:, axis : axis + 1]
-            valid = j[None, :] <= n_lines[:, axis : axis + 1]
-            ts.append(np.where(valid, np.clip(t, 0.0, 1.0), 1.0))
-    t_all = np.sort(np.concatenate(ts, axis=1), axis=1)
-    t_mid = 0.5 * (t_all[:, 1:] + t_all[:, :-1])
-    t_pts = np.concatenate([t_all, t_mid], axis=1)
-    p = ua[:, None, :] + t_pts[..., None] * d[:, None, :]  # (k, q, 2)
-    blocked = np.zeros(len(ua), dtype=bool)
-    for ex in (-_EDGE_EPS, _EDGE_EPS):
-        cx = np.floor(p[..., 0] + ex).astype(np.int64)
-        for ey in (-_EDGE_EPS, _EDGE_EPS):
-            cy = np.floor(p[..., 1] + ey).astype(np.int64)
-            inside = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
-            hit = ~inside
-            hit[inside] = occ[cy[inside], cx[inside]]
-            blocked |= hit.any(axis=1)
-    return ~blocked
+    for i in range(ua.shape[0]):
+        ax = ua[i, 0]
+        ay = ua[i, 1]
+        bx = ub[i, 0]
+        by = ub[i, 1]
+        if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(bx)
+                and math.isfinite(by)):
+            out[i] = False
+            continue
+        dx = bx - ax
+        dy = by - ay
+        lox = math.floor(min(ax, bx))
+        loy = math.floor(min(ay, by))
+        nx = int(math.floor(max(ax, bx)) - lox)
+        ny = int(math.floor(max(ay, by)) - loy)
+        ts = np.empty(nx + ny + 2)
+        ts[0] = 0.0
+        ts[1] = 1.0
+        m = 2
+        for j in range(1, nx + 1):
+            ts[m] = min(max(((lox + j) - ax) / dx, 0.0), 1.0)
+            m += 1
+        for j in range(1, ny + 1):
+            ts[m] = min(max(((loy + j) - ay) / dy, 0.0), 1.0)
+            m += 1
+        ts = np.sort(ts)
+        free = True
+        for q in range(2 * m - 1):
+            t = ts[q] if q < m else 0.5 * (ts[q - m + 1] + ts[q - m])
+            px = ax + t * dx
+            py = ay + t * dy
+            for ex in (-_EDGE_EPS, _EDGE_EPS):
+                cx = int(math.floor(px + ex))
+                for ey in (-_EDGE_EPS, _EDGE_EPS):
+                    cy = int(math.floor(py + ey))
+                    if cx < 0 or cx >= w or cy < 0 or cy >= h or occ[cy, cx]:
+                        free = False
+                        break
+                if not free:
+                    break
+            if not free:
+                break
+        out[i] = free
 
 
 def _turn_deg(prev: FloatArray, cur: FloatArray, nxt: FloatArray) -> float:
@@ -392,16 +398,13 @@ class PathTracker:
 
     def point_at(self, s_m: float | NDArray[np.floating]) -> FloatArray:
         """Path points ``(..., 2)`` at arc lengths ``s_m`` (clipped to ``[0, length]``)."""
-        s = np.clip(np.asarray(s_m, dtype=np.float64), 0.0, self.length_m)
+        s = np.asarray(s_m, dtype=np.float64)
         if len(self._seg_len) == 0:
             return np.broadcast_to(self._pts[0], (*s.shape, 2)).copy()
-        i = np.clip(np.searchsorted(self._s, s, side="right") - 1, 0, len(self._seg_len) - 1)
-        seg_len = self._seg_len[i]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(seg_len > 0, (s - self._s[i]) / seg_len, 0.0)
-        t = np.clip(t, 0.0, 1.0)
-        out: FloatArray = self._pts[i] + t[..., None] * self._seg[i]
-        return out
+        flat = np.ascontiguousarray(s).reshape(-1)
+        out = np.empty((len(flat), 2))
+        _point_at_kernel(self._pts, self._seg, self._seg_len, self._s, flat, out)
+        return out.reshape((*s.shape, 2))
 
     def _project(self, q: FloatArray, s_lo: float = 0.0, s_hi: float = math.inf
                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -410,36 +413,12 @@ class PathTracker:
         if len(self._seg_len) == 0:
             d = np.hypot(*(q - self._pts[0]).T)
             return np.zeros(b), d, np.repeat(self._pts[:1], b, axis=0)
-        seg_mask = (self._s[1:] >= s_lo) & (self._s[:-1] <= s_hi)
-        if not seg_mask.any():
-            seg_mask[-1] = True
-        segs = np.flatnonzero(seg_mask)
-        p0 = self._pts[segs]
-        v = self._seg[segs]
-        ln = self._seg_len[segs]
-        s0 = self._s[segs]
-        safe = np.where(ln > 0, ln, 1.0)
-        t_lo = np.where(ln > 0, np.clip((s_lo - s0) / safe, 0.0, 1.0), 0.0)
-        t_hi = np.where(ln > 0, np.clip((s_hi - s0) / safe, 0.0, 1.0), 0.0)
-        ln2 = np.where(ln > 0, ln * ln, 1.0)
         s_out = np.empty(b)
         d_out = np.empty(b)
         c_out = np.empty((b, 2))
-        rows = max(1, _CHUNK_ELEMS // max(1, len(segs)))
-        for start in range(0, b, rows):
-            qq = q[start : start + rows]
-            rel = qq[:, None, :] - p0[None, :, :]  # (r, m, 2)
-            t = (rel[..., 0] * v[:, 0] + rel[..., 1] * v[:, 1]) / ln2
-            t = np.clip(t, t_lo, t_hi)
-            cx = p0[:, 0] + t * v[:, 0]
-            cy = p0[:, 1] + t * v[:, 1]
-            d2 = (qq[:, 0:1] - cx) ** 2 + (qq[:, 1:2] - cy) ** 2
-            k = np.argmin(d2, axis=1)  # first (earliest) on ties
-            r = np.arange(len(qq))
-            s_out[start : start + rows] = s0[k] + t[r, k] * ln[k]
-            d_out[start : start + rows] = np.sqrt(d2[r, k])
-            c_out[start : start + rows, 0] = cx[r, k]
-            c_out[start : start + rows, 1] = cy[r, k]
+        _project_kernel(self._pts, self._seg, self._seg_len, self._s,
+                        np.ascontiguousarray(q, dtype=np.float64), float(s_lo), float(s_hi),
+                        s_out, d_out, c_out)
         return s_out, d_out, c_out
 
     def project(self, xy: NDArray[np.floating] | tuple[float, float]) -> Projection:
@@ -498,3 +477,73 @@ class PathTracker:
         s, _, _ = self._project(q, self._progress, hi)
         self._progress = max(self._progress, min(float(s[0]), self.length_m))
         return self.point_at(self._progress + lookahead_m)
+
+
+@numba.njit(cache=True)
+def _point_at_kernel(pts: FloatArray, seg: FloatArray, seg_len: FloatArray, s_at: FloatArray,
+                     s: FloatArray, out: FloatArray) -> None:
+    # PathTracker.point_at: the segment holding each arc length, then along it.
+    n = seg_len.shape[0]
+    length = s_at[-1]
+    for i in range(s.shape[0]):
+        si = min(max(s[i], 0.0), length)
+        k = min(max(np.searchsorted(s_at, si, side="right") - 1, 0), n - 1)
+        t = (si - s_at[k]) / seg_len[k] if seg_len[k] > 0 else 0.0
+        t = min(max(t, 0.0), 1.0)
+        out[i, 0] = pts[k, 0] + t * seg[k, 0]
+        out[i, 1] = pts[k, 1] + t * seg[k, 1]
+
+
+@numba.njit(cache=True)
+def _project_kernel(pts: FloatArray, seg: FloatArray, seg_len: FloatArray, s_at: FloatArray,
+                    q: FloatArray, s_lo: float, s_hi: float, s_out: FloatArray,
+                    d_out: FloatArray, c_out: FloatArray) -> None:
+    # PathTracker._project: the closest point of the segments overlapping [s_lo, s_hi] (the
+    # last segment when none does), the earliest on ties.
+    n = seg_len.shape[0]
+    any_seg = False
+    for k in range(n):
+        if s_at[k + 1] >= s_lo and s_at[k] <= s_hi:
+            any_seg = True
+            break
+    for i in range(q.shape[0]):
+        qx = q[i, 0]
+        qy = q[i, 1]
+        best = np.inf
+        bs = 0.0
+        bx = 0.0
+        by = 0.0
+        for k in range(n):
+            if any_seg:
+                if not (s_at[k + 1] >= s_lo and s_at[k] <= s_hi):
+                    continue
+            elif k != n - 1:
+                continue
+            ln = seg_len[k]
+            s0 = s_at[k]
+            if ln > 0:
+                t_lo = min(max((s_lo - s0) / ln, 0.0), 1.0)
+                t_hi = min(max((s_hi - s0) / ln, 0.0), 1.0)
+                ln2 = ln * ln
+            else:
+                t_lo = 0.0
+                t_hi = 0.0
+                ln2 = 1.0
+            vx = seg[k, 0]
+            vy = seg[k, 1]
+            t = ((qx - pts[k, 0]) * vx + (qy - pts[k, 1]) * vy) / ln2
+            t = min(max(t, t_lo), t_hi)
+            cx = pts[k, 0] + t * vx
+            cy = pts[k, 1] + t * vy
+            ex = qx - cx
+            ey = qy - cy
+            d2 = ex * ex + ey * ey
+            if d2 < best:
+                best = d2
+                bs = s0 + t * ln
+                bx = cx
+                by = cy
+        s_out[i] = bs
+        d_out[i] = math.sqrt(best)
+        c_out[i, 0] = bx
+        c_out[i, 1] = by
