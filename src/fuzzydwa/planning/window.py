@@ -407,9 +407,9 @@ def current_clearance(pose: tuple[float, float, float], field: DistanceField,
     """
     if footprint is not None and not footprint.is_disc:
         return _footprint_clearance_now(pose, field, obstacles, footprint, dynamic_margin_m)
-    xy = np.array([[pose[0], pose[1]]])
-    c_s = float(field.lookup(xy)[0]) - radius_m
-    c_d = (float(obstacles.clearance(xy)[0]) - radius_m - dynamic_margin_m
+    x, y = float(pose[0]), float(pose[1])
+    c_s = field.at(x, y) - radius_m
+    c_d = (obstacles.clearance_at(x, y) - radius_m - dynamic_margin_m
            if len(obstacles) else math.inf)
     return c_s, c_d
 

@@ -168,6 +168,8 @@ class SimRun:
         """Cycles run."""
         self.n_max = int(math.ceil(s.time_limit_s / self.dt - 1e-9))
         """Cycles the time limit allows."""
+        # The instants this episode steps through, k * dt as advance() computes them.
+        world.tabulate([k * self.dt for k in range(self.n_max + 1)])
         self._states: dict[str, list[float]] = {k: [] for k in STATE_KEYS}
         self._decisions: list[list[float]] = []  # one row of DECISION_KEYS per cycle
         self._term_rows: list[list[float]] = []
@@ -204,10 +206,9 @@ class SimRun:
         world, r = self.setup.world, self.setup.robot.radius_m
         x, y, th = self.pose
         v, w = self.velocity
-        xy = np.array([[x, y]])
         fp = self._footprint
         if fp.is_disc:
-            c_static = float(world.true.distance.lookup(xy)[0]) - r
+            c_static = world.true.distance.at(x, y) - r
         else:
             c_static = current_clearance(self.pose, world.true.distance, ObstacleState.empty(),
                                          r, footprint=fp)[0]
@@ -215,7 +216,7 @@ class SimRun:
         if world.dynamic:
             moving = world.obstacles_at(self.t)
             if fp.is_disc:
-                c_moving = float(moving.clearance(xy)[0]) - r
+                c_moving = moving.clearance_at(x, y) - r
             else:
                 c_moving = current_clearance(self.pose, world.true.distance, moving, r,
                                              footprint=fp)[1]

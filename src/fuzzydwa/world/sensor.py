@@ -81,6 +81,44 @@ def _los_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x0: fl
     return out
 
 
+@numba.njit(cache=True)
+def _sense_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: float, y: float,
+                  new_xy: FloatArray, seen: NDArray[np.bool_], range_m: float, half: float
+                  ) -> NDArray[np.int64]:
+    # RangeSensor.sense_static: the unseen candidates within range whose face toward the
+    # robot (either of the two) is in line of sight; marks them seen, returns their indices.
+    n = new_xy.shape[0]
+    near = np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(n):
+        if not seen[i] and math.hypot(new_xy[i, 0] - x, new_xy[i, 1] - y) <= range_m:
+            near[m] = i
+            m += 1
+    face_x = np.empty((m, 2))
+    face_y = np.empty((m, 2))
+    for r in range(m):
+        cx = new_xy[near[r], 0]
+        cy = new_xy[near[r], 1]
+        ex = x - cx
+        ey = y - cy
+        sx = 1.0 if ex > 0 else (-1.0 if ex < 0 else 0.0)
+        sy = 1.0 if ey > 0 else (-1.0 if ey < 0 else 0.0)
+        face_x[r, 0] = cx + sx * half
+        face_x[r, 1] = cy + 0.0
+        face_y[r, 0] = cx + 0.0
+        face_y[r, 1] = cy + sy * half
+    los_x = _los_kernel(occ, ox, oy, res, x, y, face_x)
+    los_y = _los_kernel(occ, ox, oy, res, x, y, face_y)
+    out = np.empty(m, dtype=np.int64)
+    k = 0
+    for r in range(m):
+        if los_x[r] or los_y[r]:
+            seen[near[r]] = True
+            out[k] = near[r]
+            k += 1
+    return out[:k]
+
+
 class RangeSensor:
     """What the robot perceives each cycle.
 
@@ -101,10 +139,12 @@ class RangeSensor:
         self._new_cells = np.stack([ix, iy], axis=1).astype(np.int64)
         self._new_xy = world.true.cell_to_world(self._new_cells) if len(ix) else np.zeros((0, 2))
         self._seen = np.zeros(len(ix), dtype=bool)
+        self._all_seen = not len(ix)
 
     def reset(self) -> None:
         """Forget every new obstacle seen so far."""
         self._seen[:] = False
+        self._all_seen = not len(self._seen)
 
     @property
     def n_new_cells(self) -> int:
@@ -112,26 +152,23 @@ class RangeSensor:
         return int(self._seen.shape[0])
 
     def sense_static(self, xy: FloatArray) -> NDArray[np.int64]:
-        """Cells ``(M, 2)`` as ``(ix, iy)`` of new obstacles first seen from ``xy`` now."""
-        if self._seen.all():
+        """Cells ``(M, 2)`` as ``(ix, iy)`` of new obstacles first seen from ``xy`` now.
+
+        A range sensor sees a cell when its beam reaches the cell's surface: it aims at the
+        middle of each of the (up to two) faces turned toward the robot, just inside the cell,
+        not at its centre, so a face seen at a grazing angle is not hidden by its neighbours.
+        """
+        if self._all_seen:
             return np.zeros((0, 2), dtype=np.int64)
-        cand = np.flatnonzero(~self._seen)
-        d = self._new_xy[cand] - np.asarray(xy, dtype=float)
-        near = cand[np.hypot(d[:, 0], d[:, 1]) <= self.config.range_m]
-        if len(near) == 0:
-            return np.zeros((0, 2), dtype=np.int64)
-        # A range sensor sees a cell when its beam reaches the cell's surface: aim at the middle
-        # of each of the (up to two) faces turned toward the robot, just inside the cell, not
-        # at its centre, so a face seen at a grazing angle is not hidden by its neighbours.
-        half = 0.5 * self.world.true.resolution_m * (1.0 - 1e-3)
-        c = self._new_xy[near]
-        side = np.sign(np.asarray(xy, dtype=float) - c)
-        face_x = c + np.stack([side[:, 0] * half, np.zeros(len(c))], axis=1)
-        face_y = c + np.stack([np.zeros(len(c)), side[:, 1] * half], axis=1)
+        p = np.asarray(xy, dtype=float).reshape(2)
         grid = self.world.true
-        seen = line_of_sight(grid, xy, face_x) | line_of_sight(grid, xy, face_y)
-        visible = near[seen]
-        self._seen[visible] = True
+        half = 0.5 * grid.resolution_m * (1.0 - 1e-3)
+        visible = _sense_kernel(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
+                                grid.resolution_m, float(p[0]), float(p[1]), self._new_xy,
+                                self._seen, float(self.config.range_m), half)
+        if len(visible) == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        self._all_seen = bool(self._seen.all())
         return self._new_cells[visible]
 
     def sense_dynamic(self, xy: FloatArray, t: float) -> ObstacleState:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -58,10 +60,37 @@ class ObstacleState:
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         if len(self) == 0:
             return np.full(len(xy), np.inf)
+        if len(xy) == 1:  # one point (the robot): compiled, shape_distance's arithmetic
+            return np.array([self.clearance_at(float(xy[0, 0]), float(xy[0, 1]))])
         d = shape_distance(xy[:, 0, None], xy[:, 1, None], self.position[None, :, 0],
                            self.position[None, :, 1], self.size[None, :],
                            self.is_square[None, :])
         return np.asarray(d.min(axis=1))
+
+    def clearance_at(self, x: float, y: float) -> float:
+        """:meth:`clearance` of the one point ``(x, y)`` (inf without obstacles)."""
+        if len(self) == 0:
+            return math.inf
+        return float(_nearest_shape(x, y, self.position, self.size, self.is_square))
+
+
+@numba.njit(cache=True)
+def _nearest_shape(x: float, y: float, pos: FloatArray, size: FloatArray,
+                   square: NDArray[np.bool_]) -> float:
+    # shape_distance of one point, minimum over the obstacles (the same hypot arithmetic).
+    best = np.inf
+    for q in range(pos.shape[0]):
+        dx = abs(x - pos[q, 0])
+        dy = abs(y - pos[q, 1])
+        if square[q]:
+            qx = dx - size[q]
+            qy = dy - size[q]
+            d = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
+        else:
+            d = math.hypot(dx, dy) - size[q]
+        if d < best:
+            best = d
+    return best
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,7 +109,9 @@ class World:
     dynamic: tuple[DynamicObstacle, ...] = ()
     _sizes: FloatArray = field(init=False, repr=False)
     _square: NDArray[np.bool_] = field(init=False, repr=False)
+    _index: NDArray[np.int64] = field(init=False, repr=False)
     _last: dict[float, ObstacleState] = field(init=False, repr=False, default_factory=dict)
+    _table: dict[str, object] = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         k, t = self.known, self.true
@@ -94,6 +125,7 @@ class World:
         object.__setattr__(self, "dynamic", tuple(self.dynamic))
         object.__setattr__(self, "_sizes", np.array([d.size_m for d in self.dynamic], float))
         object.__setattr__(self, "_square", np.array([d.is_square for d in self.dynamic], bool))
+        object.__setattr__(self, "_index", np.arange(len(self.dynamic)))
 
     @classmethod
     def static(cls, grid: OccupancyGrid, dynamic: tuple[DynamicObstacle, ...] = ()) -> World:
@@ -106,19 +138,48 @@ class World:
         return self.true.occupied & ~self.known.occupied
 
     def obstacles_at(self, t: float) -> ObstacleState:
-        """True state of every moving obstacle at time ``t`` (the latest instant is cached)."""
+        """True state of every moving obstacle at time ``t`` (the latest instant is cached).
+
+        Instants of :meth:`tabulate`'s table are read from it.
+        """
         if not self.dynamic:
             return ObstacleState.empty()
         cached = self._last.get(t)
         if cached is not None:
             return cached
-        pos = np.array([d.motion.position(np.array(t)) for d in self.dynamic], dtype=float)
-        vel = np.array([d.motion.velocity_at(np.array(t)) for d in self.dynamic], dtype=float)
+        k = self._table.get("index", {}).get(t)  # type: ignore[attr-defined]
+        if k is not None:
+            pos = self._table["position"][k]  # type: ignore[index]
+            vel = self._table["velocity"][k]  # type: ignore[index]
+        else:
+            pos = np.array([d.motion.position(np.array(t)) for d in self.dynamic], dtype=float)
+            vel = np.array([d.motion.velocity_at(np.array(t)) for d in self.dynamic],
+                           dtype=float)
         state = ObstacleState(pos.reshape(-1, 2), vel.reshape(-1, 2), self._sizes, self._square,
-                              np.arange(len(self.dynamic)))
+                              self._index)
         self._last.clear()
         self._last[t] = state
         return state
+
+    def tabulate(self, times: list[float]) -> None:
+        """Work out the moving obstacles at all of ``times`` at once, for :meth:`obstacles_at`.
+
+        A simulation asks for the same instants every episode (``k * dt``); every motion model
+        evaluates an array of times elementwise, with the arithmetic of a single time, so the
+        table holds exactly what one call per instant would give. Read-only.
+        """
+        if not self.dynamic or self._table.get("times") == times:
+            return
+        t = np.asarray(times, dtype=float)
+        pos = np.stack([np.asarray(d.motion.position(t), dtype=float).reshape(-1, 2)
+                        for d in self.dynamic], axis=1)
+        vel = np.stack([np.asarray(d.motion.velocity_at(t), dtype=float).reshape(-1, 2)
+                        for d in self.dynamic], axis=1)
+        pos.setflags(write=False)
+        vel.setflags(write=False)
+        self._table.clear()
+        self._table.update(times=list(times), position=pos, velocity=vel,
+                           index={v: i for i, v in enumerate(times)})
 
     def clearance(self, xy: FloatArray, t: float) -> FloatArray:
         """Distance from points ``(N, 2)`` to the nearest true obstacle surface at time ``t``."""
