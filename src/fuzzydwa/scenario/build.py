@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -150,6 +151,31 @@ def _dynamic(d: DynamicSpec, i: int, phase_shift: float) -> DynamicObstacle:
     return DynamicObstacle(d.shape, d.size_m, motion, d.name or f"dynamic-{i}")
 
 
+_GRIDS: dict[tuple[Any, ...], OccupancyGrid] = {}
+_GRID_CACHE_CELLS = 4_000_000
+"""Grids of at most this many cells are shared between setups (8 of them at most)."""
+
+
+def _shared_grid(base: OccupancyGrid, occupied: np.ndarray) -> OccupancyGrid:
+    """``base.with_occupied(occupied)``, the same object for the same cells every time.
+
+    Every seed of a scenario has the same known and true maps; sharing the grid shares its
+    distance field (an exact EDT of the whole map, the costliest part of a setup), which is
+    immutable like the grid.
+    """
+    if occupied.size > _GRID_CACHE_CELLS:
+        return base.with_occupied(occupied)
+    occ = np.ascontiguousarray(occupied, dtype=bool)
+    key = (base.source, base.resolution_m, base.origin_xy_m, occ.shape,
+           hashlib.sha1(occ.tobytes()).hexdigest())
+    grid = _GRIDS.get(key)
+    if grid is None:
+        if len(_GRIDS) >= 8:
+            _GRIDS.pop(next(iter(_GRIDS)))
+        grid = _GRIDS[key] = base.with_occupied(occ)
+    return grid
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A validated scenario, ready to build setups (one per seed) and planners.
@@ -230,7 +256,7 @@ class Scenario:
         jitter = self.spec.randomize.phase_jitter_s
         dyn = tuple(_dynamic(d, i, float(rng.uniform(0.0, jitter)) if jitter else 0.0)
                     for i, d in enumerate(obs.dynamic))
-        return World(base.with_occupied(known), base.with_occupied(true), dyn)
+        return World(_shared_grid(base, known), _shared_grid(base, true), dyn)
 
     def setup(self, seed: int | None = None) -> SimSetup:
         """A simulation setup for ``seed`` (the file's seed when None).

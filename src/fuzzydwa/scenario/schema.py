@@ -35,6 +35,7 @@ key path and, where the YAML has one, the line.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -348,17 +349,39 @@ def read_yaml(path: str | Path, error: type[FuzzyDWAError], what: str
     p = Path(path)
     if not p.is_file():
         raise error(f"{what} file not found", str(p))
+    st = p.stat()
+    key = (str(p.resolve()), st.st_mtime_ns, st.st_size)
+    hit = _YAML_CACHE.get(key)
+    if hit is not None:  # the same file, unchanged: its parse again (a copy of the data)
+        return copy.deepcopy(hit[0]), hit[1]
     text = p.read_text()
     try:
-        root = yaml.compose(text)
-        data = yaml.safe_load(text)
+        if _FAST_LOADER is not None:
+            try:  # libyaml's parser; the same nodes and data as PyYAML's own
+                root = yaml.compose(text, Loader=_FAST_LOADER)
+                data = yaml.load(text, Loader=_FAST_LOADER)  # noqa: S506 - a safe loader
+            except yaml.YAMLError:  # malformed: PyYAML's own parser words the error
+                root = yaml.compose(text)
+                data = yaml.safe_load(text)
+        else:
+            root = yaml.compose(text)
+            data = yaml.safe_load(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
         raise error(f"malformed YAML: {exc.problem}", where) from None
     except yaml.YAMLError as exc:
         raise error(f"malformed YAML: {exc}", str(p)) from None
+    if len(_YAML_CACHE) >= 64:
+        _YAML_CACHE.pop(next(iter(_YAML_CACHE)))
+    _YAML_CACHE[key] = (copy.deepcopy(data), root)
     return data, root
+
+
+_FAST_LOADER: Any = getattr(yaml, "CSafeLoader", None)
+_YAML_CACHE: dict[tuple[str, int, int], tuple[Any, yaml.Node | None]] = {}
+"""Parsed files by (path, modification time, size): a campaign or a comparison reads the same
+scenario file once per run; the data is copied out, so callers may change theirs."""
 
 
 def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None]:
