@@ -197,13 +197,13 @@ def test_continuation_bounds_bracket_the_exact_kernel() -> None:
                     size, square, idx, k, track_step, eps, 2 * eps + 1e-12)
             # every step looked up: the bounds bracket the exact values
             lo_s, hi_s, lo_d, hi_d = fused._continuation_bounds(
-                *args, math.inf, clamp, cut_s, math.inf, scratch[0], scratch[1])
+                *args, math.inf, clamp, cut_s, math.inf, 1e-12, scratch[0], scratch[1])
             assert lo_s <= ms[i] <= hi_s
             assert lo_d <= md[i] <= hi_d
             assert hi_s - lo_s < 1e-9 or not math.isfinite(hi_s - lo_s)
             # steps certainly above the cuts skipped: the bounds bracket them below the cuts
             lo_s, hi_s, lo_d, hi_d = fused._continuation_bounds(
-                *args, lip, clamp, cut_s, cut_d, scratch[0], scratch[1])
+                *args, lip, clamp, cut_s, cut_d, 1e-12, scratch[0], scratch[1])
             assert min(lo_s, cut_s) <= ms[i] <= hi_s
             assert min(lo_d, cut_d) <= md[i] <= hi_d
 

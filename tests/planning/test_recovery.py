@@ -413,3 +413,43 @@ def test_dwa_local_minimum_stops_for_good_without_recovery_and_recovers_with_it(
     assert m["path_length_m"] > bare.metrics["path_length_m"]
     # (It does not reach the goal within 40 s either: classic DWA goes back to the same
     # minimum after each recovery; nothing is asserted about that.)
+
+
+def test_the_in_order_detector_is_the_general_one() -> None:
+    """Histories in time order take a faster path to the same verdicts, cycle by cycle."""
+    rng = np.random.default_rng(11)
+    robot, window = RobotConfig(), WindowConfig()
+    verdicts: set[str | None] = set()
+    for _trial in range(30):
+        cfg = RecoveryConfig(stuck_time_s=float(rng.choice([2.0, 4.0, 6.0])),
+                             oscillation_time_s=float(rng.choice([1.5, 4.0, 7.0])),
+                             oscillation_flips=int(rng.integers(2, 7)),
+                             progress_m=float(rng.choice([0.05, 0.3])))
+        layer = RecoveringPlanner(make_planner("dwa", robot, window,
+                                               {"recovery": {"enabled": False}}), cfg)
+        layer._problem = Problem((0.0, 0.0, 0.0), (5.0, 5.0), OccupancyGrid(
+            np.zeros((5, 5), dtype=bool), 1.0), robot, window)
+        x = y = 0.0
+        for k in range(150):
+            t = 0.1 * k
+            if rng.random() < 0.5:  # dither in place, turning back and forth
+                x += rng.normal(0, 0.01)
+                y += rng.normal(0, 0.01)
+            else:
+                x += rng.normal(0.05, 0.03)
+                y += rng.normal(0.04, 0.03)
+            w = float(rng.choice([-1, 1]) * rng.uniform(0, 0.4))
+            obs = Observation(t, (x, y, 0.0), (0.0, 0.0), layer._problem.known_grid, 0,
+                              ObstacleState.empty(), (5.0, 5.0))
+            dec = Decision((0.1, w), PlanStatus.OK if rng.random() < 0.9 else
+                           PlanStatus.NO_ADMISSIBLE, (5.0, 5.0), (1.0,))
+            layer._record(obs, dec, math.hypot(5.0 - x, 5.0 - y))
+            assert layer._monotone
+            fast = layer._stuck(obs)
+            layer._monotone = False
+            assert layer._stuck(obs) == fast
+            verdicts.add(fast)
+            layer._monotone = True
+            if fast and rng.random() < 0.5:
+                layer._clear_history()
+    assert verdicts == {None, "no progress", "oscillation"}

@@ -233,6 +233,7 @@ def test_lipschitz_certificate_of_a_field_holds_and_carries_over_updates() -> No
         c = np.minimum(field.values, cap)
         want = max(np.abs(np.diff(c, axis=0)).max(), np.abs(np.diff(c, axis=1)).max())
         assert field.clamped_step(cap) == want
+        assert field.certificate(cap)[1] == np.abs(field.values).max()
         assert want <= res * (1 + 1e-12)  # an exact transform changes a cell per cell
     # locally updated fields keep a certificate no smaller than the truth
     rng = np.random.default_rng(6)
@@ -257,3 +258,40 @@ def test_lipschitz_certificate_of_a_field_holds_and_carries_over_updates() -> No
     clamped = bilinear(np.minimum(f.values, 1.4), f.origin_xy_m, res, p[:, 0], p[:, 1])
     at_q = f.lookup(q)
     assert np.all(at_q >= clamped - lip * np.hypot(*(q - p).T) - 1e-12)
+
+
+def test_passable_sectors_skip_no_probe_that_matters() -> None:
+    from fuzzydwa.planning.critics import passable_sectors
+
+    rng = np.random.default_rng(8)
+    for seed in range(3):
+        grid = _grid(10 + seed)
+        field = grid.distance
+        for _ in range(30):
+            x, y = rng.uniform(0.3, grid.width_m - 0.3, 2)
+            k = int(rng.integers(0, 4))
+            obstacles = ObstacleState(rng.uniform(0, grid.width_m, (k, 2)), np.zeros((k, 2)),
+                                      rng.uniform(0.1, 0.5, k), rng.random(k) < 0.5,
+                                      np.arange(k))
+            got = passable_sectors((x, y, 0.0), field, obstacles, n_sectors=36, range_m=2.0,
+                                   radius_m=0.3, step_m=0.1)
+            # every probe of every ray, in plain Python
+            want = []
+            for s in range(36):
+                ang = -math.pi + (s + 0.5) * (2.0 * math.pi / 36)
+                c, sn = math.cos(ang), math.sin(ang)
+                free = 2.0
+                for j in range(1, 21):
+                    r = j * 0.1
+                    px, py = x + c * r, y + sn * r
+                    d = float(bilinear(field.values, field.origin_xy_m, field.resolution_m,
+                                       np.array([px]), np.array([py]))[0])
+                    if k:
+                        d = min(d, float(shape_distance(
+                            px, py, obstacles.position[:, 0], obstacles.position[:, 1],
+                            obstacles.size, obstacles.is_square).min()))
+                    if d < 0.3:
+                        free = min(max(r - 0.1, 0.0), 2.0)
+                        break
+                want.append(free)
+            assert list(got) == want

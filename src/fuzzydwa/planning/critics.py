@@ -28,7 +28,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Observation
 from fuzzydwa.planning.parts import CRITICS, Cycle, FusedTerm
-from fuzzydwa.world.grid import DistanceField, bilinear_at
+from fuzzydwa.world.grid import DistanceField, bilinear_low_at
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
 
@@ -103,39 +103,63 @@ def passable_sectors(pose: tuple[float, float, float], field: DistanceField,
     marched through the known distance field and the sensed moving obstacles every ``step_m``
     up to ``range_m``; the sector's free range is the distance to the last point before the
     footprint (``radius_m``) would touch an obstacle, or ``range_m`` when none does. Compiled,
-    with an early exit per ray.
+    with an early exit per ray; probes that certainly keep the footprint clear (by the map's
+    Lipschitz certificate, :meth:`~fuzzydwa.world.grid.DistanceField.clamped_step`, and the
+    distance to each obstacle) are not looked up, which changes no result.
     """
+    clamp = float(radius_m) + 1.0
+    step, mag = field.certificate(clamp)
+    lip = max(math.sqrt(2.0) * step / field.resolution_m * (1.0 + 1e-9), 1e-300)
     return _sectors_kernel(float(pose[0]), float(pose[1]), field.values,
                            field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m,
                            np.ascontiguousarray(obstacles.position, dtype=np.float64),
-                           obstacles.size.astype(np.float64), obstacles.is_square,
-                           int(n_sectors), float(range_m), float(radius_m), float(step_m))
+                           np.asarray(obstacles.size, dtype=np.float64), obstacles.is_square,
+                           int(n_sectors), float(range_m), float(radius_m), float(step_m), lip,
+                           clamp, 32.0 * 2.0 ** -53 * (mag + clamp + 1.0) + 1e-12)
 
 
 @numba.njit(cache=True)
 def _sectors_kernel(x: float, y: float, values: FloatArray, ox: float, oy: float, res: float,
                     obs_xy: FloatArray, obs_size: FloatArray, obs_square: NDArray[np.bool_],
-                    n: int, range_m: float, radius: float, step: float) -> FloatArray:
+                    n: int, range_m: float, radius: float, step: float, lip: float,
+                    clamp: float, slack: float) -> FloatArray:
     out = np.empty(n)
     m = int(math.ceil(range_m / step))
+    k = obs_xy.shape[0]
+    h, w = values.shape
+    xmin = ox
+    xmax = ox + w * res
+    ymin = oy
+    ymax = oy + h * res
+    inv_lip = (1.0 / lip) * (1.0 - 1e-12)
     for s in range(n):
         ang = -math.pi + (s + 0.5) * (2.0 * math.pi / n)
         c = math.cos(ang)
         sn = math.sin(ang)
         free = range_m
+        skip_to = 0.0  # probes up to this distance along the ray keep the footprint clear
         for j in range(1, m + 1):
             r = j * step
+            if r <= skip_to:
+                continue
             px = x + c * r
             py = y + sn * r
-            d = bilinear_at(values, ox, oy, res, px, py)
-            for q in range(obs_xy.shape[0]):
+            d, low = bilinear_low_at(values, ox, oy, res, px, py, clamp)
+            ahead = (low - slack - radius) * inv_lip
+            edge = min(min(px - xmin, xmax - px), min(py - ymin, ymax - py)) - slack
+            if edge < ahead:
+                ahead = edge
+            for q in range(k):
                 e = surface_distance(px, py, obs_xy[q, 0], obs_xy[q, 1], obs_size[q],
                                      obs_square[q])
                 if e < d:
                     d = e
+                if e - slack - radius < ahead:
+                    ahead = e - slack - radius
             if d < radius:
                 free = min(max(r - step, 0.0), range_m)
                 break
+            skip_to = r + ahead - 1e-9 * (1.0 + r)
         out[s] = free
     return out
 

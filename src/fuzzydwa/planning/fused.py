@@ -71,7 +71,7 @@ from fuzzydwa.planning.parts import FusedTerm
 from fuzzydwa.planning.window import CONTACT_TOLERANCE_M, _clearance_kernel, prediction
 from fuzzydwa.robot import DiffDrive, _braking_disc_kernel, _continuation_kernel, robot_model
 from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
-from fuzzydwa.world.grid import bilinear_at
+from fuzzydwa.world.grid import bilinear_at, bilinear_low_at
 from fuzzydwa.world.obstacles import surface_distance
 
 __all__ = ["FusedCycle", "fused_terms"]
@@ -116,8 +116,8 @@ _V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID = range
 _ROWS = 13
 # Indices of the parameter vector ``p``.
 (_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
- _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST) = range(14)
-_NP = 14
+ _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND) = range(15)
+_NP = 15
 # Integer results of phase 1.
 _R_B, _R_NADM, _R_NCONTACT, _R_NMARGIN, _R_BRAKE_OK, _R_NONE, _R_NEXACT = range(7)
 
@@ -200,47 +200,15 @@ def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_r
     return val, dx * eg_x + dy * eg_y + 32.0 * _U * (big + 1.0), low
 
 
-@numba.njit(cache=True, inline="always")
-def _bilinear_low(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
-                  clamp: float) -> tuple[float, float, float]:
-    """``(value, clamped, big)``: :func:`bilinear_at` exactly, and more at the same point.
-
-    ``value`` is computed with :func:`bilinear_at`'s arithmetic (written out); ``clamped`` is
-    the interpolant of the values clamped at ``clamp`` (-inf off the grid); ``big`` the
-    largest corner value's magnitude (for rounding bounds).
-    """
-    h, w = values.shape
-    gx = (x - ox) / res - 0.5
-    gy = (y - oy) / res - 0.5
-    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
-        return -res, -np.inf, 0.0
-    gx = min(max(gx, 0.0), w - 1.0)
-    gy = min(max(gy, 0.0), h - 1.0)
-    x0 = min(int(gx), max(w - 2, 0))
-    y0 = min(int(gy), max(h - 2, 0))
-    x1 = min(x0 + 1, w - 1)
-    y1 = min(y0 + 1, h - 1)
-    fx = gx - x0
-    fy = gy - y0
-    v00 = values[y0, x0]
-    v10 = values[y0, x1]
-    v01 = values[y1, x0]
-    v11 = values[y1, x1]
-    val = float((v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy)
-    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
-           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
-    big = max(max(abs(v00), abs(v10)), max(abs(v01), abs(v11)))
-    return val, low, big
-
-
 @numba.njit(cache=True)
 def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float, dt: float,
                          n: int, a_v: float, a_w: float, field: FloatArray, ox: float,
                          oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                          obs_square: NDArray[np.bool_], idx: NDArray[np.int64], m: int,
                          track_step: FloatArray, eps: float, eps_d: float, lip: float,
-                         clamp: float, cut_s: float, cut_d: float, budget_d: FloatArray,
-                         used_d: FloatArray) -> tuple[float, float, float, float]:
+                         clamp: float, cut_s: float, cut_d: float, field_round: float,
+                         budget_d: FloatArray, used_d: FloatArray
+                         ) -> tuple[float, float, float, float]:
     """Bounds ``(lo_s, hi_s, lo_d, hi_d)`` along the braking continuation of ``(v0, w0)``.
 
     On the smallest field value and nearest-surface distance as
@@ -312,7 +280,7 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
                     hi_s = val + err
                 since = 0.0
                 edge = min(min(x - xmin, xmax - x), min(y - ymin, ymax - y))
-                budget = min((low - err - cut_s) * inv_lip, edge) - 4.0 * eps \
+                budget = min((low - err - field_round - cut_s) * inv_lip, edge) - 4.0 * eps \
                     - 1e-9 * (1.0 + abs(x) + abs(y))
         elif m == 0 or tk == 1:
             break
@@ -437,6 +405,7 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
     ymin = oy
     ymax = oy + fh * res
     inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
+    field_round = p[_P_FIELD_ROUND]
     c0 = math.cos(th0)
     s0 = math.sin(th0)
     for i in range(b):
@@ -475,14 +444,15 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
             if kind == 0:
                 since += step
                 if since > budget:
-                    d, low, big = _bilinear_low(field, ox, oy, res, x, y, clamp_r)
+                    d, low = bilinear_low_at(field, ox, oy, res, x, y, clamp_r)
                     d -= radius
                     if d < ms:
                         ms = d
                     since = 0.0
                     cut = min(ms, cap) + radius
                     cut += 8.0 * _U * (abs(cut) + radius + 1.0)
-                    budget = (low - 16.0 * _U * (big + clamp_r + 1.0) - cut) * inv_lip_r
+                    budget = (low - field_round - 16.0 * _U * (clamp_r + 1.0) - cut) \
+                        * inv_lip_r
                     if near_edge:
                         budget = min(budget, min(min(x - xmin, xmax - x),
                                                  min(y - ymin, ymax - y))
@@ -583,7 +553,7 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
             lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
                 x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
                 obs_square, idx, m, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
-                rdm + hi_cut_d, budget_d, used_d)
+                rdm + hi_cut_d, field_round, budget_d, used_d)
             lo_s -= radius
             hi_s -= radius
             lo_d -= radius + dyn
@@ -991,6 +961,10 @@ class FusedCycle:
         self._needs_move_bearing = any(t.kind == KIND_PASSABLE_HEADING for t in terms)
         self._needs_target_bearing = any(t.kind in (KIND_HEADING, KIND_PASSABLE_HEADING)
                                          for t in terms)
+        self._with_data = [i for i, t in enumerate(terms) if t.data is not None]
+        self._data_at = np.zeros(len(terms) + 1, dtype=np.int64)
+        self._lip_of: object = None
+        self._lip = self._lip_r = 1.0
         self._empty2 = np.zeros((0, 2))
         self._empty3 = np.zeros((0, 1, 2))
         self._empty1 = np.zeros(0)
@@ -1020,7 +994,7 @@ class FusedCycle:
                                 predict=self.predict)
             if obs_xy.shape[0] != k:
                 return None  # tracks that are not one per obstacle: the generic path
-            size = ob.size.astype(np.float64)
+            size = np.asarray(ob.size, dtype=np.float64)
             square = ob.is_square
             pos = np.ascontiguousarray(ob.position, dtype=np.float64)
         else:
@@ -1030,12 +1004,18 @@ class FusedCycle:
         vc, wc = float(obs.velocity[0]), float(obs.velocity[1])
         out = self._out
         values = field.values
-        # the continuation bounds' Lipschitz certificate of the map (see _continuation_bounds)
-        # (a flat field has none: any positive constant bounds its slope)
-        lip = max(math.sqrt(2.0) * field.clamped_step(self._clamp) / field.resolution_m
-                  * (1.0 + 1e-9), 1e-300)
-        lip_r = max(math.sqrt(2.0) * field.clamped_step(self._clamp_r) / field.resolution_m
-                    * (1.0 + 1e-9), 1e-300)
+        if field is not self._lip_of:
+            # the map's Lipschitz certificates (see _continuation_bounds); a flat field has
+            # none: any positive constant bounds its slope
+            step, mag = field.certificate(self._clamp)
+            step_r, mag_r = field.certificate(self._clamp_r)
+            self._lip = max(math.sqrt(2.0) * step / field.resolution_m * (1.0 + 1e-9), 1e-300)
+            self._lip_r = max(math.sqrt(2.0) * step_r / field.resolution_m * (1.0 + 1e-9),
+                              1e-300)
+            # rounding of any lookup of this field
+            self._p[_P_FIELD_ROUND] = 32.0 * _U * (max(mag, mag_r) + 1.0)
+            self._lip_of = field
+        lip, lip_r = self._lip, self._lip_r
         ox, oy = field.origin_xy_m
         res = field.resolution_m
         while True:
@@ -1049,11 +1029,15 @@ class FusedCycle:
             self._grow(int(-out[_R_B]))
         b = int(out[_R_B])
         ws = self._ws
+        rejected: dict[str, int] = {}
         if out[_R_NONE]:
-            rejected = {"collision": b} if b else {}
+            if b:
+                rejected["collision"] = b
         else:
-            rejected = {key: int(val) for key, val in (("collision", out[_R_NCONTACT]),
-                                                       ("margin", out[_R_NMARGIN])) if val}
+            if out[_R_NCONTACT]:
+                rejected["collision"] = int(out[_R_NCONTACT])
+            if out[_R_NMARGIN]:
+                rejected["margin"] = int(out[_R_NMARGIN])
         if out[_R_NADM] == 0:
             if not out[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
@@ -1081,8 +1065,20 @@ class FusedCycle:
                         info, weight_names=names)
 
     def _data(self, obs: Observation) -> tuple[FloatArray, NDArray[np.int64]]:
+        """Every term's per-cycle data, one after another, and where each one's starts."""
+        with_data = self._with_data
+        at = self._data_at
+        if not with_data:
+            return self._empty1, at
+        if len(with_data) == 1:
+            t = with_data[0]
+            hook = self.terms[t].data
+            assert hook is not None
+            data = np.ascontiguousarray(hook(obs), dtype=np.float64)
+            at[:t + 1] = 0
+            at[t + 1:] = len(data)
+            return data, at
         parts = [t.data(obs) if t.data is not None else self._empty1 for t in self.terms]
-        at = np.zeros(len(parts) + 1, dtype=np.int64)
+        at[0] = 0
         at[1:] = np.cumsum([len(x) for x in parts])
-        data = np.concatenate(parts) if len(parts) > 1 else np.asarray(parts[0], dtype=float)
-        return np.ascontiguousarray(data, dtype=np.float64), at
+        return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64), at

@@ -40,9 +40,12 @@ ends. After a behaviour the planner drives again, with the detector's history cl
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
+import itertools
 import logging
 import math
+import operator
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
@@ -196,6 +199,11 @@ class RecoveringPlanner:
         self.name = inner.name
         self._problem: Problem | None = None
         self._history: deque[_Sample] = deque()
+        # the history's times, distances to the goal and turn commands, in parallel
+        self._times: deque[float] = deque()
+        self._goal_dists: deque[float] = deque()
+        self._turns: deque[float] = deque()
+        self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
         self._next = 0
@@ -216,6 +224,10 @@ class RecoveringPlanner:
         self.inner.reset(problem)
         self._problem = problem
         self._history.clear()
+        self._times.clear()
+        self._goal_dists.clear()
+        self._turns.clear()
+        self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
         self._next = 0
@@ -271,11 +283,20 @@ class RecoveringPlanner:
     # -- detection -------------------------------------------------------------------------
     def _record(self, obs: Observation, decision: Decision, goal_dist: float) -> None:
         self._na_streak = 0 if decision.status is PlanStatus.OK else self._na_streak + 1
-        self._history.append(_Sample(obs.time_s, obs.pose[0], obs.pose[1], goal_dist,
-                                     float(decision.command[1])))
+        t = obs.time_s
+        w_cmd = float(decision.command[1])
+        if self._times and t < self._times[-1]:
+            self._monotone = False
+        self._history.append(_Sample(t, obs.pose[0], obs.pose[1], goal_dist, w_cmd))
+        self._times.append(t)
+        self._goal_dists.append(goal_dist)
+        self._turns.append(w_cmd)
         keep = max(self.config.stuck_time_s, self.config.oscillation_time_s)
         while self._history and self._history[0].t < obs.time_s - keep - 1e-9:
             old = self._history.popleft()
+            self._times.popleft()
+            self._goal_dists.popleft()
+            self._turns.popleft()
             self._best_goal = min(self._best_goal, old.goal_dist)
 
     def _moving_obstacle_near(self, obs: Observation) -> bool:
@@ -289,6 +310,10 @@ class RecoveringPlanner:
         for h in self._history:
             self._best_goal = min(self._best_goal, h.goal_dist)
         self._history.clear()
+        self._times.clear()
+        self._goal_dists.clear()
+        self._turns.clear()
+        self._monotone = True
         self._na_streak = 0
 
     def _stuck(self, obs: Observation) -> str | None:
@@ -298,6 +323,8 @@ class RecoveringPlanner:
         hist = self._history
         if not hist:
             return None
+        if self._monotone:
+            return self._stuck_in_order(obs)
         # Each test is two conditions; the distance moved (the costlier one) is worked out
         # only when the other holds.
         if hist[0].t <= obs.time_s - c.stuck_time_s + 1e-9:
@@ -315,6 +342,37 @@ class RecoveringPlanner:
             signs = [math.copysign(1.0, h.w_cmd) for h in window if abs(h.w_cmd) > w_min]
             flips = sum(1 for a, b in zip(signs, signs[1:], strict=False) if a != b)
             if flips >= c.oscillation_flips and _moved(window) < c.oscillation_distance_m:
+                return "oscillation"
+        return None
+
+    def _stuck_in_order(self, obs: Observation) -> str | None:
+        """:meth:`_stuck` for a history in time order (always, in a simulation).
+
+        The same tests on the same values: a window is then the history from the first sample
+        at or after its start (found by bisection), the samples before it are those earlier
+        than its first one, and the per-sample values come from parallel queues.
+        """
+        c = self.config
+        times = list(self._times)
+        now = obs.time_s
+        if times[0] <= now - c.stuck_time_s + 1e-9:
+            start = bisect.bisect_left(times, now - c.stuck_time_s - 1e-9)
+            dists = list(self._goal_dists)
+            before = min(self._best_goal, min(dists[:start])) if start else self._best_goal
+            if not math.isfinite(before):
+                before = dists[start]
+            closer = before - min(dists[start:])
+            if closer < c.progress_m and \
+                    _moved(list(self._history)[start:]) < c.progress_m:
+                return "no progress"
+        if times[0] <= now - c.oscillation_time_s + 1e-9:
+            start = bisect.bisect_left(times, now - c.oscillation_time_s - 1e-9)
+            w_min = 0.1 * self.problem.robot.w_max_radps
+            signs = [math.copysign(1.0, w) for w in itertools.islice(self._turns, start, None)
+                     if abs(w) > w_min]
+            flips = sum(map(operator.ne, signs, signs[1:]))
+            if flips >= c.oscillation_flips and \
+                    _moved(list(self._history)[start:]) < c.oscillation_distance_m:
                 return "oscillation"
         return None
 

@@ -80,57 +80,91 @@ def segments_collision_free(grid: OccupancyGrid, starts: NDArray[np.floating],
 @numba.njit(cache=True)
 def _segments_free_kernel(occ: BoolArray, ua: FloatArray, ub: FloatArray, out: BoolArray
                           ) -> None:
-    """Supercover test of segments ``ua -> ub`` given in cell units (origin at cell (0, 0)).
-
-    Per segment, the parameters where it meets the grid lines (clipped to ``[0, 1]``), its
-    ends and the midpoints between consecutive parameters are the points tested; each point
-    tests the cells at ``+-1e-9`` cell on both axes, so a point on a cell boundary tests both
-    cells. Blocked: an occupied cell or one off the grid; non-finite ends are blocked.
-    """
-    h, w = occ.shape
+    """Supercover test of segments ``ua -> ub`` given in cell units (origin at cell (0, 0))."""
     for i in range(ua.shape[0]):
-        ax = ua[i, 0]
-        ay = ua[i, 1]
-        bx = ub[i, 0]
-        by = ub[i, 1]
-        if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(bx)
-                and math.isfinite(by)):
-            out[i] = False
-            continue
-        dx = bx - ax
-        dy = by - ay
-        lox = math.floor(min(ax, bx))
-        loy = math.floor(min(ay, by))
-        nx = int(math.floor(max(ax, bx)) - lox)
-        ny = int(math.floor(max(ay, by)) - loy)
-        ts = np.empty(nx + ny + 2)
-        ts[0] = 0.0
-        ts[1] = 1.0
-        m = 2
-        for j in range(1, nx + 1):
-            ts[m] = min(max(((lox + j) - ax) / dx, 0.0), 1.0)
-            m += 1
-        for j in range(1, ny + 1):
-            ts[m] = min(max(((loy + j) - ay) / dy, 0.0), 1.0)
-            m += 1
-        ts = np.sort(ts)
-        free = True
-        for q in range(2 * m - 1):
-            t = ts[q] if q < m else 0.5 * (ts[q - m + 1] + ts[q - m])
-            px = ax + t * dx
-            py = ay + t * dy
-            for ex in (-_EDGE_EPS, _EDGE_EPS):
-                cx = int(math.floor(px + ex))
-                for ey in (-_EDGE_EPS, _EDGE_EPS):
-                    cy = int(math.floor(py + ey))
-                    if cx < 0 or cx >= w or cy < 0 or cy >= h or occ[cy, cx]:
-                        free = False
-                        break
-                if not free:
-                    break
-            if not free:
-                break
-        out[i] = free
+        out[i] = _segment_free(occ, ua[i, 0], ua[i, 1], ub[i, 0], ub[i, 1])
+
+
+@numba.njit(cache=True, inline="always")
+def _cell_blocked(occ: BoolArray, px: float, py: float) -> bool:
+    # the cells at +-1e-9 cell of a point on both axes: occupied or off the grid
+    h, w = occ.shape
+    x_lo = int(math.floor(px - _EDGE_EPS))
+    x_hi = int(math.floor(px + _EDGE_EPS))
+    y_lo = int(math.floor(py - _EDGE_EPS))
+    y_hi = int(math.floor(py + _EDGE_EPS))
+    if x_lo < 0 or x_hi >= w or y_lo < 0 or y_hi >= h:
+        return True
+    for cy in range(y_lo, y_hi + 1):
+        for cx in range(x_lo, x_hi + 1):
+            if occ[cy, cx]:
+                return True
+    return False
+
+
+@numba.njit(cache=True)
+def _segment_free(occ: BoolArray, ax: float, ay: float, bx: float, by: float) -> bool:
+    """Whether the segment ``a -> b`` (cell units) touches no blocked cell.
+
+    The points tested: the segment's parameters where it meets the grid lines (clipped to
+    ``[0, 1]``), its ends, and the midpoint between each two consecutive parameters in order;
+    each point tests the cells within ``1e-9`` cell of it. The crossings of each axis come in
+    order along the segment, so the two are merged instead of sorted. Non-finite: blocked.
+    """
+    if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(bx)
+            and math.isfinite(by)):
+        return False
+    dx = bx - ax
+    dy = by - ay
+    lox = math.floor(min(ax, bx))
+    loy = math.floor(min(ay, by))
+    nx = int(math.floor(max(ax, bx)) - lox)
+    ny = int(math.floor(max(ay, by)) - loy)
+    # the j-th crossing of each axis in order along the segment
+    ix = 0
+    iy = 0
+    prev = 0.0
+    if _cell_blocked(occ, ax + 0.0 * dx, ay + 0.0 * dy):
+        return False
+    while True:
+        if ix < nx:
+            jx = ix + 1 if dx > 0 else nx - ix
+            tx = min(max(((lox + jx) - ax) / dx, 0.0), 1.0)
+        else:
+            tx = 2.0
+        if iy < ny:
+            jy = iy + 1 if dy > 0 else ny - iy
+            ty = min(max(((loy + jy) - ay) / dy, 0.0), 1.0)
+        else:
+            ty = 2.0
+        if tx <= ty:
+            t = tx
+            ix += 1
+        else:
+            t = ty
+            iy += 1
+        if t > 1.0:
+            t = 1.0  # the segment's end, the last point
+        mid = 0.5 * (t + prev)
+        if _cell_blocked(occ, ax + mid * dx, ay + mid * dy):
+            return False
+        if _cell_blocked(occ, ax + t * dx, ay + t * dy):
+            return False
+        if tx > 1.0 and ty > 1.0:
+            return True
+        prev = t
+
+
+@numba.njit(cache=True)
+def _first_blocked(occ: BoolArray, ax: float, ay: float, ends: FloatArray) -> int:
+    """Index of the first blocked segment from ``a`` to one of ``ends``, or ``len(ends)``.
+
+    Cell units; the segments are tested in order, up to the first blocked one.
+    """
+    for i in range(ends.shape[0]):
+        if not _segment_free(occ, ax, ay, ends[i, 0], ends[i, 1]):
+            return i
+    return ends.shape[0]
 
 
 def _turn_deg(prev: FloatArray, cur: FloatArray, nxt: FloatArray) -> float:
@@ -151,18 +185,19 @@ def _string_pull(pts: FloatArray, grid: OccupancyGrid, batch: int = 64) -> list[
     keep = [0]
     anchor = 0
     i = 1  # next candidate end
+    # cell units, as segments_collision_free converts them
+    u = np.ascontiguousarray((pts - np.asarray(grid.origin_xy_m)) / grid.resolution_m)
     while i < n - 1:
         hi = min(n, i + batch)
-        cand = np.arange(i + 1, hi)  # test segments anchor -> cand
-        free = segments_collision_free(grid, np.repeat(pts[anchor][None], len(cand), axis=0),
-                                       pts[cand])
-        bad = np.flatnonzero(~free)
-        if len(bad) == 0:
+        cand = np.arange(i + 1, hi)  # test segments anchor -> cand, up to the first blocked
+        bad = _first_blocked(grid.occupied, float(u[anchor, 0]), float(u[anchor, 1]),
+                             u[i + 1:hi])
+        if bad == len(cand):
             i = hi - 1 if hi < n else n - 1
             if hi >= n:
                 break
             continue
-        j = int(cand[bad[0]])  # first end that is not visible from the anchor
+        j = int(cand[bad])  # first end that is not visible from the anchor
         kept = max(j - 1, anchor + 1)
         keep.append(kept)
         anchor = kept
@@ -423,9 +458,7 @@ class PathTracker:
 
     def project(self, xy: NDArray[np.floating] | tuple[float, float]) -> Projection:
         """Closest point of the whole path to ``xy`` (the earliest one on ties)."""
-        q = np.asarray(xy, dtype=np.float64).reshape(1, 2)
-        s, d, c = self._project(q)
-        return Projection(float(s[0]), float(d[0]), c[0])
+        return self.project_between(xy, 0.0, math.inf)
 
     def project_between(self, xy: NDArray[np.floating] | tuple[float, float], s_lo: float,
                         s_hi: float) -> Projection:
@@ -434,9 +467,13 @@ class PathTracker:
         Cheaper than :meth:`project` on long paths when the caller knows roughly where the
         robot is along the path.
         """
-        q = np.asarray(xy, dtype=np.float64).reshape(1, 2)
-        s, d, c = self._project(q, s_lo, s_hi)
-        return Projection(float(s[0]), float(d[0]), c[0])
+        q = np.asarray(xy, dtype=np.float64).reshape(2)
+        if len(self._seg_len) == 0:
+            s, d, c = self._project(q.reshape(1, 2), s_lo, s_hi)
+            return Projection(float(s[0]), float(d[0]), c[0])
+        s_m, lateral, cx, cy = _project_one(self._pts, self._seg, self._seg_len, self._s,
+                                            float(q[0]), float(q[1]), float(s_lo), float(s_hi))
+        return Projection(s_m, lateral, np.array([cx, cy]))
 
     def project_many(self, points: NDArray[np.floating]
                      ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -492,6 +529,21 @@ def _point_at_kernel(pts: FloatArray, seg: FloatArray, seg_len: FloatArray, s_at
         t = min(max(t, 0.0), 1.0)
         out[i, 0] = pts[k, 0] + t * seg[k, 0]
         out[i, 1] = pts[k, 1] + t * seg[k, 1]
+
+
+@numba.njit(cache=True)
+def _project_one(pts: FloatArray, seg: FloatArray, seg_len: FloatArray, s_at: FloatArray,
+                 qx: float, qy: float, s_lo: float, s_hi: float
+                 ) -> tuple[float, float, float, float]:
+    # _project_kernel of one point, as a tuple (s, lateral, closest x, closest y).
+    q = np.empty((1, 2))
+    q[0, 0] = qx
+    q[0, 1] = qy
+    s_out = np.empty(1)
+    d_out = np.empty(1)
+    c_out = np.empty((1, 2))
+    _project_kernel(pts, seg, seg_len, s_at, q, s_lo, s_hi, s_out, d_out, c_out)
+    return s_out[0], d_out[0], c_out[0, 0], c_out[0, 1]
 
 
 @numba.njit(cache=True)

@@ -28,6 +28,8 @@ __all__ = [
     "OccupancyGrid",
     "DistanceField",
     "MovingAIQuery",
+    "bilinear_at",
+    "bilinear_low_at",
     "load_map",
     "from_array",
     "load_image",
@@ -249,8 +251,8 @@ class DistanceField:
     values: FloatArray
     resolution_m: float
     origin_xy_m: tuple[float, float]
-    _steps: dict[float, float] = field(default_factory=dict, init=False, repr=False,
-                                       compare=False)
+    _steps: dict[float, tuple[float, float]] = field(default_factory=dict, init=False,
+                                                     repr=False, compare=False)
 
     def clamped_step(self, cap: float) -> float:
         """The largest change of ``min(value, cap)`` between two side-by-side cells (m).
@@ -261,11 +263,14 @@ class DistanceField:
         An exact distance transform gives ``resolution`` (or less); a field updated locally
         (:meth:`with_obstacles`) keeps that below its exact range. Computed once per cap.
         """
+        return self.certificate(cap)[0]
+
+    def certificate(self, cap: float) -> tuple[float, float]:
+        """``(clamped_step(cap), largest |value|)``; the second bounds lookups' rounding."""
         hit = self._steps.get(cap)
         if hit is None:
-            hit = self._steps[cap] = float(_clamped_step(self.values, float(cap), 0,
-                                                         self.values.shape[0], 0,
-                                                         self.values.shape[1]))
+            h, w = self.values.shape
+            hit = self._steps[cap] = _clamped_step(self.values, float(cap), 0, h, 0, w)
         return hit
 
     @classmethod
@@ -319,10 +324,10 @@ class DistanceField:
         values.setflags(write=False)
         out = DistanceField(values, res, self.origin_xy_m)
         # Certificates carry over: only pairs touching the window changed.
-        for cap, step in self._steps.items():
-            out._steps[cap] = max(step, float(_clamped_step(values, cap, max(y0 - 1, 0),
-                                                            min(y1 + 1, h), max(x0 - 1, 0),
-                                                            min(x1 + 1, w))))
+        for cap, (step, mag) in self._steps.items():
+            s2, m2 = _clamped_step(values, cap, max(y0 - 1, 0), min(y1 + 1, h),
+                                   max(x0 - 1, 0), min(x1 + 1, w))
+            out._steps[cap] = (max(step, s2), max(mag, m2))
         return out
 
     @property
@@ -366,13 +371,51 @@ def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, 
                  + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
 
 
+@numba.njit(cache=True, inline="always")
+def bilinear_low_at(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
+                    clamp: float) -> tuple[float, float]:
+    """``(value, clamped)``: :func:`bilinear_at` at ``(x, y)``, and the clamped interpolant.
+
+    ``value`` has :func:`bilinear_at`'s arithmetic; ``clamped`` is the interpolant of the values
+    clamped at ``clamp`` at the same point (-inf off the grid). The second is at most the
+    first and changes by at most ``sqrt(2) * DistanceField.clamped_step(clamp) / res`` per
+    metre: the compiled kernels skip lookups with it (see :meth:`DistanceField.clamped_step`).
+    """
+    h, w = values.shape
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res, -np.inf
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    v00 = values[y0, x0]
+    v10 = values[y0, x1]
+    v01 = values[y1, x0]
+    v11 = values[y1, x1]
+    val = float((v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy)
+    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
+           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
+    return val, low
+
+
 @numba.njit(cache=True)
-def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1: int) -> float:
-    # DistanceField.clamped_step over rows r0:r1, columns c0:c1 (pairs inside that block).
+def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1: int
+                  ) -> tuple[float, float]:
+    # DistanceField.certificate over rows r0:r1, columns c0:c1 (pairs inside that block).
     m = 0.0
+    mag = 0.0
     for i in range(r0, r1):
         for j in range(c0, c1):
-            a = min(values[i, j], cap)
+            v = values[i, j]
+            if not abs(v) <= mag:
+                mag = abs(v) if v == v else np.inf
+            a = min(v, cap)
             if j + 1 < c1:
                 d = abs(a - min(values[i, j + 1], cap))
                 if not d <= m:
@@ -381,7 +424,7 @@ def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1:
                 d = abs(a - min(values[i + 1, j], cap))
                 if not d <= m:
                     m = d if d == d else np.inf
-    return m
+    return m, mag
 
 
 @numba.njit(cache=True)

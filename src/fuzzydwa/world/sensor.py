@@ -119,6 +119,34 @@ def _sense_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: f
     return out[:k]
 
 
+@numba.njit(cache=True)
+def _visible_obstacles(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: float,
+                       y: float, pos: FloatArray, size: FloatArray, range_m: float
+                       ) -> NDArray[np.bool_]:
+    # RangeSensor.sense_dynamic: surface within range and centre in line of sight.
+    k = pos.shape[0]
+    mask = np.zeros(k, dtype=np.bool_)
+    near = np.empty(k, dtype=np.int64)
+    m = 0
+    for q in range(k):
+        if math.hypot(pos[q, 0] - x, pos[q, 1] - y) - size[q] <= range_m:
+            near[m] = q
+            m += 1
+    if m:
+        targets = np.empty((m, 2))
+        for r in range(m):
+            targets[r, 0] = pos[near[r], 0]
+            targets[r, 1] = pos[near[r], 1]
+        seen = _los_kernel(occ, ox, oy, res, x, y, targets)
+        for r in range(m):
+            mask[near[r]] = seen[r]
+    return mask
+
+
+_NONE_SEEN = ObstacleState.empty()
+"""What sense_dynamic returns when no moving obstacle is in view (immutable: empty arrays)."""
+
+
 class RangeSensor:
     """What the robot perceives each cycle.
 
@@ -176,10 +204,13 @@ class RangeSensor:
         state = self.world.obstacles_at(t)
         if len(state) == 0:
             return state
-        d = state.position - np.asarray(xy, dtype=float)
-        dist = np.hypot(d[:, 0], d[:, 1]) - state.size
-        mask = dist <= self.config.range_m
-        if mask.any():
-            idx = np.flatnonzero(mask)
-            mask[idx] = line_of_sight(self.world.true, xy, state.position[idx])
-        return state.subset(mask)
+        p = np.asarray(xy, dtype=float).reshape(2)
+        grid = self.world.true
+        mask = _visible_obstacles(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
+                                  grid.resolution_m, float(p[0]), float(p[1]),
+                                  np.ascontiguousarray(state.position, dtype=np.float64),
+                                  np.asarray(state.size, dtype=np.float64),
+                                  float(self.config.range_m))
+        if mask.all():
+            return state
+        return state.subset(mask) if mask.any() else _NONE_SEEN
