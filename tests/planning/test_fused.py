@@ -88,8 +88,10 @@ class _Count:
         self.evasions = 0
         self.handed_back = 0
         self.exact_reruns = 0
+        self.band_factors = 0
         evasion, run, phase = window_mod.evasion_check, fused.FusedCycle.run, \
             fused._window_phase
+        band = fused._exact_band
 
         def count_evasion(*a, **k):
             self.evasions += 1
@@ -104,6 +106,11 @@ class _Count:
             phase(*a)
             self.exact_reruns += int(a[-1][fused._R_NEXACT])
 
+        def count_band(*a):
+            band(*a)
+            self.band_factors += len(a[-2])
+
+        monkeypatch.setattr(fused, "_exact_band", count_band)
         monkeypatch.setattr(window_mod, "evasion_check", count_evasion)
         monkeypatch.setattr(fused.FusedCycle, "run", count_run)
         monkeypatch.setattr(fused, "_window_phase", count_phase)
@@ -149,12 +156,14 @@ def test_fused_cycle_decides_as_the_parts_do(robot, planner, params, monkeypatch
 
 
 def test_the_cases_the_shortcuts_cannot_decide_were_met(monkeypatch) -> None:
-    """Exact re-runs of continuations (within the margin) and hand-backs (the fallback)."""
+    """Exact re-runs of continuations, exact margin factors of samples that may win, and
+    hand-backs (the fallback)."""
     count = _Count(monkeypatch)
     for seed in range(3):
         _compare("fuzzy-dwa", ROBOTS["paper"], {}, 100 + seed, worlds=2, states=12)
         _compare("dwa", ROBOTS["reversing, no margin"], {}, 200 + seed, worlds=2, states=12)
     assert count.exact_reruns > 0
+    assert count.band_factors > 0
     assert count.handed_back > 0
 
 

@@ -112,14 +112,15 @@ def fused_terms(critics: Sequence[object]) -> tuple[FusedTerm, ...] | None:
 # ---------------------------------------------------------------------------------------------
 
 # Rows of the float workspace ``ws`` (columns: candidates, the brake command last).
-_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID = range(13)
-_ROWS = 13
+(_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID, _FHI,
+ _BAND) = range(15)
+_ROWS = 15
 # Indices of the parameter vector ``p``.
 (_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
  _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND) = range(15)
 _NP = 15
 # Integer results of phase 1.
-_R_B, _R_NADM, _R_NCONTACT, _R_NMARGIN, _R_BRAKE_OK, _R_NONE, _R_NEXACT = range(7)
+_R_B, _R_NADM, _R_NCONTACT, _R_NMARGIN, _R_BRAKE_OK, _R_NONE, _R_NEXACT, _R_N = range(8)
 
 
 @numba.njit(cache=True)
@@ -562,12 +563,20 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
             ws[_HIS, i] = hi_s
             ws[_LOD, i] = lo_d
             ws[_HID, i] = hi_d
+            ws[_BAND, i] = 0.0
             if hi_s < thr_s:  # touches the map for certain: no test can pass
                 ws[_CMS, i] = hi_s
                 ws[_CMD, i] = hi_d
             elif lo_s >= hi_cut and (lo_d >= hi_cut_d or hi_d < thr_d):
                 ws[_CMS, i] = lo_s
                 ws[_CMD, i] = lo_d if lo_d >= hi_cut_d else hi_d
+            elif margin > 0 and lo_s >= thr_s and lo_d >= thr_d and min(hi_s, hi_d) < margin:
+                # Clear, and inside the margin, for certain: every test is decided; only the
+                # margin factor needs the exact clearance, and only if this sample can win
+                # (_score_phase asks, _exact_band answers).
+                ws[_CMS, i] = lo_s
+                ws[_CMD, i] = lo_d
+                ws[_BAND, i] = 1.0
             else:
                 exact_rows[n_exact] = i
                 n_exact += 1
@@ -594,8 +603,10 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         for i in range(nc):
             ws[_CMS, i] = e_ms[i]
             ws[_CMD, i] = e_md[i]
+            ws[_BAND, i] = 0.0
         n_exact = nc
     out[_R_NEXACT] = n_exact
+    out[_R_N] = n
     # -- evasive continuations where braking keeps clear of the map but not of a mover -------
     if now_xy.shape[0] > 0:
         n_need = 0
@@ -677,6 +688,34 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         else:
             f = min(ws[_CMS, i], ws[_CMD, i]) / margin
             ws[_FACTOR, i] = min(max(f, 0.05), 1.0)
+        ws[_FHI, i] = ws[_FACTOR, i]
+        if ws[_BAND, i] != 0.0:  # the factor lies between these (the bounds' clearances)
+            f = min(ws[_HIS, i], ws[_HID, i]) / margin
+            ws[_FHI, i] = min(max(f, 0.05), 1.0)
+
+
+@numba.njit(cache=True)
+def _exact_band(x0: float, y0: float, th0: float, p: FloatArray, n: int, field: FloatArray,
+                ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                obs_square: NDArray[np.bool_], rows: NDArray[np.int64], ws: FloatArray) -> None:
+    """The exact margin factor of the samples ``rows`` (see :func:`_score_phase`)."""
+    m = rows.shape[0]
+    sub = np.empty((m, 2))
+    for r in range(m):
+        sub[r, 0] = ws[_V, rows[r]]
+        sub[r, 1] = ws[_W, rows[r]]
+    e_ms, e_md, _ = _braking_disc_kernel(x0, y0, th0, sub, p[_P_DT], n, p[_P_AV], p[_P_AW],
+                                         field, ox, oy, res, _prefix(obs_xy, n), obs_size,
+                                         obs_square, p[_P_RADIUS], p[_P_DYN], -np.inf, -np.inf)
+    margin = p[_P_MARGIN]
+    for r in range(m):
+        i = rows[r]
+        ws[_CMS, i] = e_ms[r]
+        ws[_CMD, i] = e_md[r]
+        f = min(e_ms[r], e_md[r]) / margin
+        ws[_FACTOR, i] = min(max(f, 0.05), 1.0)
+        ws[_FHI, i] = ws[_FACTOR, i]
+        ws[_BAND, i] = 0.0
 
 
 @numba.njit(cache=True)
@@ -832,11 +871,15 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
                  bearing_t: FloatArray, bearing_m: FloatArray, ok: NDArray[np.bool_],
                  x0: float, y0: float, th0: float, tx: float, ty: float, dt: float,
                  steps: int, obs_pos: FloatArray, obs_vel: FloatArray, obs_size: FloatArray,
-                 raw: FloatArray, norm: FloatArray, total: FloatArray) -> int:
-    """Phase 2 of a fused cycle; returns the best index or -1.
+                 raw: FloatArray, norm: FloatArray, total: FloatArray,
+                 need: NDArray[np.int64]) -> int:
+    """Phase 2 of a fused cycle; returns the best index, -1 or ``-2 - count``.
 
     Every term, then :func:`~fuzzydwa.planning.scoring.score`'s normalisation, weights,
-    margin factor and argmax.
+    margin factor and argmax. Samples whose margin factor is only bounded (``_BAND``) are
+    compared by their bounds: those whose best possible total reaches the best certain one
+    could win, and their indices are written to ``need`` (``-2 - count`` returned) for
+    :func:`_exact_band`; the others cannot, whatever their exact factor.
     """
     nt = kinds.shape[0]
     v = ws[_V, :b]
@@ -878,6 +921,17 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
             total[i] += wt * nrm
     if not any_ok:
         return -1
+    floor = -np.inf
+    for i in range(b):
+        if ok[i]:
+            floor = max(floor, total[i] * ws[_FACTOR, i])
+    count = 0
+    for i in range(b):
+        if ok[i] and ws[_BAND, i] != 0.0 and total[i] * ws[_FHI, i] >= floor:
+            need[count] = i
+            count += 1
+    if count:
+        return -2 - count
     best = -1
     top = -np.inf
     for i in range(b):
@@ -952,7 +1006,7 @@ class FusedCycle:
         self._cap_w = int(window.max_samples_w)
         self._axis_v = np.empty(self._cap_v)
         self._axis_w = np.empty(self._cap_w)
-        self._out = np.zeros(7, dtype=np.int64)
+        self._out = np.zeros(8, dtype=np.int64)
         self._kinds = np.asarray([t.kind for t in terms], dtype=np.int64)
         width = max([len(t.params) for t in terms] + [1])
         self._params = np.zeros((len(terms), width))
@@ -978,6 +1032,7 @@ class FusedCycle:
         self._raw = np.zeros((nt, columns))
         self._norm = np.zeros((nt, columns))
         self._total = np.zeros(columns)
+        self._need = np.zeros(columns, dtype=np.int64)
         self._bt = np.zeros(columns)
         self._bm = np.zeros(columns)
 
@@ -1053,9 +1108,15 @@ class FusedCycle:
         data, data_at = self._data(obs)
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
-        best = _score_phase(b, self._kinds, self._params, wts, data, data_at, ws, bt, bm,
-                            self._ok, x0, y0, th0, tx, ty, self.window.dt_s, self._steps, pos,
-                            vel, size, self._raw, self._norm, self._total)
+        while True:
+            best = _score_phase(b, self._kinds, self._params, wts, data, data_at, ws, bt, bm,
+                                self._ok, x0, y0, th0, tx, ty, self.window.dt_s, self._steps,
+                                pos, vel, size, self._raw, self._norm, self._total, self._need)
+            if best > -2:
+                break
+            # exact margin factors of the samples that can still win, then again
+            _exact_band(x0, y0, th0, self._p, int(out[_R_N]), values, ox, oy, res, obs_xy,
+                        size, square, self._need[:-2 - best].copy(), ws)
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None
         breakdown = tuple(TermScore(name, float(self._raw[t, best]), float(self._norm[t, best]),
