@@ -10,6 +10,9 @@ Prints one JSON object:
   milliseconds per ``plan`` call and nanoseconds per sample-step, on the ``paper-one-way`` world
   (known map, 3 moving obstacles in view) at a fixed mid-route state. The window is widened by
   giving the robot large accelerations and choosing the resolutions that give the grid size.
+* ``fit``: per planner, the least-squares line through the scaling rows, milliseconds per
+  cycle = ``fixed_ms`` + ``per_sample_us`` / 1000 x samples: what a cycle costs whatever its
+  window, and what each sample (of 30 steps) adds.
 * ``episode``: per planner, the real-time factor of whole ``paper-one-way`` episodes (simulated
   seconds per wall-clock second, planner and simulator together, one core), the mean over
   ``--seeds`` seeds after one warm-up episode.
@@ -89,6 +92,18 @@ def episodes(seeds: int, scenario: str = "paper-one-way",
     return out
 
 
+def fit(data: dict[str, list[dict[str, float]]]) -> dict[str, dict[str, float]]:
+    """Per planner: fixed cost (ms) and cost per sample (us) of a cycle, least squares."""
+    out = {}
+    for name, rows in data.items():
+        n = np.array([r["samples"] for r in rows], dtype=float)
+        ms = np.array([r["ms_per_cycle"] for r in rows], dtype=float)
+        slope, intercept = np.polyfit(n, ms, 1)
+        out[name] = {"fixed_ms": round(float(intercept), 4),
+                     "per_sample_us": round(float(slope) * 1e3, 4)}
+    return out
+
+
 def plot(data: dict[str, list[dict[str, float]]], path: str) -> None:
     from matplotlib.figure import Figure
 
@@ -118,7 +133,7 @@ def main() -> None:
     args = ap.parse_args()
     planners = args.planners.split(",") if args.planners else None
     data = {} if args.episodes_only else scaling(args.cycles)
-    result: dict[str, object] = {"scaling": data, "episode": {
+    result: dict[str, object] = {"scaling": data, "fit": fit(data) if data else {}, "episode": {
         sc: episodes(args.seeds, sc, planners) for sc in args.episode_scenarios.split(",")}}
     if args.plot and data:
         plot(data, args.plot)

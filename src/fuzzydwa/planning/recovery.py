@@ -42,10 +42,8 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
-import itertools
 import logging
 import math
-import operator
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
@@ -203,6 +201,11 @@ class RecoveringPlanner:
         self._times: deque[float] = deque()
         self._goal_dists: deque[float] = deque()
         self._turns: deque[float] = deque()
+        # the history's turns (|w| above a tenth of the limit): times, running sign changes
+        self._turn_times: deque[float] = deque()
+        self._turn_cum: deque[int] = deque()
+        self._turn_sign = 0.0
+        self._turn_flips = 0
         self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
@@ -227,6 +230,10 @@ class RecoveringPlanner:
         self._times.clear()
         self._goal_dists.clear()
         self._turns.clear()
+        self._turn_times.clear()
+        self._turn_cum.clear()
+        self._turn_sign = 0.0
+        self._turn_flips = 0
         self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
@@ -291,6 +298,13 @@ class RecoveringPlanner:
         self._times.append(t)
         self._goal_dists.append(goal_dist)
         self._turns.append(w_cmd)
+        if abs(w_cmd) > 0.1 * self.problem.robot.w_max_radps:  # a turn the oscillation counts
+            sign = math.copysign(1.0, w_cmd)
+            if self._turn_sign and sign != self._turn_sign:
+                self._turn_flips += 1
+            self._turn_sign = sign
+            self._turn_times.append(t)
+            self._turn_cum.append(self._turn_flips)
         keep = max(self.config.stuck_time_s, self.config.oscillation_time_s)
         while self._history and self._history[0].t < obs.time_s - keep - 1e-9:
             old = self._history.popleft()
@@ -298,6 +312,9 @@ class RecoveringPlanner:
             self._goal_dists.popleft()
             self._turns.popleft()
             self._best_goal = min(self._best_goal, old.goal_dist)
+        while self._turn_times and self._turn_times[0] < obs.time_s - keep - 1e-9:
+            self._turn_times.popleft()
+            self._turn_cum.popleft()
 
     def _moving_obstacle_near(self, obs: Observation) -> bool:
         r = self.config.yield_range_m
@@ -313,6 +330,8 @@ class RecoveringPlanner:
         self._times.clear()
         self._goal_dists.clear()
         self._turns.clear()
+        self._turn_times.clear()
+        self._turn_cum.clear()
         self._monotone = True
         self._na_streak = 0
 
@@ -366,11 +385,13 @@ class RecoveringPlanner:
                     _moved(list(self._history)[start:]) < c.progress_m:
                 return "no progress"
         if times[0] <= now - c.oscillation_time_s + 1e-9:
-            start = bisect.bisect_left(times, now - c.oscillation_time_s - 1e-9)
-            w_min = 0.1 * self.problem.robot.w_max_radps
-            signs = [math.copysign(1.0, w) for w in itertools.islice(self._turns, start, None)
-                     if abs(w) > w_min]
-            flips = sum(map(operator.ne, signs, signs[1:]))
+            limit = now - c.oscillation_time_s - 1e-9
+            start = bisect.bisect_left(times, limit)
+            # sign changes between the window's turns: the running count of changes at its
+            # last turn less that at its first (which counts the change into the window)
+            first = bisect.bisect_left(list(self._turn_times), limit)
+            cum = self._turn_cum
+            flips = cum[-1] - cum[first] if first < len(cum) else 0
             if flips >= c.oscillation_flips and \
                     _moved(list(self._history)[start:]) < c.oscillation_distance_m:
                 return "oscillation"
