@@ -488,9 +488,13 @@ class PassableHeadingCritic(CriticBase):
                                 step_m=max(field.resolution_m, 0.05))
 
     def fused_term(self) -> FusedTerm:
-        """:func:`passable_heading_term_kernel`, with the sectors probed once per cycle."""
-        return FusedTerm(KIND_PASSABLE_HEADING, (self.passable_range_m, self.blocked_floor),
-                         self.sector_ranges)
+        """:func:`passable_heading_term_kernel`, the sectors probed in the same compiled call.
+
+        Params: the range, the floor, the number of sectors, the footprint radius (what
+        :meth:`sector_ranges` gives :func:`passable_sectors`).
+        """
+        return FusedTerm(KIND_PASSABLE_HEADING, (self.passable_range_m, self.blocked_floor,
+                                                 float(self.sectors), self.robot.radius_m))
 
     def score(self, cycle: Cycle) -> FloatArray:
         """Raw ``(B,)`` scores."""

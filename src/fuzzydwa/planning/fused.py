@@ -60,6 +60,7 @@ from fuzzydwa.planning.critics import (
     KIND_HEADING,
     KIND_PASSABLE_HEADING,
     KIND_VELOCITY,
+    _sectors_kernel,
     clearance_term_kernel,
     dist_term_kernel,
     heading_term_kernel,
@@ -112,9 +113,11 @@ def fused_terms(critics: Sequence[object]) -> tuple[FusedTerm, ...] | None:
 # ---------------------------------------------------------------------------------------------
 
 # Rows of the float workspace ``ws`` (columns: candidates, the brake command last).
-(_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID, _FHI,
- _BAND) = range(15)
-_ROWS = 15
+(_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID, _FHI, _BAND,
+ _DYT, _DYM, _DXT, _DXM) = range(19)
+_ROWS = 19
+# (_DYT, _DYM) and (_DXT, _DXM): the arguments of NumPy's arctan2 for the bearings of the target
+# from each end point and of each end point from the robot; _score_phase gets the two results.
 # Indices of the parameter vector ``p``.
 (_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
  _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND) = range(15)
@@ -314,8 +317,8 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
                   now_square: NDArray[np.bool_], kind: int, inradius: float,
                   outline: FloatArray, interior: FloatArray, vertices: FloatArray,
                   axis_v: FloatArray, axis_w: FloatArray, lip: float, clamp: float,
-                  lip_r: float, clamp_r: float, ws: FloatArray, ok: NDArray[np.bool_],
-                  out: NDArray[np.int64]) -> None:
+                  lip_r: float, clamp_r: float, tx: float, ty: float, ws: FloatArray,
+                  ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
     """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
 
     Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
@@ -431,6 +434,7 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         step = abs(v) * dt * (1.0 + 1e-9)
         since = 0.0
         budget = -1.0
+        misses = 0  # lookups in a row after which not even the next step could be skipped
         # can the rollout come near the grid's edge (where the field jumps)?
         near_edge = not (min(min(x0 - xmin, xmax - x0), min(y0 - ymin, ymax - y0))
                          > 2.0 * reach + 1e-6 * (1.0 + abs(x0) + abs(y0)))
@@ -443,21 +447,28 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
             c, sn = c * cw - sn * sw, sn * cw + c * sw
             jj = j if tk > 1 else 0
             if kind == 0:
-                since += step
-                if since > budget:
-                    d, low = bilinear_low_at(field, ox, oy, res, x, y, clamp_r)
+                if misses >= 4:  # near obstacles all along: no step to skip, plain lookups
+                    d = bilinear_at(field, ox, oy, res, x, y)
                     d -= radius
                     if d < ms:
                         ms = d
-                    since = 0.0
-                    cut = min(ms, cap) + radius
-                    cut += 8.0 * _U * (abs(cut) + radius + 1.0)
-                    budget = (low - field_round - 16.0 * _U * (clamp_r + 1.0) - cut) \
-                        * inv_lip_r
-                    if near_edge:
-                        budget = min(budget, min(min(x - xmin, xmax - x),
-                                                 min(y - ymin, ymax - y))
-                                     - 1e-9 * (1.0 + abs(x) + abs(y)))
+                else:
+                    since += step
+                    if since > budget:
+                        d, low = bilinear_low_at(field, ox, oy, res, x, y, clamp_r)
+                        d -= radius
+                        if d < ms:
+                            ms = d
+                        since = 0.0
+                        cut = min(ms, cap) + radius
+                        cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                        budget = (low - field_round - 16.0 * _U * (clamp_r + 1.0) - cut) \
+                            * inv_lip_r
+                        if near_edge:
+                            budget = min(budget, min(min(x - xmin, xmax - x),
+                                                     min(y - ymin, ymax - y))
+                                         - 1e-9 * (1.0 + abs(x) + abs(y)))
+                        misses = misses + 1 if budget < step else 0
                 if m > 0:
                     dd = np.inf  # nearest_surface over the tracks in reach
                     cut = min(md, cap) + rdm
@@ -498,6 +509,10 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         ws[_EX, i] = x
         ws[_EY, i] = y
         ws[_ETH, i] = th0 + w * dt * steps
+        ws[_DYT, i] = ty - y
+        ws[_DXT, i] = tx - x
+        ws[_DYM, i] = y - y0
+        ws[_DXM, i] = x - x0
     # -- the clearance now, as current_clearance computes it -----------------------------------
     if kind == 0:
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
@@ -867,21 +882,25 @@ def _pairwise(a: FloatArray, lo: int, n: int) -> float:
 
 @numba.njit(cache=True)
 def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: FloatArray,
-                 data: FloatArray, data_at: NDArray[np.int64], ws: FloatArray,
-                 bearing_t: FloatArray, bearing_m: FloatArray, ok: NDArray[np.bool_],
-                 x0: float, y0: float, th0: float, tx: float, ty: float, dt: float,
-                 steps: int, obs_pos: FloatArray, obs_vel: FloatArray, obs_size: FloatArray,
-                 raw: FloatArray, norm: FloatArray, total: FloatArray,
-                 need: NDArray[np.int64]) -> int:
+                 ws: FloatArray, bearings: FloatArray, ok: NDArray[np.bool_], x0: float,
+                 y0: float, th0: float, tx: float, ty: float, dt: float, steps: int,
+                 field: FloatArray, ox: float, oy: float, res: float, sec: FloatArray,
+                 obs_pos: FloatArray, obs_vel: FloatArray, obs_size: FloatArray,
+                 obs_square: NDArray[np.bool_], raw: FloatArray, norm: FloatArray,
+                 total: FloatArray, need: NDArray[np.int64], best_terms: FloatArray) -> int:
     """Phase 2 of a fused cycle; returns the best index, -1 or ``-2 - count``.
 
     Every term, then :func:`~fuzzydwa.planning.scoring.score`'s normalisation, weights,
     margin factor and argmax. Samples whose margin factor is only bounded (``_BAND``) are
     compared by their bounds: those whose best possible total reaches the best certain one
     could win, and their indices are written to ``need`` (``-2 - count`` returned) for
-    :func:`_exact_band`; the others cannot, whatever their exact factor.
+    :func:`_exact_band`; the others cannot, whatever their exact factor. The best sample's raw
+    and normalised terms are written to ``best_terms``. ``bearings`` are NumPy's arctan2 of
+    the ``_DY*`` / ``_DX*`` rows; ``sec`` the passable sectors' certificate (lip, clamp, slack).
     """
     nt = kinds.shape[0]
+    bearing_t = bearings[0, :b]
+    bearing_m = bearings[1, :b]
     v = ws[_V, :b]
     w = ws[_W, :b]
     for t in range(nt):
@@ -895,9 +914,12 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
         elif kd == KIND_VELOCITY:
             velocity_term_kernel(v, row)
         elif kd == KIND_PASSABLE_HEADING:
+            # passable_sectors, as the critic's prepare probes them
+            sectors = _sectors_kernel(x0, y0, field, ox, oy, res, obs_pos, obs_size,
+                                      obs_square, int(pr[2]), pr[0], pr[3], max(res, 0.05),
+                                      sec[0], sec[1], sec[2])
             passable_heading_term_kernel(bearing_t, bearing_m, ws[_EX, :b], ws[_EY, :b],
-                                         ws[_ETH, :b], x0, y0,
-                                         data[data_at[t]:data_at[t + 1]], pr[0], pr[1], row)
+                                         ws[_ETH, :b], x0, y0, sectors, pr[0], pr[1], row)
         elif kd == KIND_DIST:
             dist_term_kernel(ws[_MC, :b], ws[_EX, :b], ws[_EY, :b], x0, y0, tx, ty, pr[0],
                              pr[1], pr[2], pr[3], row)
@@ -943,6 +965,9 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
                 top = g
         else:
             total[i] = -np.inf
+    for t in range(nt):
+        best_terms[0, t] = raw[t, best]
+        best_terms[1, t] = norm[t, best]
     return best
 
 
@@ -1012,11 +1037,17 @@ class FusedCycle:
         self._params = np.zeros((len(terms), width))
         for i, t in enumerate(terms):
             self._params[i, :len(t.params)] = t.params
-        self._needs_move_bearing = any(t.kind == KIND_PASSABLE_HEADING for t in terms)
-        self._needs_target_bearing = any(t.kind in (KIND_HEADING, KIND_PASSABLE_HEADING)
-                                         for t in terms)
-        self._with_data = [i for i, t in enumerate(terms) if t.data is not None]
-        self._data_at = np.zeros(len(terms) + 1, dtype=np.int64)
+        # arctan2 rows needed: the target's bearing (heading terms), and the end points' (the
+        # passable heading)
+        self._bearings = 2 if any(t.kind == KIND_PASSABLE_HEADING for t in terms) else (
+            1 if any(t.kind == KIND_HEADING for t in terms) else 0)
+        self._sectors = any(t.kind == KIND_PASSABLE_HEADING for t in terms)
+        radius = [t.params[3] for t in terms if t.kind == KIND_PASSABLE_HEADING]
+        # the passable sectors' certificate, as passable_sectors computes it
+        self._sec_clamp = float(radius[0]) + 1.0 if radius else 1.0
+        self._sec = np.array([1.0, self._sec_clamp, 0.0])
+        self._sec_of: object = None
+        self._best_terms = np.zeros((2, len(terms)))
         self._lip_of: object = None
         self._lip = self._lip_r = 1.0
         self._empty2 = np.zeros((0, 2))
@@ -1033,8 +1064,7 @@ class FusedCycle:
         self._norm = np.zeros((nt, columns))
         self._total = np.zeros(columns)
         self._need = np.zeros(columns, dtype=np.int64)
-        self._bt = np.zeros(columns)
-        self._bm = np.zeros(columns)
+        self._bear = np.zeros((2, columns))
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...]) -> Decision | None:
@@ -1059,6 +1089,7 @@ class FusedCycle:
         vc, wc = float(obs.velocity[0]), float(obs.velocity[1])
         out = self._out
         values = field.values
+        tx, ty = float(target[0]), float(target[1])
         if field is not self._lip_of:
             # the map's Lipschitz certificates (see _continuation_bounds); a flat field has
             # none: any positive constant bounds its slope
@@ -1078,7 +1109,7 @@ class FusedCycle:
                           values, ox, oy, res, obs_xy, size, square, pos, size, square,
                           self._kind, self._inradius, self._outline, self._interior,
                           self._vertices, self._axis_v, self._axis_w, lip, self._clamp,
-                          lip_r, self._clamp_r, self._ws, self._ok, out)
+                          lip_r, self._clamp_r, tx, ty, self._ws, self._ok, out)
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))
@@ -1099,19 +1130,22 @@ class FusedCycle:
             brake = (float(ws[_V, b]), float(ws[_W, b]))
             return Decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
                             rejected, -1, info, weight_names=names)
-        tx, ty = float(target[0]), float(target[1])
-        bt, bm = self._bt, self._bm
-        if self._needs_target_bearing:
-            bt = np.arctan2(ty - ws[_EY, :b], tx - ws[_EX, :b])
-        if self._needs_move_bearing:
-            bm = np.arctan2(ws[_EY, :b] - y0, ws[_EX, :b] - x0)
-        data, data_at = self._data(obs)
+        bear = self._bear
+        nb = self._bearings
+        if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
+            np.arctan2(ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b], out=bear[:nb, :b])
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
+        if self._sectors and field is not self._sec_of:
+            step, mag = field.certificate(self._sec_clamp)
+            self._sec[0] = max(math.sqrt(2.0) * step / res * (1.0 + 1e-9), 1e-300)
+            self._sec[2] = 32.0 * 2.0 ** -53 * (mag + self._sec_clamp + 1.0) + 1e-12
+            self._sec_of = field
         while True:
-            best = _score_phase(b, self._kinds, self._params, wts, data, data_at, ws, bt, bm,
-                                self._ok, x0, y0, th0, tx, ty, self.window.dt_s, self._steps,
-                                pos, vel, size, self._raw, self._norm, self._total, self._need)
+            best = _score_phase(b, self._kinds, self._params, wts, ws, bear, self._ok, x0, y0,
+                                th0, tx, ty, self.window.dt_s, self._steps, values, ox, oy, res,
+                                self._sec, pos, vel, size, square, self._raw, self._norm,
+                                self._total, self._need, self._best_terms)
             if best > -2:
                 break
             # exact margin factors of the samples that can still win, then again
@@ -1119,27 +1153,9 @@ class FusedCycle:
                         size, square, self._need[:-2 - best].copy(), ws)
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None
-        breakdown = tuple(TermScore(name, float(self._raw[t, best]), float(self._norm[t, best]),
-                                    float(weights[t])) for t, name in enumerate(names))
+        raw, nrm = self._best_terms.tolist()
+        breakdown = tuple([TermScore(name, raw[t], nrm[t], float(weights[t]))
+                           for t, name in enumerate(names)])
         return Decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK, target,
                         weights, breakdown, b, int(out[_R_NADM]), rejected, best,
                         info, weight_names=names)
-
-    def _data(self, obs: Observation) -> tuple[FloatArray, NDArray[np.int64]]:
-        """Every term's per-cycle data, one after another, and where each one's starts."""
-        with_data = self._with_data
-        at = self._data_at
-        if not with_data:
-            return self._empty1, at
-        if len(with_data) == 1:
-            t = with_data[0]
-            hook = self.terms[t].data
-            assert hook is not None
-            data = np.ascontiguousarray(hook(obs), dtype=np.float64)
-            at[:t + 1] = 0
-            at[t + 1:] = len(data)
-            return data, at
-        parts = [t.data(obs) if t.data is not None else self._empty1 for t in self.terms]
-        at[0] = 0
-        at[1:] = np.cumsum([len(x) for x in parts])
-        return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64), at

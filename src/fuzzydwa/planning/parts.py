@@ -18,7 +18,7 @@ first use, so nothing here imports an implementation.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -71,14 +71,13 @@ class FusedTerm:
 
     Attributes:
         kind: which term kernel (``KIND_*`` of :mod:`fuzzydwa.planning.critics`).
-        params: the term's constants, in the order its kernel reads them.
-        data: what the term needs computed once per cycle from the observation (what its
-            ``prepare`` computes, e.g. the passable heading's sector ranges), or None.
+        params: the term's constants, in the order its kernel reads them (what its
+            ``prepare`` computes from the observation, e.g. the passable heading's sectors, the
+            fused cycle computes in the same compiled call).
     """
 
     kind: int
     params: tuple[float, ...] = ()
-    data: Callable[[Observation], FloatArray] | None = None
 
 
 @runtime_checkable
