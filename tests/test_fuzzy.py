@@ -456,3 +456,15 @@ def test_dataclass_validation() -> None:
     assert OUTPUT_NAMES == ("alpha", "beta", "gamma")
     with pytest.raises(ConfigError, match="did you mean 'PM'"):
         p.inputs[0].index("PMM")
+
+
+def test_one_evaluation_is_the_batched_one() -> None:
+    ctrl = FuzzyWeightController.paper()
+    rng = np.random.default_rng(4)
+    dg = np.concatenate([rng.uniform(-1, 12, 200), [0.0, math.inf, 3.0]])
+    do = np.concatenate([rng.uniform(-1, 4, 200), [math.inf, 0.0, 0.25]])
+    want = ctrl(dg, do)
+    for i in range(len(dg)):
+        assert ctrl.evaluate(float(dg[i]), float(do[i])) == tuple(want[i])
+    with pytest.raises(ValueError, match="NaN"):
+        ctrl.evaluate(math.nan, 1.0)

@@ -483,6 +483,19 @@ class FuzzyWeightController:
             raise ValueError(f"{name} is NaN at index {bad}; distances must be numbers")
         return out
 
+    def evaluate(self, dist_goal: float, dist_obstacle: float) -> tuple[float, float, float]:
+        """One evaluation (a planner's per-cycle call): ``self([dg], [do])[0]`` as floats."""
+        if math.isnan(dist_goal) or math.isnan(dist_obstacle):
+            vals = self(dist_goal, dist_obstacle)[0]  # raises the NaN error of __call__
+            return float(vals[0]), float(vals[1]), float(vals[2])
+        out = np.empty((1, 3), dtype=np.float64)
+        t = self._tables
+        _evaluate(np.array([float(dist_goal)]), np.array([float(dist_obstacle)]), t.in_mf,
+                  t.in_n, t.in_dom, t.rule_in, t.rule_out, t.out_mf, t.out_n, t.out_dom,
+                  t.fixed, t.n_fixed, t.piece, t.n_piece, out)
+        a, b, g = out[0].tolist()
+        return a, b, g
+
 
 def paper_yaml_path() -> Path:
     """Path of the bundled ``fuzzy_paper.yaml`` (the paper's controller as YAML)."""

@@ -231,7 +231,11 @@ class RouteFollower:
     def _in_sight(self, p: FloatArray, out: tuple[float, float], s_now: float,
                   s_target: float) -> tuple[float, float]:
         """``out`` if the robot sees it, else the farthest visible path point before it."""
-        if bool(self._visible(p, np.asarray([out]))[0]):
+        assert self._grid is not None
+        field = self._grid.distance
+        if _visible_one(field.values, field.origin_xy_m[0], field.origin_xy_m[1],
+                        field.resolution_m, float(p[0]), float(p[1]), float(out[0]),
+                        float(out[1]), float(self.radius_m)):
             return out
         assert self._tracker is not None
         step = self.config.sight_step_m
@@ -259,6 +263,18 @@ class RouteFollower:
                         np.ascontiguousarray(targets, dtype=np.float64), float(self.radius_m),
                         out)
         return out
+
+
+@numba.njit(cache=True)
+def _visible_one(values: FloatArray, ox: float, oy: float, res: float, px: float, py: float,
+                 tx: float, ty: float, radius: float) -> bool:
+    # _visible_kernel of one target
+    targets = np.empty((1, 2))
+    targets[0, 0] = tx
+    targets[0, 1] = ty
+    out = np.empty(1, dtype=np.bool_)
+    _visible_kernel(values, ox, oy, res, px, py, targets, radius, out)
+    return bool(out[0])
 
 
 @numba.njit(cache=True)

@@ -14,8 +14,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.fuzzy import INPUT_NAMES, OUTPUT_NAMES, FuzzyWeightController
@@ -161,8 +159,8 @@ class FuzzyWeights:
             self._first = False
             w: tuple[float, ...] = self.initial
         else:
-            out = self.controller(np.array([dg]), np.array([do]))[0]
-            w = (float(out[0]), float(out[1]), float(min(out[2], self.max_gamma)))
+            a, b, g = self.controller.evaluate(dg, do)
+            w = (a, b, float(min(g, self.max_gamma)))
         by_output = dict(zip(self.outputs, w, strict=True))
         return {c: by_output[c] if c in by_output else float(self._others[c])
                 for c in critics}, info
