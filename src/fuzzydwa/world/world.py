@@ -166,7 +166,9 @@ class World:
 
         A simulation asks for the same instants every episode (``k * dt``); every motion model
         evaluates an array of times elementwise, with the arithmetic of a single time, so the
-        table holds exactly what one call per instant would give. Read-only.
+        table holds exactly what one call per instant would give. The states handed out share
+        the table's memory: nothing may write into them (nothing does). They stay writable
+        arrays like the computed ones, so compiled kernels see one array type.
         """
         if not self.dynamic or self._table.get("times") == times:
             return
@@ -175,8 +177,6 @@ class World:
                         for d in self.dynamic], axis=1)
         vel = np.stack([np.asarray(d.motion.velocity_at(t), dtype=float).reshape(-1, 2)
                         for d in self.dynamic], axis=1)
-        pos.setflags(write=False)
-        vel.setflags(write=False)
         self._table.clear()
         self._table.update(times=list(times), position=pos, velocity=vel,
                            index={v: i for i, v in enumerate(times)})
