@@ -198,10 +198,12 @@ class SampledLocalPlanner:
 
     def _fused_cycle(self) -> FusedCycle | None:
         """The fused cycle of these parts, or None when a critic has no compiled term."""
-        key = (self.robot, self.window, self.critics, self.predict_obstacles,
-               self.dynamic_margin_m)
-        if len(key) != len(self._fused_key) or any(
-                a is not b for a, b in zip(key, self._fused_key, strict=True)):
+        key = self._fused_key
+        if not key or key[0] is not self.robot or key[1] is not self.window \
+                or key[2] is not self.critics or key[3] != self.predict_obstacles \
+                or key[4] != self.dynamic_margin_m:
+            key = (self.robot, self.window, self.critics, self.predict_obstacles,
+                   self.dynamic_margin_m)
             terms = fused_terms(self.critics)
             self._fused = None if terms is None else FusedCycle(
                 self.robot, self.window, terms, predict=self.predict_obstacles,

@@ -171,6 +171,8 @@ class SimRun:
         # The instants this episode steps through, k * dt as advance() computes them.
         world.tabulate([k * self.dt for k in range(self.n_max + 1)])
         self._states: dict[str, list[float]] = {k: [] for k in STATE_KEYS}
+        self._state_columns = [self._states[k] for k in STATE_KEYS]
+        self._weight_keys: dict[tuple[str, ...], tuple[str, ...]] = {}
         self._decisions: list[list[float]] = []  # one row of DECISION_KEYS per cycle
         self._term_rows: list[list[float]] = []
         self._term_names: tuple[str, ...] = ()
@@ -223,8 +225,8 @@ class SimRun:
             if self._record_obstacles:
                 self._obstacle_xy.append(moving.position)
         c = min(c_static, c_moving)
-        for k, val in zip(STATE_KEYS, (self.t, x, y, th, v, w, c), strict=True):
-            self._states[k].append(val)
+        for column, val in zip(self._state_columns, (self.t, x, y, th, v, w, c), strict=True):
+            column.append(val)
         return c_static, c_moving
 
     def observe(self) -> Observation:
@@ -277,7 +279,10 @@ class SimRun:
             float(decision.n_admissible), float(decision.status is PlanStatus.OK),
             float(MODE_CODES.get(decision.mode, -1))])
         names = decision.weight_names or tuple(f"w{i}" for i in range(len(decision.weights)))
-        named = {f"weight_{n}": float(w) for n, w in zip(names, decision.weights, strict=True)}
+        keys = self._weight_keys.get(names)
+        if keys is None:
+            keys = self._weight_keys[names] = tuple(f"weight_{n}" for n in names)
+        named = {k: float(w) for k, w in zip(keys, decision.weights, strict=True)}
         named.update({f"input_{k}": float(v) for k, v in decision.info.items()})
         self._named.append(named)
         self._rollouts.append(decision.rollouts)  # episode viewer (None unless recorded)
