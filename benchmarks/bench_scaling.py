@@ -15,7 +15,9 @@ Prints one JSON object:
   window, and what each sample (of 30 steps) adds.
 * ``episode``: per planner, the real-time factor of whole ``paper-one-way`` episodes (simulated
   seconds per wall-clock second, planner and simulator together, one core), the mean over
-  ``--seeds`` seeds after one warm-up episode.
+  ``--seeds`` seeds after one warm-up episode; ``real_time_factor_cpu`` the same per second of
+  the process's CPU time (on a shared machine, what other jobs' share of the cores does not
+  change).
 
 ``--episode-scenarios A,B`` times episodes of other scenarios (the episode part is then keyed by
 scenario), ``--planners`` restricts the planners, ``--episodes-only`` skips the scaling part.
@@ -81,14 +83,17 @@ def episodes(seeds: int, scenario: str = "paper-one-way",
     out = {}
     for name in planners or planner_names():
         run_episode(scenario, name, 0, record_obstacles=False)  # warm-up
-        sim_s, wall_s = 0.0, 0.0
+        sim_s, wall_s, cpu_s = 0.0, 0.0, 0.0
         for seed in range(seeds):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ep = run_episode(scenario, name, seed, record_obstacles=False)
             wall_s += time.perf_counter() - t0
+            cpu_s += time.process_time() - c0
             sim_s += ep.metrics["time_s"]
         out[name] = {"sim_s": round(sim_s, 2), "wall_s": round(wall_s, 3),
-                     "real_time_factor": round(sim_s / wall_s, 1)}
+                     "real_time_factor": round(sim_s / wall_s, 1),
+                     "cpu_s": round(cpu_s, 3),
+                     "real_time_factor_cpu": round(sim_s / cpu_s, 1)}
     return out
 
 
