@@ -12,35 +12,41 @@ here instead, in two compiled calls:
 1. :func:`_window_phase`: sampling, rollouts fused with their clearance (nothing of shape
    ``(B, T, 3)`` is stored), the braking continuation of every candidate, the evasive one
    where it is needed, the admissibility tiers and the safety-margin factor;
-2. NumPy's ``arctan2`` of the rollouts' end points (NumPy's vectorised ``arctan2`` and the C
-   library's differ in the last bit for some inputs; the reference critics use NumPy's, so
-   this one call stays NumPy's);
+2. NumPy's ``arctan2`` of the rollouts' end points, one call for both bearings (NumPy's
+   vectorised ``arctan2`` and the C library's differ in the last bit for some inputs; the
+   reference critics use NumPy's, so this call stays NumPy's);
 3. :func:`_score_phase`: each critic's term through its own kernel (in
-   :mod:`fuzzydwa.planning.critics`), the normalisation by the sum over admissible samples
-   (NumPy's pairwise summation, written out), the weights, the margin factor and the argmax.
+   :mod:`fuzzydwa.planning.critics`; the passable heading's sectors probed there too), the
+   normalisation by the sum over admissible samples (NumPy's pairwise summation, written out),
+   the weights, the margin factor and the argmax.
 
 Every value that reaches a decision is computed with the reference paths' arithmetic, in their
 order, so a fused cycle returns exactly the :class:`~fuzzydwa.planning.base.Decision` of the
-generic one (``tests/planning/test_fused.py``, ``tests/test_golden.py``). Two shortcuts are
-taken where they provably change nothing:
+generic one (``tests/planning/test_fused.py``, ``tests/test_golden.py``). Shortcuts are taken
+only where they provably change nothing:
 
 * **Braking continuations, bounded first.** Each candidate's continuation is first run with
-  the heading's cosine and sine advanced by rotation (a small-angle series per step) instead of
-  two library calls per step, with a rigorous bound on how far its positions, hence its
-  clearances, can be from the exact ones (:func:`_continuation_error`). A candidate whose
-  bounds decide every test the cycle applies (contact, safety margin) keeps them; only the
-  others (clearance within the margin, where the margin factor needs the exact value, or
-  within the bound of a threshold) are run again by the exact kernel
+  the heading's cosine and sine advanced by rotation instead of two library calls per step,
+  with a rigorous bound on how far its positions, hence its clearances, can be from the exact
+  ones (:func:`_continuation_error`). A candidate whose bounds decide every test the cycle
+  applies (contact, safety margin) keeps them; one certainly clear and certainly inside the
+  margin needs the exact clearance only for its margin factor, and gets it
+  (:func:`_exact_band`) only if its best possible total can still win; the others (within the
+  bound of a threshold) are run again at once by the exact kernel
   (:func:`fuzzydwa.robot._braking_disc_kernel`). Their values are then the reference's.
-* **Moving obstacles out of reach are skipped.** A predicted track whose surface stays farther
-  from every point any rollout can reach than the clearance cap (rollouts) or the safety
-  margin (continuation bounds) cannot change a clipped clearance term or a test; exact
-  re-runs and the evasive continuation still see every track.
+* **Lookups that cannot matter are skipped.** After a lookup, the map's Lipschitz certificate
+  (:meth:`~fuzzydwa.world.grid.DistanceField.clamped_step`) and the distance to each moving
+  obstacle (1 per metre of path, plus the track's own motion) bound how far the robot can go
+  before a value could fall below what matters (the running clipped minimum of a rollout, the
+  cut of a continuation's tests); the points in between are not looked up. Predicted tracks
+  out of reach of a sample are not looked at; exact re-runs and the evasive continuation see
+  every track.
 
 A cycle with no admissible sample whose brake is not clear either (the fallback compares exact
 continuation values of every candidate) is handed back to the generic path, which recomputes
-it from scratch; so are polygon footprints' continuations' shortcuts (they run the exact
-general kernel) and any robot model other than :class:`~fuzzydwa.robot.DiffDrive`.
+it from scratch. Polygon footprints run the exact general continuation kernel (no bounds), and
+any robot model other than :class:`~fuzzydwa.robot.DiffDrive`, or tracks that are not one per
+sensed obstacle, run the parts.
 """
 
 from __future__ import annotations
