@@ -10,9 +10,14 @@ Prints one JSON object:
   milliseconds per ``plan`` call and nanoseconds per sample-step, on the ``paper-one-way`` world
   (known map, 3 moving obstacles in view) at a fixed mid-route state. The window is widened by
   giving the robot large accelerations and choosing the resolutions that give the grid size.
+* ``fit``: per planner, the least-squares line through the scaling rows, milliseconds per
+  cycle = ``fixed_ms`` + ``per_sample_us`` / 1000 x samples: what a cycle costs whatever its
+  window, and what each sample (of 30 steps) adds.
 * ``episode``: per planner, the real-time factor of whole ``paper-one-way`` episodes (simulated
   seconds per wall-clock second, planner and simulator together, one core), the mean over
-  ``--seeds`` seeds after one warm-up episode.
+  ``--seeds`` seeds after one warm-up episode; ``real_time_factor_cpu`` the same per second of
+  the process's CPU time (on a shared machine, what other jobs' share of the cores does not
+  change).
 
 ``--episode-scenarios A,B`` times episodes of other scenarios (the episode part is then keyed by
 scenario), ``--planners`` restricts the planners, ``--episodes-only`` skips the scaling part.
@@ -78,14 +83,29 @@ def episodes(seeds: int, scenario: str = "paper-one-way",
     out = {}
     for name in planners or planner_names():
         run_episode(scenario, name, 0, record_obstacles=False)  # warm-up
-        sim_s, wall_s = 0.0, 0.0
+        sim_s, wall_s, cpu_s = 0.0, 0.0, 0.0
         for seed in range(seeds):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             ep = run_episode(scenario, name, seed, record_obstacles=False)
             wall_s += time.perf_counter() - t0
+            cpu_s += time.process_time() - c0
             sim_s += ep.metrics["time_s"]
         out[name] = {"sim_s": round(sim_s, 2), "wall_s": round(wall_s, 3),
-                     "real_time_factor": round(sim_s / wall_s, 1)}
+                     "real_time_factor": round(sim_s / wall_s, 1),
+                     "cpu_s": round(cpu_s, 3),
+                     "real_time_factor_cpu": round(sim_s / cpu_s, 1)}
+    return out
+
+
+def fit(data: dict[str, list[dict[str, float]]]) -> dict[str, dict[str, float]]:
+    """Per planner: fixed cost (ms) and cost per sample (us) of a cycle, least squares."""
+    out = {}
+    for name, rows in data.items():
+        n = np.array([r["samples"] for r in rows], dtype=float)
+        ms = np.array([r["ms_per_cycle"] for r in rows], dtype=float)
+        slope, intercept = np.polyfit(n, ms, 1)
+        out[name] = {"fixed_ms": round(float(intercept), 4),
+                     "per_sample_us": round(float(slope) * 1e3, 4)}
     return out
 
 
@@ -118,7 +138,7 @@ def main() -> None:
     args = ap.parse_args()
     planners = args.planners.split(",") if args.planners else None
     data = {} if args.episodes_only else scaling(args.cycles)
-    result: dict[str, object] = {"scaling": data, "episode": {
+    result: dict[str, object] = {"scaling": data, "fit": fit(data) if data else {}, "episode": {
         sc: episodes(args.seeds, sc, planners) for sc in args.episode_scenarios.split(",")}}
     if args.plot and data:
         plot(data, args.plot)

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.fused import FusedCycle, fused_terms
 from fuzzydwa.planning.parts import (
     CRITICS,
     PLANNERS,
@@ -34,7 +35,7 @@ from fuzzydwa.planning.parts import (
 )
 from fuzzydwa.planning.prediction import ConstantVelocityPredictor, Predictor, build_predictor
 from fuzzydwa.planning.scoring import score
-from fuzzydwa.planning.window import evaluate_window, fallback_command
+from fuzzydwa.planning.window import RolloutBatch, evaluate_window, fallback_command
 
 __all__ = ["SampledLocalPlanner", "sampled_planner", "build_part", "ROLLOUT_RECORD_POINTS",
            "ROLLOUT_RECORD_MAX", "record_rollouts"]
@@ -69,6 +70,11 @@ class SampledLocalPlanner:
             horizon alone); see :func:`~fuzzydwa.planning.window.continuation_check`.
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
+
+    When every critic has a compiled term (the built-in ones do) the cycle runs fused
+    (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
+    ``fuse = False`` (an attribute) runs the named parts every cycle instead; so do a critic
+    without a kernel and ``record_rollouts``.
     """
 
     def __init__(self, *, name: str, robot: RobotConfig, window: WindowConfig,
@@ -102,7 +108,10 @@ class SampledLocalPlanner:
         self.dynamic_margin_m = float(dynamic_margin_m)
         self.rest_horizon_s = float(rest_horizon_s)
         self.record_rollouts = bool(record_rollouts)
+        self.fuse = True
         self._problem: Problem | None = None
+        self._fused: FusedCycle | None = None
+        self._fused_key: tuple[Any, ...] = ()
 
     @property
     def term_names(self) -> tuple[str, ...]:
@@ -166,13 +175,18 @@ class SampledLocalPlanner:
         _ = self.problem
         if self.predict_obstacles:
             self.predictor.observe(obs.time_s, obs.obstacles)
-        batch = evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
-                                self.robot, self.window, predict=self.prediction,
-                                dynamic_margin_m=self.dynamic_margin_m,
-                                rest_horizon_s=self.rest_horizon_s)
+        fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
+        if fused is None:
+            batch = self._batch(obs)
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple(float(by_name[n]) for n in self.critic_names)
+        if fused is not None:
+            decision = fused.run(obs, target, weights, info, self.critic_names)
+            if decision is not None:
+                return decision
+            # Cycles the fused path hands back (the fallback): the parts, from scratch.
+            batch = self._batch(obs)
         cycle = Cycle(obs, batch, target, self.robot, self.window)
         for c in self.critics:
             c.prepare(cycle)
@@ -197,6 +211,30 @@ class SampledLocalPlanner:
         return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
+
+
+    def _batch(self, obs: Observation) -> RolloutBatch:
+        """The window evaluated by the parts' path (:func:`evaluate_window`)."""
+        return evaluate_window(obs.pose, obs.velocity, obs.known_grid.distance, obs.obstacles,
+                               self.robot, self.window, predict=self.prediction,
+                               dynamic_margin_m=self.dynamic_margin_m,
+                               rest_horizon_s=self.rest_horizon_s)
+
+    def _fused_cycle(self) -> FusedCycle | None:
+        """The fused cycle of these parts, or None when a critic has no compiled term."""
+        key = self._fused_key
+        prediction = self.prediction
+        if not key or key[0] is not self.robot or key[1] is not self.window \
+                or key[2] is not self.critics or key[3] is not prediction \
+                or key[4] != self.dynamic_margin_m or key[5] != self.rest_horizon_s:
+            key = (self.robot, self.window, self.critics, prediction, self.dynamic_margin_m,
+                   self.rest_horizon_s)
+            terms = fused_terms(self.critics)
+            self._fused = None if terms is None else FusedCycle(
+                self.robot, self.window, terms, predict=prediction,
+                dynamic_margin_m=self.dynamic_margin_m, rest_horizon_s=self.rest_horizon_s)
+            self._fused_key = key
+        return self._fused
 
 
 # --- Episode viewer: recording the evaluated rollouts (off unless asked for) ----------------

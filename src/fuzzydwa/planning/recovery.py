@@ -40,6 +40,7 @@ ends. After a behaviour the planner drives again, with the detector's history cl
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import logging
 import math
@@ -198,6 +199,16 @@ class RecoveringPlanner:
         self.name = inner.name
         self._problem: Problem | None = None
         self._history: deque[_Sample] = deque()
+        # the history's times, distances to the goal and turn commands, in parallel
+        self._times: deque[float] = deque()
+        self._goal_dists: deque[float] = deque()
+        self._turns: deque[float] = deque()
+        # the history's turns (|w| above a tenth of the limit): times, running sign changes
+        self._turn_times: deque[float] = deque()
+        self._turn_cum: deque[int] = deque()
+        self._turn_sign = 0.0
+        self._turn_flips = 0
+        self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
         self._next = 0
@@ -218,6 +229,14 @@ class RecoveringPlanner:
         self.inner.reset(problem)
         self._problem = problem
         self._history.clear()
+        self._times.clear()
+        self._goal_dists.clear()
+        self._turns.clear()
+        self._turn_times.clear()
+        self._turn_cum.clear()
+        self._turn_sign = 0.0
+        self._turn_flips = 0
+        self._monotone = True
         self._best_goal = math.inf
         self._na_streak = 0
         self._next = 0
@@ -273,12 +292,31 @@ class RecoveringPlanner:
     # -- detection -------------------------------------------------------------------------
     def _record(self, obs: Observation, decision: Decision, goal_dist: float) -> None:
         self._na_streak = 0 if decision.status is PlanStatus.OK else self._na_streak + 1
-        self._history.append(_Sample(obs.time_s, obs.pose[0], obs.pose[1], goal_dist,
-                                     float(decision.command[1])))
+        t = obs.time_s
+        w_cmd = float(decision.command[1])
+        if self._times and t < self._times[-1]:
+            self._monotone = False
+        self._history.append(_Sample(t, obs.pose[0], obs.pose[1], goal_dist, w_cmd))
+        self._times.append(t)
+        self._goal_dists.append(goal_dist)
+        self._turns.append(w_cmd)
+        if abs(w_cmd) > 0.1 * self.problem.robot.w_max_radps:  # a turn the oscillation counts
+            sign = math.copysign(1.0, w_cmd)
+            if self._turn_sign and sign != self._turn_sign:
+                self._turn_flips += 1
+            self._turn_sign = sign
+            self._turn_times.append(t)
+            self._turn_cum.append(self._turn_flips)
         keep = max(self.config.stuck_time_s, self.config.oscillation_time_s)
         while self._history and self._history[0].t < obs.time_s - keep - 1e-9:
             old = self._history.popleft()
+            self._times.popleft()
+            self._goal_dists.popleft()
+            self._turns.popleft()
             self._best_goal = min(self._best_goal, old.goal_dist)
+        while self._turn_times and self._turn_times[0] < obs.time_s - keep - 1e-9:
+            self._turn_times.popleft()
+            self._turn_cum.popleft()
 
     def _moving_obstacle_near(self, obs: Observation) -> bool:
         r = self.config.yield_range_m
@@ -291,6 +329,12 @@ class RecoveringPlanner:
         for h in self._history:
             self._best_goal = min(self._best_goal, h.goal_dist)
         self._history.clear()
+        self._times.clear()
+        self._goal_dists.clear()
+        self._turns.clear()
+        self._turn_times.clear()
+        self._turn_cum.clear()
+        self._monotone = True
         self._na_streak = 0
 
     def _stuck(self, obs: Observation) -> str | None:
@@ -300,28 +344,65 @@ class RecoveringPlanner:
         hist = self._history
         if not hist:
             return None
+        if self._monotone:
+            return self._stuck_in_order(obs)
+        # Each test is two conditions; the distance moved (the costlier one) is worked out
+        # only when the other holds.
         if hist[0].t <= obs.time_s - c.stuck_time_s + 1e-9:
-            window, moved = self._window(obs.time_s, c.stuck_time_s)
-            before = min([self._best_goal] + [h.goal_dist for h in hist if h.t < window[0].t])
+            window = self._window(obs.time_s, c.stuck_time_s)
+            first_t = window[0].t
+            before = min([self._best_goal] + [h.goal_dist for h in hist if h.t < first_t])
             if not math.isfinite(before):
                 before = window[0].goal_dist
             closer = before - min(h.goal_dist for h in window)
-            if moved < c.progress_m and closer < c.progress_m:
+            if closer < c.progress_m and _moved(window) < c.progress_m:
                 return "no progress"
         if hist[0].t <= obs.time_s - c.oscillation_time_s + 1e-9:
-            window, moved = self._window(obs.time_s, c.oscillation_time_s)
+            window = self._window(obs.time_s, c.oscillation_time_s)
             w_min = 0.1 * self.problem.robot.w_max_radps
             signs = [math.copysign(1.0, h.w_cmd) for h in window if abs(h.w_cmd) > w_min]
             flips = sum(1 for a, b in zip(signs, signs[1:], strict=False) if a != b)
-            if flips >= c.oscillation_flips and moved < c.oscillation_distance_m:
+            if flips >= c.oscillation_flips and _moved(window) < c.oscillation_distance_m:
                 return "oscillation"
         return None
 
-    def _window(self, now: float, span_s: float) -> tuple[list[_Sample], float]:
-        """The history of the last ``span_s`` and how far the robot got from its start."""
-        window = [h for h in self._history if h.t >= now - span_s - 1e-9]
-        x0, y0 = window[0].x, window[0].y
-        return window, max(math.hypot(h.x - x0, h.y - y0) for h in window)
+    def _stuck_in_order(self, obs: Observation) -> str | None:
+        """:meth:`_stuck` for a history in time order (always, in a simulation).
+
+        The same tests on the same values: a window is then the history from the first sample
+        at or after its start (found by bisection), the samples before it are those earlier
+        than its first one, and the per-sample values come from parallel queues.
+        """
+        c = self.config
+        times = list(self._times)
+        now = obs.time_s
+        if times[0] <= now - c.stuck_time_s + 1e-9:
+            start = bisect.bisect_left(times, now - c.stuck_time_s - 1e-9)
+            dists = list(self._goal_dists)
+            before = min(self._best_goal, min(dists[:start])) if start else self._best_goal
+            if not math.isfinite(before):
+                before = dists[start]
+            closer = before - min(dists[start:])
+            if closer < c.progress_m and \
+                    _moved(list(self._history)[start:]) < c.progress_m:
+                return "no progress"
+        if times[0] <= now - c.oscillation_time_s + 1e-9:
+            limit = now - c.oscillation_time_s - 1e-9
+            start = bisect.bisect_left(times, limit)
+            # sign changes between the window's turns: the running count of changes at its
+            # last turn less that at its first (which counts the change into the window)
+            first = bisect.bisect_left(list(self._turn_times), limit)
+            cum = self._turn_cum
+            flips = cum[-1] - cum[first] if first < len(cum) else 0
+            if flips >= c.oscillation_flips and \
+                    _moved(list(self._history)[start:]) < c.oscillation_distance_m:
+                return "oscillation"
+        return None
+
+    def _window(self, now: float, span_s: float) -> list[_Sample]:
+        """The history of the last ``span_s``."""
+        limit = now - span_s - 1e-9
+        return [h for h in self._history if h.t >= limit]
 
     # -- what the behaviours share ---------------------------------------------------------
     @property
@@ -350,6 +431,12 @@ class RecoveringPlanner:
         p = self.problem
         cmd = brake_command(obs.velocity, p.robot, p.window)
         return cmd if self.safe(obs, cmd) else decision.command
+
+
+def _moved(window: list[_Sample]) -> float:
+    """How far the robot got from where ``window`` began (m)."""
+    x0, y0 = window[0].x, window[0].y
+    return max(math.hypot(h.x - x0, h.y - y0) for h in window)
 
 
 class _Behaviour:

@@ -28,6 +28,8 @@ __all__ = [
     "OccupancyGrid",
     "DistanceField",
     "MovingAIQuery",
+    "bilinear_at",
+    "bilinear_low_at",
     "load_map",
     "from_array",
     "load_image",
@@ -113,6 +115,8 @@ class OccupancyGrid:
     origin_xy_m: tuple[float, float] = (0.0, 0.0)
     source: str = "<array>"
     _dist: DistanceField | None = field(default=None, init=False, repr=False, compare=False)
+    _inflated: dict[float, OccupancyGrid] = field(default_factory=dict, init=False, repr=False,
+                                                  compare=False)
 
     def __post_init__(self) -> None:
         occ = np.asarray(self.occupied, dtype=bool)
@@ -218,8 +222,15 @@ class OccupancyGrid:
         """
         if radius_m <= 0:
             return self
+        hit = self._inflated.get(radius_m)  # grids are immutable: one per radius
+        if hit is not None:
+            return hit
         d = self.distance.cell_centre_distance_m
-        return self.with_occupied(d < radius_m, source=f"{self.source} (inflated {radius_m:g} m)")
+        out = self.with_occupied(d < radius_m, source=f"{self.source} (inflated {radius_m:g} m)")
+        if len(self._inflated) >= 8:
+            self._inflated.pop(next(iter(self._inflated)))
+        self._inflated[radius_m] = out
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,6 +251,27 @@ class DistanceField:
     values: FloatArray
     resolution_m: float
     origin_xy_m: tuple[float, float]
+    _steps: dict[float, tuple[float, float]] = field(default_factory=dict, init=False,
+                                                     repr=False, compare=False)
+
+    def clamped_step(self, cap: float) -> float:
+        """The largest change of ``min(value, cap)`` between two side-by-side cells (m).
+
+        A Lipschitz certificate for the planners' kernels: the interpolant of the clamped
+        values changes by at most ``sqrt(2) * step / resolution`` per metre, and it never
+        exceeds the field itself, so ``field(q) >= clamped(p) - that * |q - p|`` inside the grid.
+        An exact distance transform gives ``resolution`` (or less); a field updated locally
+        (:meth:`with_obstacles`) keeps that below its exact range. Computed once per cap.
+        """
+        return self.certificate(cap)[0]
+
+    def certificate(self, cap: float) -> tuple[float, float]:
+        """``(clamped_step(cap), largest |value|)``; the second bounds lookups' rounding."""
+        hit = self._steps.get(cap)
+        if hit is None:
+            h, w = self.values.shape
+            hit = self._steps[cap] = _clamped_step(self.values, float(cap), 0, h, 0, w)
+        return hit
 
     @classmethod
     def from_grid(cls, grid: OccupancyGrid) -> DistanceField:
@@ -290,7 +322,13 @@ class DistanceField:
         values = self.values.copy()
         values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
         values.setflags(write=False)
-        return DistanceField(values, res, self.origin_xy_m)
+        out = DistanceField(values, res, self.origin_xy_m)
+        # Certificates carry over: only pairs touching the window changed.
+        for cap, (step, mag) in self._steps.items():
+            s2, m2 = _clamped_step(values, cap, max(y0 - 1, 0), min(y1 + 1, h),
+                                   max(x0 - 1, 0), min(x1 + 1, w))
+            out._steps[cap] = (max(step, s2), max(mag, m2))
+        return out
 
     @property
     def cell_centre_distance_m(self) -> FloatArray:
@@ -301,6 +339,11 @@ class DistanceField:
         """Bilinearly interpolated clearance at world points ``(..., 2)``; shape ``(...)``."""
         p = np.asarray(xy, dtype=float)
         return bilinear(self.values, self.origin_xy_m, self.resolution_m, p[..., 0], p[..., 1])
+
+    def at(self, x: float, y: float) -> float:
+        """:meth:`lookup` of the one point ``(x, y)`` (m)."""
+        return float(_bilinear_one(self.values, self.origin_xy_m[0], self.origin_xy_m[1],
+                                   self.resolution_m, float(x), float(y)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -326,6 +369,68 @@ def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, 
     fy = gy - y0
     return float((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
                  + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
+
+
+@numba.njit(cache=True, inline="always")
+def bilinear_low_at(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
+                    clamp: float) -> tuple[float, float]:
+    """``(value, clamped)``: :func:`bilinear_at` at ``(x, y)``, and the clamped interpolant.
+
+    ``value`` has :func:`bilinear_at`'s arithmetic; ``clamped`` is the interpolant of the values
+    clamped at ``clamp`` at the same point (-inf off the grid). The second is at most the
+    first and changes by at most ``sqrt(2) * DistanceField.clamped_step(clamp) / res`` per
+    metre: the compiled kernels skip lookups with it (see :meth:`DistanceField.clamped_step`).
+    """
+    h, w = values.shape
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res, -np.inf
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = gx - x0
+    fy = gy - y0
+    v00 = values[y0, x0]
+    v10 = values[y0, x1]
+    v01 = values[y1, x0]
+    v11 = values[y1, x1]
+    val = float((v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy)
+    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
+           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
+    return val, low
+
+
+@numba.njit(cache=True)
+def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1: int
+                  ) -> tuple[float, float]:
+    # DistanceField.certificate over rows r0:r1, columns c0:c1 (pairs inside that block).
+    m = 0.0
+    mag = 0.0
+    for i in range(r0, r1):
+        for j in range(c0, c1):
+            v = values[i, j]
+            if not abs(v) <= mag:
+                mag = abs(v) if v == v else np.inf
+            a = min(v, cap)
+            if j + 1 < c1:
+                d = abs(a - min(values[i, j + 1], cap))
+                if not d <= m:
+                    m = d if d == d else np.inf
+            if i + 1 < r1:
+                d = abs(a - min(values[i + 1, j], cap))
+                if not d <= m:
+                    m = d if d == d else np.inf
+    return m, mag
+
+
+@numba.njit(cache=True)
+def _bilinear_one(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
+                  ) -> float:
+    return bilinear_at(values, ox, oy, res, x, y)
 
 
 @numba.njit(cache=True)
