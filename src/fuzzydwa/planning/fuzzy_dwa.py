@@ -7,7 +7,11 @@
 * Improved terms: heading restricted to the passable area, ``Dist = a Dist_obstacle + b
   Dist_goal`` and ``NewVelocity = m Velocity + n ΔVelocity``
   (:mod:`fuzzydwa.planning.critics`).
-* Moving obstacles predicted along each rollout at their sensed velocity.
+* Moving obstacles predicted along each rollout at their sensed velocity (the paper's), except,
+  by default, an obstacle whose own track shows it repeating a motion
+  (:mod:`fuzzydwa.planning.prediction`, ``prediction: constant-velocity`` for the paper's alone);
+  a stop among predicted obstacles must stay clear for ``rest_horizon_s`` (6 s) beyond the
+  horizon (beyond the paper, ``rest_horizon_s: 0`` gives its check).
 * Key sub-goals from A*, replanning, and position adjustment back onto the global path.
 
 Each part of ``Dist`` and ``NewVelocity`` is first scaled to [0, 1] by its known range (the
