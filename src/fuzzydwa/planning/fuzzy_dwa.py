@@ -48,9 +48,9 @@ PAPER_MAX_GAMMA = 0.3
 
 REST_HORIZON_S = 6.0
 """How long, once stopped, fuzzy-dwa's braking continuations must stay clear of predicted
-moving obstacles beyond the horizon (s). Chosen on a development campaign (50 random worlds
-with 4 moving obstacles and the two ROS maps, 3 seeds, none of them the acceptance campaign's):
-runs with a collision 38 -> 33 of 156 and contacts 68 -> 46 against 0 s, 36 and 52 at 4 s."""
+moving obstacles beyond the horizon (s). Chosen on ``examples/campaigns/dynamic-dev.yaml``
+(not the acceptance campaign): runs with a collision 39 -> 33 of 156 and contacts with moving
+obstacles 73 -> 51 against 0 s; 4, 8 and 10 s were in between (docs/design.md, Safety)."""
 
 PLANNER_SETTINGS: tuple[str, ...] = ("max_gamma", "terms")
 """Keys a controller file's optional ``planner:`` section may hold (see :func:`load_controller`)."""

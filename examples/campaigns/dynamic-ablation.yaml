@@ -1,0 +1,39 @@
+# What each safety step gives fuzzy-dwa on the acceptance campaign's worlds (dynamic.yaml):
+#   fuzzydwa bench examples/campaigns/dynamic-ablation.yaml --db ablation.sqlite --workers 2
+name: dynamic-ablation
+description: fuzzy-dwa with and without the history predictor and the rest horizon
+seeds: [0, 1, 2]
+planners:
+  - {name: fuzzy-dwa, label: cv-rest-0, params: {prediction: constant-velocity, rest_horizon_s: 0}}
+  - {name: fuzzy-dwa, label: cv-rest-6, params: {prediction: constant-velocity}}
+  - {name: fuzzy-dwa, label: history-rest-0, params: {rest_horizon_s: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6}
+sources:
+  - type: random
+    worlds: 20
+    size_m: [15, 15]
+    density: 0.06
+    dynamic: 4
+    dynamic_speed_mps: [0.2, 0.8]
+    min_separation_m: 9
+    time_limit_s: 90
+  - type: scenario
+    refs: [paper-one-way, paper-round-trip]
+    seeds: 10
+  - type: ros
+    maps:
+      - ../../../shared/data/ros_maps/turtlebot3_world/map.yaml
+      - ../../../shared/data/ros_maps/nav2_depot/depot.yaml
+    dynamic: 3
+    dynamic_speed_mps: [0.2, 0.6]
+    min_separation_m: 4
+    time_limit_s: 90
+  - type: movingai
+    maps:
+      - ../../../shared/data/movingai/maps/arena.map
+      - ../../../shared/data/movingai/maps/den312d.map
+    dynamic: 2
+    dynamic_speed_mps: [0.2, 0.6]
+    min_separation_m: 8
+    max_separation_m: 20
+    time_limit_s: 90
