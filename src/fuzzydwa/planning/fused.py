@@ -83,8 +83,9 @@ from fuzzydwa.planning.window import (
 )
 from fuzzydwa.robot import DiffDrive, _braking_disc_kernel, _continuation_kernel, robot_model
 from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
-from fuzzydwa.world.grid import bilinear_at, bilinear_low_at
+from fuzzydwa.world.grid import bilinear_at, bilinear_cell, bilinear_low_at
 from fuzzydwa.world.obstacles import surface_distance
+from fuzzydwa.world.world import nearest_shape_distance
 
 __all__ = ["FusedCycle", "fused_terms"]
 
@@ -192,14 +193,7 @@ def _bilinear_bounds(values: FloatArray, ox: float, oy: float, res: float, inv_r
                 and gy <= h - 0.5 + eg_y):
             return -res, 0.0, -np.inf  # off the grid, and so is every point that near
         return -res, np.inf, -np.inf
-    gx = min(max(gx, 0.0), w - 1.0)
-    gy = min(max(gy, 0.0), h - 1.0)
-    x0 = min(int(gx), max(w - 2, 0))
-    y0 = min(int(gy), max(h - 2, 0))
-    x1 = min(x0 + 1, w - 1)
-    y1 = min(y0 + 1, h - 1)
-    fx = gx - x0
-    fy = gy - y0
+    x0, y0, x1, y1, fx, fy = bilinear_cell(h, w, gx, gy)
     # Another cell is within reach: the interpolant's slope changes there.
     if (fx < eg_x and x0 > 0) or (fx > 1.0 - eg_x and x1 < w - 1) \
             or (fy < eg_y and y0 > 0) or (fy > 1.0 - eg_y and y1 < h - 1):
@@ -533,19 +527,7 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
         now_d = np.inf
         if now_xy.shape[0] > 0:
-            e = np.inf
-            for q in range(now_xy.shape[0]):
-                ddx = abs(x0 - now_xy[q, 0])
-                ddy = abs(y0 - now_xy[q, 1])
-                if now_square[q]:
-                    qx = ddx - now_size[q]
-                    qy = ddy - now_size[q]
-                    dq = math.hypot(max(qx, 0.0), max(qy, 0.0)) + min(max(qx, qy), 0.0)
-                else:
-                    dq = math.hypot(ddx, ddy) - now_size[q]
-                if dq < e:
-                    e = dq
-            now_d = e - radius - dyn
+            now_d = nearest_shape_distance(x0, y0, now_xy, now_size, now_square) - radius - dyn
     else:
         held = np.empty((now_xy.shape[0], 1, 2))
         for q in range(now_xy.shape[0]):

@@ -30,6 +30,7 @@ __all__ = [
     "MovingAIQuery",
     "bilinear_at",
     "bilinear_low_at",
+    "bilinear_cell",
     "load_map",
     "from_array",
     "load_image",
@@ -347,6 +348,23 @@ class DistanceField:
 
 
 @numba.njit(cache=True, inline="always")
+def bilinear_cell(h: int, w: int, gx: float, gy: float
+                  ) -> tuple[int, int, int, int, float, float]:
+    """``(x0, y0, x1, y1, fx, fy)``: the cell and weights of grid point ``(gx, gy)``.
+
+    On a ``h x w`` field in cell-centre coordinates, clamped to the grid, as every bilinear
+    lookup of the package computes them.
+    """
+    gx = min(max(gx, 0.0), w - 1.0)
+    gy = min(max(gy, 0.0), h - 1.0)
+    x0 = min(int(gx), max(w - 2, 0))
+    y0 = min(int(gy), max(h - 2, 0))
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    return x0, y0, x1, y1, gx - x0, gy - y0
+
+
+@numba.njit(cache=True, inline="always")
 def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
                 ) -> float:
     """Bilinear interpolation of a cell-centred field at one world point; outside is ``-res``.
@@ -359,14 +377,7 @@ def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, 
     gy = (y - oy) / res - 0.5
     if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
         return -res
-    gx = min(max(gx, 0.0), w - 1.0)
-    gy = min(max(gy, 0.0), h - 1.0)
-    x0 = min(int(gx), max(w - 2, 0))
-    y0 = min(int(gy), max(h - 2, 0))
-    x1 = min(x0 + 1, w - 1)
-    y1 = min(y0 + 1, h - 1)
-    fx = gx - x0
-    fy = gy - y0
+    x0, y0, x1, y1, fx, fy = bilinear_cell(h, w, gx, gy)
     return float((values[y0, x0] * (1 - fx) + values[y0, x1] * fx) * (1 - fy)
                  + (values[y1, x0] * (1 - fx) + values[y1, x1] * fx) * fy)
 
@@ -386,14 +397,7 @@ def bilinear_low_at(values: FloatArray, ox: float, oy: float, res: float, x: flo
     gy = (y - oy) / res - 0.5
     if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
         return -res, -np.inf
-    gx = min(max(gx, 0.0), w - 1.0)
-    gy = min(max(gy, 0.0), h - 1.0)
-    x0 = min(int(gx), max(w - 2, 0))
-    y0 = min(int(gy), max(h - 2, 0))
-    x1 = min(x0 + 1, w - 1)
-    y1 = min(y0 + 1, h - 1)
-    fx = gx - x0
-    fy = gy - y0
+    x0, y0, x1, y1, fx, fy = bilinear_cell(h, w, gx, gy)
     v00 = values[y0, x0]
     v10 = values[y0, x1]
     v01 = values[y1, x0]

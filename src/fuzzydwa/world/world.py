@@ -13,7 +13,7 @@ from fuzzydwa.errors import ScenarioError
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import DynamicObstacle, shape_distance
 
-__all__ = ["World", "ObstacleState"]
+__all__ = ["World", "ObstacleState", "nearest_shape_distance"]
 
 FloatArray = NDArray[np.float64]
 
@@ -71,13 +71,17 @@ class ObstacleState:
         """:meth:`clearance` of the one point ``(x, y)`` (inf without obstacles)."""
         if len(self) == 0:
             return math.inf
-        return float(_nearest_shape(x, y, self.position, self.size, self.is_square))
+        return float(nearest_shape_distance(x, y, self.position, self.size, self.is_square))
 
 
 @numba.njit(cache=True)
-def _nearest_shape(x: float, y: float, pos: FloatArray, size: FloatArray,
+def nearest_shape_distance(x: float, y: float, pos: FloatArray, size: FloatArray,
                    square: NDArray[np.bool_]) -> float:
-    # shape_distance of one point, minimum over the obstacles (the same hypot arithmetic).
+    """Distance from ``(x, y)`` to the nearest disc or square surface (compiled; m).
+
+    :func:`~fuzzydwa.world.obstacles.shape_distance` of one point, the minimum over the
+    obstacles, with its hypot arithmetic (the clearance now that the planners' checks use).
+    """
     best = np.inf
     for q in range(pos.shape[0]):
         dx = abs(x - pos[q, 0])
