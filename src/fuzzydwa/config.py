@@ -11,13 +11,33 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from pathlib import Path
 from types import MappingProxyType
+from typing import Any
+
+import yaml
 
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import suggest
 
-__all__ = ["RobotConfig", "WindowConfig", "SensorConfig", "validate_finite", "ROBOT_PRESETS",
+__all__ = ["read_yaml", "RobotConfig", "WindowConfig", "SensorConfig", "validate_finite",
+           "ROBOT_PRESETS",
            "JACKAL_RADIUS_M", "JACKAL_FOOTPRINT", "robot_preset", "validate_values"]
+
+
+def read_yaml(path: str | Path) -> Any:
+    """The YAML document in ``path`` (controller and tuning-space files).
+
+    Raises:
+        ConfigError: the file cannot be read or parsed, naming the file.
+    """
+    p = Path(path)
+    try:
+        return yaml.safe_load(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ConfigError(f"cannot read file: {exc.strerror or exc}", str(p)) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"invalid YAML: {exc}", str(p)) from None
 
 
 def validate_finite(obj: object, where: str, *, positive: tuple[str, ...] = (),

@@ -52,6 +52,7 @@ import numpy as np
 import yaml
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzydwa.config import read_yaml
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import suggest
 
@@ -374,14 +375,7 @@ class FuzzyWeightController:
         Raises:
             ConfigError: unreadable file, bad YAML, or an invalid configuration.
         """
-        p = Path(path)
-        try:
-            data = yaml.safe_load(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ConfigError(f"cannot read file: {exc.strerror or exc}", str(p)) from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"invalid YAML: {exc}", str(p)) from None
-        return cls.from_dict(data, where=str(p))
+        return cls.from_dict(read_yaml(path), where=str(Path(path)))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], where: str = "fuzzy") -> FuzzyWeightController:

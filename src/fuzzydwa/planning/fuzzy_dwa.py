@@ -27,9 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from fuzzydwa.config import RobotConfig, WindowConfig, validate_finite
+from fuzzydwa.config import RobotConfig, WindowConfig, read_yaml, validate_finite
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.fuzzy import FuzzyWeightController
 from fuzzydwa.planning.critics import DistCritic, NewVelocityCritic, PassableHeadingCritic
@@ -104,14 +102,8 @@ def load_controller(source: Mapping[str, Any] | str | Path
         data: Any = source
         where = "controller"
     else:
-        p = Path(source)
-        where = str(p)
-        try:
-            data = yaml.safe_load(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ConfigError(f"cannot read file: {exc.strerror or exc}", where) from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"invalid YAML: {exc}", where) from None
+        where = str(Path(source))
+        data = read_yaml(source)
     controller = FuzzyWeightController.from_dict(data, where=where)
     section = data.get("planner") or {}
     if not isinstance(section, Mapping):

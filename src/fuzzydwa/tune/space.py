@@ -52,8 +52,8 @@ from pathlib import Path
 from typing import Any, Literal, Protocol
 
 import numpy as np
-import yaml
 
+from fuzzydwa.config import read_yaml
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.fuzzy import (
     INPUT_NAMES,
@@ -280,14 +280,7 @@ class SearchSpace:
             ConfigError: unreadable file, bad YAML, unknown keys, groups or parameters, a bad
                 value or range.
         """
-        p = Path(path)
-        try:
-            data = yaml.safe_load(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ConfigError(f"cannot read file: {exc.strerror or exc}", str(p)) from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"invalid YAML: {exc}", str(p)) from None
-        return cls.from_dict(data or {}, str(p))
+        return cls.from_dict(read_yaml(path) or {}, str(Path(path)))
 
     @classmethod
     def from_dict(cls, data: Any, where: str = "space") -> SearchSpace:
