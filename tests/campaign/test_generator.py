@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -43,26 +44,20 @@ def test_blocked_share_measures_the_part_of_a_path_inside_obstacles() -> None:
 def test_crossing_obstacles_keep_out_of_the_walls_they_would_cross() -> None:
     grid = _walled()
     start, goal = (2.0, 3.0), (8.0, 3.0)
-    free_paths = 0
-    for seed in range(6):
-        rng = np.random.default_rng(seed)
-        drawn = crossing_obstacles(rng, start, goal, 3, speed_mps=(0.3, 0.6), size_m=0.25,
-                                   shape="disc", half_span_m=(1.0, 2.5), grid=grid)
-        for d in drawn:
-            share = path_blocked_share(d.motion, grid, 0.25)
-            free_paths += share == 0.0
-        # Without the map the same draws cross the wall.
-        rng = np.random.default_rng(seed)
-        blind = crossing_obstacles(rng, start, goal, 3, speed_mps=(0.3, 0.6), size_m=0.25,
-                                   shape="disc", half_span_m=(1.0, 2.5))
-        assert len(blind) == len(drawn) == 3
-    assert free_paths == 18
-    blind_shares = [path_blocked_share(d.motion, grid, 0.25)
-                    for seed in range(6)
-                    for d in crossing_obstacles(np.random.default_rng(seed), start, goal, 3,
-                                                speed_mps=(0.3, 0.6), size_m=0.25,
-                                                shape="disc", half_span_m=(1.0, 2.5))]
-    assert max(blind_shares) > 0.0
+
+    def shares(**kwargs: Any) -> list[float]:
+        out = []
+        for seed in range(6):
+            drawn = crossing_obstacles(np.random.default_rng(seed), start, goal, 3,
+                                       speed_mps=(0.3, 0.6), size_m=0.25, shape="disc",
+                                       half_span_m=(1.0, 2.5), **kwargs)
+            assert len(drawn) == 3
+            out += [path_blocked_share(d.motion, grid, 0.25) for d in drawn]
+        return out
+
+    assert shares(grid=grid) == [0.0] * 18
+    # Without the map the same draws cross the wall.
+    assert max(shares()) > 0.0
 
 
 def test_random_source_worlds_have_moving_obstacles_in_free_space() -> None:
