@@ -35,7 +35,12 @@ from fuzzydwa.planning.parts import (
 )
 from fuzzydwa.planning.prediction import ConstantVelocityPredictor, Predictor, build_predictor
 from fuzzydwa.planning.scoring import score
-from fuzzydwa.planning.window import RolloutBatch, evaluate_window, fallback_command
+from fuzzydwa.planning.window import (
+    RolloutBatch,
+    continuation_check,
+    evaluate_window,
+    fallback_command,
+)
 
 __all__ = ["SampledLocalPlanner", "sampled_planner", "build_part", "ROLLOUT_RECORD_POINTS",
            "ROLLOUT_RECORD_MAX", "record_rollouts"]
@@ -212,6 +217,19 @@ class SampledLocalPlanner:
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
 
+
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]) -> bool:
+        """Whether ``command``'s braking continuation keeps out of contact.
+
+        Judged as this planner judges its samples (its prediction, dynamic margin and rest
+        horizon); the recovery layer checks every command of its behaviours with it.
+        """
+        check = continuation_check(obs.pose, np.asarray([command], dtype=float),
+                                   obs.known_grid.distance, obs.obstacles, self.robot,
+                                   self.window, predict=self.prediction,
+                                   dynamic_margin_m=self.dynamic_margin_m,
+                                   rest_horizon_s=self.rest_horizon_s)
+        return bool(check.clear(0.0)[0])
 
     def _batch(self, obs: Observation) -> RolloutBatch:
         """The window evaluated by the parts' path (:func:`evaluate_window`)."""

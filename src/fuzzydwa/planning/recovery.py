@@ -412,15 +412,18 @@ class RecoveringPlanner:
         return self._problem
 
     def safe(self, obs: Observation, command: tuple[float, float]) -> bool:
-        """Whether ``command``'s braking continuation keeps out of contact."""
+        """Whether ``command``'s braking continuation keeps out of contact.
+
+        Judged by the wrapped planner when it offers ``keeps_out_of_contact`` (the sampled
+        planners: their own prediction and margins); otherwise with the moving obstacles held.
+        """
+        judge = getattr(self.inner, "keeps_out_of_contact", None)
+        if judge is not None:
+            return bool(judge(obs, command))
         p = self.problem
         check = continuation_check(obs.pose, np.asarray([command], dtype=float),
                                    obs.known_grid.distance, obs.obstacles, p.robot, p.window,
-                                   predict=getattr(self.inner, "prediction", False),
-                                   rest_horizon_s=float(getattr(self.inner, "rest_horizon_s",
-                                                                0.0)),
-                                   dynamic_margin_m=float(getattr(self.inner,
-                                                                  "dynamic_margin_m", 0.0)))
+                                   predict=False)
         return bool(check.clear(0.0)[0])
 
     def brake(self, obs: Observation, decision: Decision) -> tuple[float, float]:
