@@ -2,6 +2,7 @@ import os
 import signal
 import sqlite3
 import subprocess
+import sys
 import time
 
 import pytest
@@ -110,6 +111,29 @@ def _count(path):
         return 0
 
 
+# The real CLI in a child process that hangs once its third row is committed (announcing it
+# with a marker file), so the kill lands mid-campaign at a known point whatever the speed of
+# the machine, instead of racing a fast campaign with polling.
+_HANG_AFTER_THREE_ROWS = """
+import sys, time
+from pathlib import Path
+from fuzzydwa.campaign import db
+marker = Path(sys.argv[1])
+real_insert = db.ResultsDB.insert
+inserted = [0]
+def insert(self, rec):
+    stored = real_insert(self, rec)
+    inserted[0] += 1
+    if inserted[0] == 3:
+        marker.write_text("three rows")
+        time.sleep(600)
+    return stored
+db.ResultsDB.insert = insert
+from fuzzydwa.cli import main
+main(sys.argv[2:])
+"""
+
+
 def test_killed_campaign_resumes_with_every_run_exactly_once(tmp_path):
     data = tiny_campaign("killme", seeds=[0, 1], worlds=3, bad_source=False,
                          chunk_target_s=0.05)
@@ -117,12 +141,14 @@ def test_killed_campaign_resumes_with_every_run_exactly_once(tmp_path):
     campaign = load_campaign_file(path)
     total = len(plan_runs(campaign))
     db = tmp_path / "k.sqlite"
-    proc = subprocess.Popen([str(BIN / "fuzzydwa"), "bench", str(path), "--db", str(db),
+    marker = tmp_path / "three-rows"
+    proc = subprocess.Popen([sys.executable, "-c", _HANG_AFTER_THREE_ROWS, str(marker),
+                             "bench", str(path), "--db", str(db),
                              "--workers", "1", "--no-progress"], start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 90
-        while _count(db) < 3:
+        while not marker.exists():
             assert proc.poll() is None, proc.stdout.read().decode()
             assert time.monotonic() < deadline, "no rows appeared"
             time.sleep(0.05)
@@ -136,7 +162,7 @@ def test_killed_campaign_resumes_with_every_run_exactly_once(tmp_path):
         proc.stdout.close()
     assert proc.returncode == -signal.SIGKILL
     kept = _count(db)
-    assert 3 <= kept < total
+    assert kept == 3 < total
     with sqlite3.connect(db) as con:
         assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     with ResultsDB(db) as rdb:

@@ -4,6 +4,7 @@ import math
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import pytest
 optuna = pytest.importorskip("optuna")
 
 from optuna.trial import TrialState  # noqa: E402
-from tune_testkit import BIN, in_process, tiny_tune_campaign, write_yaml  # noqa: E402
+from tune_testkit import in_process, tiny_tune_campaign, write_yaml  # noqa: E402
 
 from fuzzydwa.campaign.db import ResultsDB  # noqa: E402
 from fuzzydwa.campaign.runner import plan_runs, run_chunk  # noqa: E402
@@ -211,36 +212,57 @@ def test_the_success_objective_charges_collisions():
     assert score.value(rec("ok", {"success": True, "barn_score": 0.3}), lambda: math.nan) == 0.3
 
 
+# Runs the real CLI in a child process whose second trial evaluation announces itself (a
+# marker file) and then hangs, so the test kills it mid-trial at a known point instead of
+# racing a fast study with polling.
+_HANG_IN_SECOND_TRIAL = """
+import sys, time
+from pathlib import Path
+from fuzzydwa.tune import evaluate
+marker = Path(sys.argv[1])
+real_run = evaluate.Evaluator.run
+calls = [0]
+def run(self, tasks, on_step=None):
+    calls[0] += 1
+    if calls[0] == 2:
+        marker.write_text("evaluating")
+        time.sleep(600)
+    return real_run(self, tasks, on_step)
+evaluate.Evaluator.run = run
+from fuzzydwa.cli import main
+main(sys.argv[2:])
+"""
+
+
 def test_a_killed_study_resumes_without_losing_or_repeating_a_trial(tmp_path):
     campaign = write_yaml(tmp_path / "tiny.yaml",
                           tiny_tune_campaign(worlds=3, seeds=[0, 1]))
     db = tmp_path / "tune.db"
-    args = [str(BIN / "fuzzydwa"), "tune", str(campaign), "--trials", "3", "--study", str(db),
+    marker = tmp_path / "second-trial-started"
+    args = [sys.executable, "-c", _HANG_IN_SECOND_TRIAL, str(marker),
+            "tune", str(campaign), "--trials", "3", "--study", str(db),
             "--workers", "1", "--out", str(tmp_path / "out"), "--no-progress"]
     proc = subprocess.Popen(args, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     killed_running = None
     try:
         deadline = time.time() + 120
-        while time.time() < deadline and proc.poll() is None:
+        while time.time() < deadline and proc.poll() is None and not marker.exists():
             time.sleep(0.05)
-            try:
-                trials = load(tmp_path).get_trials(deepcopy=False)
-            except Exception:  # not created yet
-                continue
-            running = [t for t in trials if t.state == TrialState.RUNNING
-                       and len(t.params) == len(PARAMETERS)]  # sampled, now being evaluated
-            if running and any(t.state == TrialState.COMPLETE for t in trials):
-                killed_running = running[0]
-                os.killpg(proc.pid, signal.SIGKILL)
-                break
+        if marker.exists():
+            running = [t for t in load(tmp_path).get_trials(deepcopy=False)
+                       if t.state == TrialState.RUNNING]
+            assert len(running) == 1 and len(running[0].params) == len(PARAMETERS)
+            killed_running = running[0]
+            os.killpg(proc.pid, signal.SIGKILL)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-    assert killed_running is not None, "the study finished before it could be killed"
+    assert killed_running is not None, "the second trial never started"
     done_before = {t.number: t.value for t in load(tmp_path).trials
                    if t.state == TrialState.COMPLETE}
+    assert list(done_before) == [0]  # the first trial finished before the kill
     assert run_tune(campaign, tmp_path, trials=3, resume=True).session.trials >= 1
     trials = load(tmp_path).trials
     finished = [t for t in trials if t.state in (TrialState.COMPLETE, TrialState.PRUNED)]
