@@ -194,6 +194,11 @@ class SimRun:
         """Whether the robot is within the goal tolerance."""
 
     @property
+    def collision_kinds(self) -> dict[str, int]:
+        """Collision events so far by kind: ``static``, ``moving``, ``stopped`` (a copy)."""
+        return dict(self._kinds)
+
+    @property
     def clearance(self) -> float:
         """Footprint clearance to the true obstacles now (m; < 0: touching)."""
         return self._states["clearance"][-1]

@@ -1,0 +1,92 @@
+"""benchmarks/collision_story.py replays a campaign's collisions and tells what preceded them."""
+
+from __future__ import annotations
+
+import importlib.util
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("collision_story",
+                                               ROOT / "benchmarks" / "collision_story.py")
+assert _spec is not None and _spec.loader is not None
+story = importlib.util.module_from_spec(_spec)
+sys.modules["collision_story"] = story  # its dataclass looks its module up
+_spec.loader.exec_module(story)
+
+# Small random worlds with fast moving obstacles: classic DWA (obstacles held) and fuzzy-dwa
+# with the paper's constant-velocity prediction both touch some of them.
+CAMPAIGN = {
+    "name": "story", "seeds": [0, 1],
+    "planners": ["dwa", {"name": "fuzzy-dwa", "label": "fuzzy-cv",
+                         "params": {"prediction": "constant-velocity"}}],
+    "sources": [{"type": "random", "worlds": 4, "size_m": [8, 8], "resolution_m": 0.1,
+                 "density": 0.03, "dynamic": 3, "dynamic_speed_mps": [0.4, 0.8],
+                 "min_separation_m": 5, "time_limit_s": 30}],
+}
+
+
+def _bench(tmp_path: Path) -> tuple[Path, Path]:
+    camp = tmp_path / "story.yaml"
+    camp.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
+    db = tmp_path / "story.sqlite"
+    subprocess.run([str(Path(sys.executable).parent / "fuzzydwa"), "bench", str(camp), "--db",
+                    str(db), "--workers", "1", "--no-progress"], check=True,
+                   capture_output=True, timeout=300)
+    return camp, db
+
+
+def _moving(db: Path, planner: str) -> dict[tuple[str, int], tuple[int, int]]:
+    with sqlite3.connect(db) as con:
+        rows = con.execute(
+            "SELECT world, seed, json_extract(metrics_json, '$.collisions_moving'), "
+            "json_extract(metrics_json, '$.collisions_while_stopped') FROM runs "
+            "WHERE planner = ? AND collisions > 0", (planner,)).fetchall()
+    return {(w, int(s)): (int(m), int(st)) for w, s, m, st in rows}
+
+
+def test_every_moving_contact_of_the_database_is_replayed_and_described(tmp_path):
+    camp, db = _bench(tmp_path)
+    tasks = story.plan_runs(story.load_campaign_file(camp))
+    for planner, predicts in (("dwa", False), ("fuzzy-cv", True)):
+        want = _moving(db, planner)
+        assert any(m for m, _ in want.values()), f"{planner} touched no moving obstacle"
+        assert set(story.collided_runs(db, planner)) == {("random", w, s) for w, s in want}
+        for task in tasks:
+            if task.planner != planner or (task.world, task.seed) not in want:
+                continue
+            contacts = list(story.replay(task))
+            moving, stopped = want[(task.world, task.seed)]
+            # the replay is the run: its contacts are the ones the database counted
+            assert len(contacts) == moving
+            assert sum(c.stopped for c in contacts) == stopped
+            for c in contacts:
+                assert c.t_s > 0 and (c.lead_s is None or c.lead_s > 0)
+                if c.lead_s is None:  # hit before the planner had any admissible sample
+                    assert c.admitted_by is None and c.prediction_error_m is None
+                elif predicts:  # the predictor was asked at the last OK cycle
+                    assert c.admitted_by in ("brake", "evasion")
+                    if c.prediction_error_m is not None:
+                        assert c.prediction_error_m >= 0
+                else:  # obstacles held where they are: nothing was predicted
+                    assert c.prediction_error_m is None
+
+
+def test_the_summary_counts_the_contacts():
+    mk = story.Contact
+    contacts = [mk("s", "w", 0, 5.0, 1.0, 0.0, True, 0.0, "brake", "nominal"),
+                mk("s", "w", 0, 9.0, 3.0, 0.4, False, 1.5, "evasion", "nominal"),
+                mk("s", "w", 1, 2.0, None, 0.3, False, None, None, None)]
+    s = story.summary(contacts)
+    assert s == {"contacts": 3, "with_a_prediction": 2, "prediction_error_over_0.25_m": 1,
+                 "while_stopped": 1, "admitted_by_evasion": 1, "median_lead_s": 2.0}
+
+
+def test_a_missing_database_is_a_one_line_error(tmp_path, capsys):
+    assert story.main([str(tmp_path / "c.yaml"), str(tmp_path / "none.sqlite")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "none.sqlite" in err and len(err.splitlines()) == 1
