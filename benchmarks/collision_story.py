@@ -12,6 +12,8 @@ first contact (the step a contact begins), the script reports:
   planner's predictor *at that last OK cycle* put it for that instant (None when the obstacle
   was not sensed then). Large errors mean the obstacle did something not foreseen (a first
   reversal, a corner); about zero means it came as predicted;
+* ``motion``: the touched obstacle's motion model; ``tracked_s``: over how long the history
+  predictor had seen it by then (None for other predictors);
 * ``admitted_by``: whether that cycle's command was admissible by its braking continuation
   (``brake``) or only by its evasive one (``evasion``), as the planner judges it.
 
@@ -62,6 +64,8 @@ class Contact:
     prediction_error_m: float | None
     admitted_by: str | None
     mode: str | None
+    motion: str = ""
+    tracked_s: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready, rounded."""
@@ -71,7 +75,8 @@ class Contact:
                 "t_s": r(self.t_s, 1), "lead_s": r(self.lead_s, 1), "v_mps": r(self.v_mps),
                 "stopped": self.stopped,
                 "prediction_error_m": r(self.prediction_error_m),
-                "admitted_by": self.admitted_by, "mode": self.mode}
+                "admitted_by": self.admitted_by, "mode": self.mode,
+                "motion": self.motion, "tracked_s": r(self.tracked_s, 1)}
 
 
 def _local_planner(planner: Any) -> Any:
@@ -89,7 +94,7 @@ def replay(task: RunTask) -> Iterator[Contact]:
     local = _local_planner(planner)
     run = Simulator(setup).start()
     planner.reset(run.problem)
-    last_ok: tuple[float, list[int], Any, str, str | None] | None = None
+    last_ok: tuple[float, list[int], Any, str | None, str | None, dict[int, float]] | None = None
     while not run.done:
         obs = run.observe()
         decision = planner.plan(obs)
@@ -104,7 +109,9 @@ def replay(task: RunTask) -> Iterator[Contact]:
             check = getattr(local, "keeps_out_of_contact", None)
             if check is not None:
                 admitted = "brake" if check(obs, decision.command) else "evasion"
-            last_ok = (run.t, index, predicted, admitted, getattr(decision, "mode", None))
+            tracks = getattr(predictor, "_tracks", {})  # history: how long each was seen
+            seen = {k: float(tr.t[tr.n - 1] - tr.t[0]) for k, tr in tracks.items() if tr.n}
+            last_ok = (run.t, index, predicted, admitted, getattr(decision, "mode", None), seen)
         before = run.collision_kinds
         run.advance(decision)
         after = run.collision_kinds
@@ -115,14 +122,17 @@ def replay(task: RunTask) -> Iterator[Contact]:
         k = int(np.argmin(gaps))  # the obstacle touched: the nearest surface
         lead = err = None
         admitted = mode = None
+        tracked = None
         if last_ok is not None:
-            t_ok, index, predicted, admitted, mode = last_ok
+            t_ok, index, predicted, admitted, mode, seen = last_ok
+            tracked = seen.get(k)
             lead = run.t - t_ok
             step = int(round(lead / 0.1)) - 1
             if predicted is not None and k in index and 0 <= step < len(TAUS_S):
                 err = float(np.hypot(*(predicted[index.index(k), step] - truth.position[k])))
         yield Contact(task.source, task.world, task.seed, run.t, lead, float(run.velocity[0]),
-                      after["stopped"] > before["stopped"], err, admitted, mode)
+                      after["stopped"] > before["stopped"], err, admitted, mode,
+                      type(setup.world.dynamic[k].motion).__name__, tracked)
 
 
 def collided_runs(db: Path, planner: str) -> set[tuple[str, str, int]]:
