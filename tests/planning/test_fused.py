@@ -25,7 +25,7 @@ from fuzzydwa.planning.critics import CriticBase, HeadingCritic
 from fuzzydwa.planning.factory import make_planner
 from fuzzydwa.planning.local import SampledLocalPlanner, sampled_planner
 from fuzzydwa.planning.parts import CRITICS, Cycle
-from fuzzydwa.robot import _braking_disc_kernel
+from fuzzydwa.robot import _braking_disc_kernel, _rollout_kernel
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import Disc, Rect, rasterise
 from fuzzydwa.world.world import ObstacleState
@@ -215,6 +215,31 @@ def test_continuation_bounds_bracket_the_exact_kernel() -> None:
                 *args, lip, clamp, cut_s, cut_d, 1e-12, scratch[0], scratch[1])
             assert min(lo_s, cut_s) <= ms[i] <= hi_s
             assert min(lo_d, cut_d) <= md[i] <= hi_d
+
+
+def test_rollout_lanes_are_the_rollout_kernels_positions() -> None:
+    # the rollouts advanced side by side keep each sample's own arithmetic: the same bits
+    rng = np.random.default_rng(11)
+    lanes = np.empty((7, fused._LANES))
+    for _ in range(30):
+        x0, y0 = rng.uniform(-50, 50, 2)
+        th0 = float(rng.uniform(-20, 20))
+        dt = float(rng.choice([0.05, 0.1, 0.25]))
+        steps = int(rng.integers(1, 60))
+        b = int(rng.integers(1, 3 * fused._LANES))
+        ws = np.zeros((fused._ROWS, b + 1))
+        ws[fused._V, :b] = rng.uniform(-1.0, 2.0, b)
+        ws[fused._W, :b] = rng.uniform(-2.0, 2.0, b)
+        want = _rollout_kernel(x0, y0, th0, np.column_stack([ws[fused._V, :b],
+                                                             ws[fused._W, :b]]), dt, steps)
+        px = np.empty((steps, fused._LANES))
+        py = np.empty((steps, fused._LANES))
+        for i0 in range(0, b, fused._LANES):
+            nl = min(fused._LANES, b - i0)
+            fused._roll_lanes(ws, i0, nl, x0, y0, math.cos(th0), math.sin(th0), dt, steps,
+                              lanes, px, py)
+            assert np.array_equal(px[:, :nl].T, want[i0:i0 + nl, :, 0])
+            assert np.array_equal(py[:, :nl].T, want[i0:i0 + nl, :, 1])
 
 
 def test_pairwise_sum_and_window_axes_are_numpys() -> None:

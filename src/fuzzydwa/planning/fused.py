@@ -266,6 +266,11 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     for r in range(m):
         budget_d[r] = -1.0
         used_d[r] = 0.0
+    # what the steps' lengths after step j can add up to at most, over (1 - j dt / t_stop)^2:
+    # |v0| dt times the sum of the braking factors still to come, which is at most their
+    # integral from j on (they fall linearly), inflated well beyond the rounding of the
+    # factors and of the running sums
+    rest_scale = abs(v0) * (1.0 + 1e-9) * (0.5 * t_stop) * (1.0 + 1e-6)
     for j in range(n):
         # the exact kernel's steps (its branches taken alike), s as a product
         if j == 0:
@@ -275,6 +280,7 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
         else:
             s = 0.0
         step = 0.0
+        looked = False
         if s > 0.0:
             v = v0 * s
             x += v * c * dt
@@ -293,6 +299,7 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
                 edge = min(min(x - xmin, xmax - x), min(y - ymin, ymax - y))
                 budget = min((low - err - field_round - cut_s) * inv_lip, edge) - 4.0 * eps \
                     - 1e-9 * (1.0 + abs(x) + abs(y))
+                looked = True
         elif m == 0 or tk == 1:
             break
         if m > 0:
@@ -307,13 +314,78 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
                                      obs_square[q])
                 used_d[r] = 0.0
                 budget_d[r] = e - eps_d - cut_d - 1e-9 * (1.0 + abs(e))
+                looked = True
                 if e < dd:
                     dd = e
             if dd - eps_d < lo_d:
                 lo_d = dd - eps_d
             if dd + eps_d < hi_d:
                 hi_d = dd + eps_d
+        if looked:
+            # Nothing left to look up (every later step within every budget): the bounds are
+            # final, the remaining steps would change nothing.
+            rest = 0.0
+            if s > 0.0 and inv_t > 0.0:
+                f = max(1.0 - j * dt * inv_t, 0.0) + 1e-12
+                rest = rest_scale * f * f + 1e-12 * (1.0 + abs(v0) * dt * n)
+            if (since + rest) * (1.0 + 1e-6) > budget:
+                continue
+            done = True
+            for r in range(m):
+                q = idx[r]
+                more = rest + (n - 1 - j) * track_step[q] if tk > 1 else rest
+                if (used_d[r] + more) * (1.0 + 1e-6) > budget_d[r]:
+                    done = False
+                    break
+            if done:
+                break
     return lo_s, hi_s, lo_d, hi_d
+
+
+_LANES = 8
+"""Samples whose rollouts (continuations) are advanced together, step by step."""
+
+
+@numba.njit(cache=True)
+def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: float, s0: float,
+                dt: float, steps: int, lanes: FloatArray, px: FloatArray, py: FloatArray
+                ) -> None:
+    """The rollout positions of samples ``i0 .. i0 + nl - 1`` into ``px[j, q]``, ``py[j, q]``.
+
+    :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
+    sine advanced by rotation), the samples side by side: lanes past ``nl`` roll out a
+    standing command and are ignored.
+    """
+    lv = lanes[0]
+    lcw = lanes[1]
+    lsw = lanes[2]
+    lx = lanes[3]
+    ly = lanes[4]
+    lc = lanes[5]
+    ls = lanes[6]
+    for q in range(_LANES):
+        v = ws[_V, i0 + q] if q < nl else 0.0
+        w = ws[_W, i0 + q] if q < nl else 0.0
+        lv[q] = v
+        lcw[q] = math.cos(w * dt)
+        lsw[q] = math.sin(w * dt)
+        lx[q] = x0
+        ly[q] = y0
+        lc[q] = c0
+        ls[q] = s0
+    for j in range(steps):
+        for q in range(_LANES):
+            v = lv[q]
+            c = lc[q]
+            sn = ls[q]
+            x = lx[q] + v * c * dt
+            y = ly[q] + v * sn * dt
+            lx[q] = x
+            ly[q] = y
+            px[j, q] = x
+            py[j, q] = y
+            lc[q] = c * lcw[q] - sn * lsw[q]
+            ls[q] = sn * lcw[q] + c * lsw[q]
 
 
 @numba.njit(cache=True)
@@ -421,7 +493,16 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
     field_round = p[_P_FIELD_ROUND]
     c0 = math.cos(th0)
     s0 = math.sin(th0)
+    # The rollouts' positions, a block of _LANES samples at a time, step by step (the
+    # samples' recurrences are independent: the CPU overlaps them); then each sample's
+    # lookups over its stored positions, as before.
+    lanes = np.empty((7, _LANES))
+    px = np.empty((max(steps, 1), _LANES))
+    py = np.empty((max(steps, 1), _LANES))
     for i in range(b):
+        lane = i % _LANES
+        if lane == 0:
+            _roll_lanes(ws, i, min(_LANES, b - i), x0, y0, c0, s0, dt, steps, lanes, px, py)
         v = ws[_V, i]
         w = ws[_W, i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
@@ -430,12 +511,8 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
             if gap[q] - reach - spr_r[q] < cap:
                 idx[m] = q
                 m += 1
-        cw = math.cos(w * dt)
-        sw = math.sin(w * dt)
         x = x0
         y = y0
-        c = c0
-        sn = s0
         ms = np.inf
         md = np.inf
         # Lookups that cannot lower the clipped minimum are skipped (as in
@@ -450,10 +527,27 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         for r in range(m):
             budget_d[r] = -1.0
             used_d[r] = 0.0
+        if kind == 0 and steps > 0:
+            # The end point first: a rollout that closes in on an obstacle has its smallest
+            # clearance there, and with it as the running minimum most of the steps before it
+            # are certainly above it and are not looked up. The minimum over the looked-up
+            # steps is the same whatever their order (below the cap, where it matters).
+            x = px[steps - 1, lane]
+            y = py[steps - 1, lane]
+            ms = bilinear_at(field, ox, oy, res, x, y) - radius
+            if m > 0:
+                jj = steps - 1 if tk > 1 else 0
+                dd = np.inf
+                for r in range(m):
+                    q = idx[r]
+                    e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
+                                         obs_size[q], obs_square[q])
+                    if e < dd:
+                        dd = e
+                md = dd - rdm
         for j in range(steps):
-            x += v * c * dt
-            y += v * sn * dt
-            c, sn = c * cw - sn * sw, sn * cw + c * sw
+            x = px[j, lane]
+            y = py[j, lane]
             jj = j if tk > 1 else 0
             if kind == 0:
                 if misses >= 4:  # near obstacles all along: no step to skip, plain lookups
@@ -1022,6 +1116,11 @@ class FusedCycle:
         # Clamp of the map's certificate: a metre above the margin the continuations are
         # checked against (well below where locally updated fields may jump).
         self._clamp = float(robot.radius_m) + robot.safety_margin_m + 1.0
+        # and a wider one, taken where the map's certificate is as good there: above the
+        # longest braking path, so a lookup far from obstacles can clear the whole rest of a
+        # continuation at once (_continuation_bounds stops there)
+        v_top = max(robot.v_max_mps, abs(robot.v_min_mps))
+        self._clamp_far = self._clamp + v_top * (0.5 * p[_P_LONGEST] + window.dt_s)
         # and of the rollouts' (their clearance matters up to the cap)
         self._clamp_r = float(robot.radius_m) + window.clearance_cap_m + 0.5
         self._steps = int(window.steps)
@@ -1053,6 +1152,8 @@ class FusedCycle:
         self._best_terms = np.zeros((2, len(terms)))
         self._lip_of: object = None
         self._lip = self._lip_r = 1.0
+        self._clamp_c = self._clamp
+        self._lip_c = 1.0
         self._empty2 = np.zeros((0, 2))
         self._empty3 = np.zeros((0, 1, 2))
         self._empty1 = np.zeros(0)
@@ -1099,19 +1200,27 @@ class FusedCycle:
             step, mag = field.certificate(self._clamp)
             step_r, mag_r = field.certificate(self._clamp_r)
             self._lip = max(math.sqrt(2.0) * step / field.resolution_m * (1.0 + 1e-9), 1e-300)
+            self._clamp_c, self._lip_c = self._clamp, self._lip
+            if self._clamp_far > self._clamp:
+                step_f, mag_f = field.certificate(self._clamp_far)
+                mag = max(mag, mag_f)
+                lip_f = max(math.sqrt(2.0) * step_f / field.resolution_m * (1.0 + 1e-9), 1e-300)
+                if lip_f <= self._lip * (1.0 + 1e-6):
+                    # (about) the same slope up to farther: larger budgets, same bounds
+                    self._clamp_c, self._lip_c = self._clamp_far, lip_f
             self._lip_r = max(math.sqrt(2.0) * step_r / field.resolution_m * (1.0 + 1e-9),
                               1e-300)
             # rounding of any lookup of this field
             self._p[_P_FIELD_ROUND] = 32.0 * _U * (max(mag, mag_r) + 1.0)
             self._lip_of = field
-        lip, lip_r = self._lip, self._lip_r
+        lip, lip_r = self._lip_c, self._lip_r
         ox, oy = field.origin_xy_m
         res = field.resolution_m
         while True:
             _window_phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
                           values, ox, oy, res, obs_xy, size, square, pos, size, square,
                           self._kind, self._inradius, self._outline, self._interior,
-                          self._vertices, self._axis_v, self._axis_w, lip, self._clamp,
+                          self._vertices, self._axis_v, self._axis_w, lip, self._clamp_c,
                           lip_r, self._clamp_r, tx, ty, self._ws, self._ok, out)
             if out[_R_B] >= 0:
                 break
