@@ -40,7 +40,9 @@ only where they provably change nothing:
   before a value could fall below what matters (the running clipped minimum of a rollout, the
   cut of a continuation's tests); the points in between are not looked up. Predicted tracks
   out of reach of a sample are not looked at; exact re-runs and the evasive continuation see
-  every track.
+  every track. A continuation whose later steps all lie within every budget stops there (its
+  bounds are final). A rollout looks up its end point first: the minimum over the looked-up
+  steps does not depend on their order, and a low running minimum lets more steps go.
 
 A cycle with no admissible sample whose brake is not clear either (the fallback compares exact
 continuation values of every candidate) is handed back to the generic path, which recomputes
