@@ -38,6 +38,7 @@ issue 10 (22.9 ms per cycle here).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -338,6 +339,12 @@ PR_WEIGHTS = (0.15, 1.0, 1.0)
 PR_GRID_RES_M = 0.05
 
 
+def _threaded(window: WindowConfig, threads: int) -> WindowConfig:
+    """``window`` with ``threads``; unchanged at 1, so that benchmarks/interleave.py can run
+    this script against trees from before ``WindowConfig.threads`` existed."""
+    return window if threads == 1 else dataclasses.replace(window, threads=threads)
+
+
 def pythonrobotics_setting() -> tuple[RobotConfig, WindowConfig]:
     robot = RobotConfig(v_min_mps=-0.5, v_max_mps=1.0, w_max_radps=math.radians(40.0),
                         a_v_mps2=0.2, a_w_radps2=math.radians(40.0), radius_m=1.0,
@@ -400,14 +407,15 @@ def run_pythonrobotics(grid: OccupancyGrid, obstacles: ObstacleState, robot: Rob
     return np.array(times), np.array(counts), np.array(theirs), reached, (x, y)
 
 
-def bench_pythonrobotics(repeats: int) -> dict[str, object]:
+def bench_pythonrobotics(repeats: int, threads: int = 1) -> dict[str, object]:
     robot, window = pythonrobotics_setting()
+    window = _threaded(window, threads)
     out: dict[str, object] = {
         "setting": "PythonRobotics dynamic_window_approach.py Config, 15 point obstacles, "
                    "start (0, 0, pi/8, 0, 0), goal (10, 10)",
         "window": {"v_resolution_mps": window.v_resolution_mps,
                    "w_resolution_deg_s": round(math.degrees(window.w_resolution_radps), 6),
-                   "dt_s": window.dt_s, "steps": window.steps},
+                   "dt_s": window.dt_s, "steps": window.steps, "threads": threads},
         "planner": "dwa",
         "weights_heading_clearance_velocity": list(PR_WEIGHTS),
         "pythonrobotics_trajectories_per_cycle": "324 to 405 (4-5 v x 80-81 w samples)",
@@ -457,20 +465,22 @@ def main() -> None:
                     help="time our DWA in PythonRobotics' dynamic_window_approach.py setting")
     ap.add_argument("--repeats", type=int, default=5,
                     help="with --pythonrobotics-config: closed-loop runs timed")
+    ap.add_argument("--threads", type=int, default=1,
+                    help="window.threads: CPU threads of the fused cycle (default 1, serial)")
     args = ap.parse_args()
     if args.pythonrobotics_config:
         machine = {"cpus": os.cpu_count(), "python": platform.python_version(),
                    "numpy": np.__version__, "numba": numba.__version__,
                    "processor": platform.processor() or platform.machine()}
         print(json.dumps({"machine": machine, "pythonrobotics_config":
-                          bench_pythonrobotics(args.repeats)}, indent=2))
+                          bench_pythonrobotics(args.repeats, args.threads)}, indent=2))
         return
     rng = np.random.default_rng(args.seed)
     grid = make_world(rng)
     default_robot = RobotConfig()
     wide_robot = RobotConfig(w_max_radps=math.radians(60.0), a_v_mps2=2.0,
                              a_w_radps2=math.radians(150.0))
-    window = WindowConfig()
+    window = _threaded(WindowConfig(), args.threads)
     # Wide-window states keep v and w inside the limits so the window is not cut by them.
     wide_states = make_states(rng, grid, wide_robot, args.cycles)
     wide_states = [(p, (min(max(v, 0.2), 0.8), max(min(w, 0.7), -0.7)), o, g)

@@ -53,7 +53,8 @@ def test_robot_v_min_above_v_max():
 
 @pytest.mark.parametrize("field", ["dt_s", "horizon_s", "v_resolution_mps",
                                    "w_resolution_radps", "clearance_cap_m", "goal_tolerance_m",
-                                   "subgoal_radius_m", "max_samples_v", "max_samples_w"])
+                                   "subgoal_radius_m", "max_samples_v", "max_samples_w",
+                                   "threads"])
 def test_window_rejects_non_positive(field):
     with pytest.raises(ConfigError, match=field):
         WindowConfig(**{field: 0})

@@ -134,6 +134,10 @@ class WindowConfig:
         subgoal_radius_m: R2, switch to the next key sub-goal within this distance (m); 1.5.
         conflict_radius_m: R1, a moving obstacle whose predicted clearance to a rollout falls
             under this distance is "in conflict" with it (m); 0.5.
+        threads: CPU threads a fused cycle evaluates the window's rollouts and braking
+            continuations on (contiguous ranges of samples side by side, the same decisions
+            bit for bit); 1, serial. For wide windows on a machine with cores to spare (a
+            campaign already runs one episode per core).
     """
 
     dt_s: float = 0.1
@@ -146,11 +150,13 @@ class WindowConfig:
     goal_tolerance_m: float = 0.5
     subgoal_radius_m: float = 1.5
     conflict_radius_m: float = 0.5
+    threads: int = 1
 
     def __post_init__(self) -> None:
         validate_finite(self, "window", positive=(
             "dt_s", "horizon_s", "v_resolution_mps", "w_resolution_radps", "clearance_cap_m",
-            "goal_tolerance_m", "subgoal_radius_m", "max_samples_v", "max_samples_w"),
+            "goal_tolerance_m", "subgoal_radius_m", "max_samples_v", "max_samples_w",
+            "threads"),
             non_negative=("conflict_radius_m",))
         if self.horizon_s < self.dt_s:
             raise ConfigError(f"horizon_s ({self.horizon_s}) is shorter than dt_s ({self.dt_s})",

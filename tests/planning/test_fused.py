@@ -11,6 +11,7 @@ and window sampling are reproduced bit for bit.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import zlib
 
@@ -104,7 +105,7 @@ class _Count:
 
         def count_phase(*a):
             phase(*a)
-            self.exact_reruns += int(a[-1][fused._R_NEXACT])
+            self.exact_reruns += int(a[-2][fused._R_NEXACT])  # (..., out, threads)
 
         def count_band(*a):
             band(*a)
@@ -153,6 +154,39 @@ def test_fused_cycle_decides_as_the_parts_do(robot, planner, params, monkeypatch
     assert _compare(planner, ROBOTS[robot], params, seed) > 20
     # the comparison met evasive continuations
     assert count.evasions > 0
+
+
+@pytest.mark.parametrize("planner", ["dwa", "fuzzy-dwa"])
+@pytest.mark.parametrize("footprint", ["disc", "rectangle"])
+def test_threads_decide_bit_for_bit_as_one(planner, footprint) -> None:
+    """``window.threads`` deals blocks of samples to threads: the same decisions, every field."""
+    rng = np.random.default_rng(zlib.crc32(f"threads/{planner}/{footprint}".encode()) % 1000)
+    # the agile robot: wide windows (well over one block of samples per thread)
+    rob = ROBOTS["agile"] if footprint == "disc" else dataclasses.replace(
+        ROBOTS["agile"], footprint=ROBOTS["rectangle"].footprint)
+    # up to 15 x 25 samples: several blocks, and the polygon's exact continuations stay quick
+    caps = {"max_samples_v": 15, "max_samples_w": 25}
+    one, two = WindowConfig(threads=1, **caps), WindowConfig(threads=2, **caps)
+    checked = split = 0
+    for _ in range(2):
+        grid = _world(rng)
+        a = make_planner(planner, rob, one, {"recovery": {"enabled": False}})
+        b = make_planner(planner, rob, two, {"recovery": {"enabled": False}})
+        for _ in range(8):
+            pose, vel, obstacles, goal = _state(rng, grid, rob, int(rng.integers(0, 6)))
+            try:
+                a.reset(Problem(pose, goal, grid, rob, one))
+            except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
+                continue
+            b.reset(Problem(pose, goal, grid, rob, two))
+            for c in range(3):
+                da = a.plan(Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal))
+                db = b.plan(Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal))
+                assert _fields(da) == _fields(db), (planner, footprint, pose, vel, c)
+                checked += 1
+                split += da.n_samples > fused._DEAL  # more than one block: both threads work
+                vel = da.command
+    assert checked > 20 and split > 10
 
 
 def test_the_cases_the_shortcuts_cannot_decide_were_met(monkeypatch) -> None:

@@ -54,6 +54,7 @@ sensed obstacle, run the parts.
 from __future__ import annotations
 
 import math
+import types
 from collections.abc import Mapping, Sequence
 
 import numba
@@ -346,6 +347,19 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
 
 _LANES = 8
 """Samples whose rollouts (continuations) are advanced together, step by step."""
+@numba.njit(cache=True, inline="always")
+def _padded(k: int) -> int:
+    """``k`` rounded up to whole 64-byte cache lines of float64, plus one line.
+
+    Per-thread scratch rows that threads update every step must not share a line (false
+    sharing made two threads slower than one).
+    """
+    return ((k + 7) // 8 + 1) * 8
+
+
+_DEAL = 64
+"""Samples per block dealt to a thread (``window.threads`` > 1): a multiple of ``_LANES``, and
+long enough that two threads seldom write the same cache line of a row of the workspace."""
 
 
 @numba.njit(cache=True)
@@ -391,120 +405,36 @@ def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: floa
 
 
 @numba.njit(cache=True)
-def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
-                  steps: int, cap_v: int, cap_w: int, field: FloatArray, ox: float, oy: float,
-                  res: float, obs_xy: FloatArray, obs_size: FloatArray,
-                  obs_square: NDArray[np.bool_], now_xy: FloatArray, now_size: FloatArray,
-                  now_square: NDArray[np.bool_], kind: int, inradius: float,
-                  outline: FloatArray, interior: FloatArray, vertices: FloatArray,
-                  axis_v: FloatArray, axis_w: FloatArray, lip: float, clamp: float,
-                  lip_r: float, clamp_r: float, tx: float, ty: float, ws: FloatArray,
-                  ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
-    """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
+def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: float,
+                   s0: float, dt: float, steps: int, p: FloatArray, field: FloatArray,
+                   ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                   obs_square: NDArray[np.bool_], kind: int, inradius: float,
+                   outline: FloatArray, interior: FloatArray, vertices: FloatArray,
+                   gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
+                   clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
+                   idx: NDArray[np.int64], budget_d: FloatArray, used_d: FloatArray,
+                   lanes: FloatArray, px: FloatArray, py: FloatArray) -> None:
+    """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
-    Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
-    admissible mask into ``ok`` and the counts into ``out``. ``out[_R_B]`` is the number of
-    samples B, or ``-needed`` columns when ``ws`` is too small (nothing else is written then).
+    Samples are independent: a range writes only its own columns of ``ws`` and uses only its
+    own scratch (``idx`` ... ``py``), so ranges may run on different threads.
     """
-    v_min = p[_P_VMIN]
-    v_max = p[_P_VMAX]
-    w_max = p[_P_WMAX]
-    a_v = p[_P_AV]
-    a_w = p[_P_AW]
-    dt = p[_P_DT]
     radius = p[_P_RADIUS]
-    dyn = p[_P_DYN]
-    margin = p[_P_MARGIN]
+    rdm = radius + p[_P_DYN]
     cap = p[_P_CAP]
-    # -- the window (DiffDrive.reachable, sample_window) ---------------------------------------
-    v_lo = max(v_min, vc - a_v * dt)
-    v_hi = min(v_max, vc + a_v * dt)
-    w_lo = max(-w_max, wc - a_w * dt)
-    w_hi = min(w_max, wc + a_w * dt)
-    nv = _axis(v_lo, v_hi, p[_P_VRES], cap_v, axis_v)
-    nw = _axis(w_lo, w_hi, p[_P_WRES], cap_w, axis_w)
-    b = nv * nw
-    if b + 1 > ws.shape[1]:
-        out[_R_B] = -(b + 1)
-        return
-    out[_R_B] = b
-    for i in range(nv):
-        for j in range(nw):
-            ws[_V, i * nw + j] = axis_v[i]
-            ws[_W, i * nw + j] = axis_w[j]
-    # the arc-keeping brake (DiffDrive.brake), the last candidate
-    t_b = max(abs(vc) / a_v, abs(wc) / a_w)
-    if t_b <= dt:
-        ws[_V, b] = 0.0
-        ws[_W, b] = 0.0
-    else:
-        sb = 1.0 - dt / t_b
-        ws[_V, b] = vc * sb
-        ws[_W, b] = wc * sb
-    nc = b + 1
+    field_round = p[_P_FIELD_ROUND]
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
-    # -- tracks that can reach a rollout / a continuation within what matters ------------------
-    t_max = 0.0
-    v_abs = 0.0
-    for i in range(nc):
-        t_max = max(t_max, max(abs(ws[_V, i]) / a_v, abs(ws[_W, i]) / a_w))
-        v_abs = max(v_abs, abs(ws[_V, i]))
-    n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
-    if k > 0 and tk > 1:
-        n += int(p[_P_REST])  # continuation_check's rest horizon (predicted tracks only)
-    # Per track: how close its surface comes to the robot's start, and how far it moves over
-    # the rollout / continuation steps. A sample's rollout (continuation) stays within its
-    # path length of the start, so a track farther than that plus the clearance cap (the
-    # safety margin) cannot change its clipped clearance (its continuation's tests).
-    gap = np.empty(k)
-    spr_r = np.zeros(k)
-    spr_c = np.zeros(k)
-    for q in range(k):
-        cx = obs_xy[q, 0, 0]
-        cy = obs_xy[q, 0, 1]
-        if tk > 1:
-            for j in range(min(tk, n)):
-                dm = math.sqrt((obs_xy[q, j, 0] - cx) ** 2 + (obs_xy[q, j, 1] - cy) ** 2)
-                if j < steps:
-                    spr_r[q] = max(spr_r[q], dm)
-                spr_c[q] = max(spr_c[q], dm)
-        extent = obs_size[q] * (1.4142135623730951 * (1.0 + 1e-12) if obs_square[q] else 1.0)
-        gap[q] = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - extent - radius - dyn - 1e-6
-    idx = np.empty(k, dtype=np.int64)
-    rdm = radius + dyn
-    # how far each track moves in one step (0 held)
-    track_step = np.zeros(k)
-    for q in range(k):
-        for j in range(min(tk, n + 1) - 1):
-            track_step[q] = max(track_step[q], math.sqrt(
-                (obs_xy[q, j + 1, 0] - obs_xy[q, j, 0]) ** 2
-                + (obs_xy[q, j + 1, 1] - obs_xy[q, j, 1]) ** 2) * (1.0 + 1e-9))
-    budget_d = np.empty(k)
-    used_d = np.empty(k)
-    # rounding of a surface distance anywhere a rollout or continuation reaches
-    slack_d = 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + _largest(obs_xy)
-                           + _largest_size(obs_size) + 1.0)
-    # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
     fh, fw = field.shape
     xmin = ox
     xmax = ox + fw * res
     ymin = oy
     ymax = oy + fh * res
-    inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
-    field_round = p[_P_FIELD_ROUND]
-    c0 = math.cos(th0)
-    s0 = math.sin(th0)
-    # The rollouts' positions, a block of _LANES samples at a time, step by step (the
-    # samples' recurrences are independent: the CPU overlaps them); then each sample's
-    # lookups over its stored positions, as before.
-    lanes = np.empty((7, _LANES))
-    px = np.empty((max(steps, 1), _LANES))
-    py = np.empty((max(steps, 1), _LANES))
-    for i in range(b):
-        lane = i % _LANES
+    for i in range(i_lo, i_hi):
+        lane = (i - i_lo) % _LANES
         if lane == 0:
-            _roll_lanes(ws, i, min(_LANES, b - i), x0, y0, c0, s0, dt, steps, lanes, px, py)
+            _roll_lanes(ws, i, min(_LANES, i_hi - i), x0, y0, c0, s0, dt, steps, lanes, px,
+                        py)
         v = ws[_V, i]
         w = ws[_W, i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
@@ -618,6 +548,187 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         ws[_DXT, i] = tx - x
         ws[_DYM, i] = y - y0
         ws[_DXM, i] = x - x0
+
+
+@numba.njit(cache=True)
+def _continuation_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: float,
+                        n: int, p: FloatArray, field: FloatArray, ox: float, oy: float,
+                        res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                        obs_square: NDArray[np.bool_], gap: FloatArray, spr_c: FloatArray,
+                        track_step: FloatArray, eps: float, eps_d: float, lip: float,
+                        clamp: float, thr_s: float, thr_d: float, ws: FloatArray,
+                        need: NDArray[np.bool_], idx: NDArray[np.int64], budget_d: FloatArray,
+                        used_d: FloatArray) -> None:
+    """Bounded braking continuations of candidates ``i_lo .. i_hi - 1`` (:func:`_window_phase`).
+
+    Each candidate's bounds decide its tests or set ``need`` (its exact continuation must be
+    run). Candidates are independent, as in :func:`_rollout_range`.
+    """
+    a_v = p[_P_AV]
+    a_w = p[_P_AW]
+    radius = p[_P_RADIUS]
+    dyn = p[_P_DYN]
+    rdm = radius + dyn
+    margin = p[_P_MARGIN]
+    field_round = p[_P_FIELD_ROUND]
+    k = obs_xy.shape[0]
+    hi_cut = max(margin, thr_s)
+    hi_cut_d = max(margin, thr_d)
+    for i in range(i_lo, i_hi):
+        need[i] = False
+        v0 = ws[_V, i]
+        w0 = ws[_W, i]
+        # the continuation's path length: |v0| dt (1 + sum of the braking factors)
+        t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+        reach = abs(v0) * (dt + 0.5 * t_stop) * (1.0 + 1e-9)
+        m = 0
+        for q in range(k):
+            if gap[q] - reach - spr_c[q] < margin:
+                idx[m] = q
+                m += 1
+        lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
+            x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
+            obs_square, idx, m, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
+            rdm + hi_cut_d, field_round, budget_d, used_d)
+        lo_s -= radius
+        hi_s -= radius
+        lo_d -= radius + dyn
+        hi_d -= radius + dyn
+        ws[_LOS, i] = lo_s
+        ws[_HIS, i] = hi_s
+        ws[_LOD, i] = lo_d
+        ws[_HID, i] = hi_d
+        ws[_BAND, i] = 0.0
+        if hi_s < thr_s:  # touches the map for certain: no test can pass
+            ws[_CMS, i] = hi_s
+            ws[_CMD, i] = hi_d
+        elif lo_s >= hi_cut and (lo_d >= hi_cut_d or hi_d < thr_d):
+            ws[_CMS, i] = lo_s
+            ws[_CMD, i] = lo_d if lo_d >= hi_cut_d else hi_d
+        elif margin > 0 and lo_s >= thr_s and lo_d >= thr_d and min(hi_s, hi_d) < margin:
+            # Clear, and inside the margin, for certain: every test is decided; only the
+            # margin factor needs the exact clearance, and only if this sample can win
+            # (_score_phase asks, _exact_band answers).
+            ws[_CMS, i] = lo_s
+            ws[_CMD, i] = lo_d
+            ws[_BAND, i] = 1.0
+        else:
+            need[i] = True
+
+
+def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
+                  steps: int, cap_v: int, cap_w: int, field: FloatArray, ox: float, oy: float,
+                  res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                  obs_square: NDArray[np.bool_], now_xy: FloatArray, now_size: FloatArray,
+                  now_square: NDArray[np.bool_], kind: int, inradius: float,
+                  outline: FloatArray, interior: FloatArray, vertices: FloatArray,
+                  axis_v: FloatArray, axis_w: FloatArray, lip: float, clamp: float,
+                  lip_r: float, clamp_r: float, tx: float, ty: float, ws: FloatArray,
+                  ok: NDArray[np.bool_], out: NDArray[np.int64], threads: int) -> None:
+    """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
+
+    Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
+    admissible mask into ``ok`` and the counts into ``out``. ``out[_R_B]`` is the number of
+    samples B, or ``-needed`` columns when ``ws`` is too small (nothing else is written then).
+    """
+    v_min = p[_P_VMIN]
+    v_max = p[_P_VMAX]
+    w_max = p[_P_WMAX]
+    a_v = p[_P_AV]
+    a_w = p[_P_AW]
+    dt = p[_P_DT]
+    radius = p[_P_RADIUS]
+    dyn = p[_P_DYN]
+    margin = p[_P_MARGIN]
+    # -- the window (DiffDrive.reachable, sample_window) ---------------------------------------
+    v_lo = max(v_min, vc - a_v * dt)
+    v_hi = min(v_max, vc + a_v * dt)
+    w_lo = max(-w_max, wc - a_w * dt)
+    w_hi = min(w_max, wc + a_w * dt)
+    nv = _axis(v_lo, v_hi, p[_P_VRES], cap_v, axis_v)
+    nw = _axis(w_lo, w_hi, p[_P_WRES], cap_w, axis_w)
+    b = nv * nw
+    if b + 1 > ws.shape[1]:
+        out[_R_B] = -(b + 1)
+        return
+    out[_R_B] = b
+    for i in range(nv):
+        for j in range(nw):
+            ws[_V, i * nw + j] = axis_v[i]
+            ws[_W, i * nw + j] = axis_w[j]
+    # the arc-keeping brake (DiffDrive.brake), the last candidate
+    t_b = max(abs(vc) / a_v, abs(wc) / a_w)
+    if t_b <= dt:
+        ws[_V, b] = 0.0
+        ws[_W, b] = 0.0
+    else:
+        sb = 1.0 - dt / t_b
+        ws[_V, b] = vc * sb
+        ws[_W, b] = wc * sb
+    nc = b + 1
+    k = obs_xy.shape[0]
+    tk = obs_xy.shape[1]
+    # -- tracks that can reach a rollout / a continuation within what matters ------------------
+    t_max = 0.0
+    v_abs = 0.0
+    for i in range(nc):
+        t_max = max(t_max, max(abs(ws[_V, i]) / a_v, abs(ws[_W, i]) / a_w))
+        v_abs = max(v_abs, abs(ws[_V, i]))
+    n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
+    if k > 0 and tk > 1:
+        n += int(p[_P_REST])  # continuation_check's rest horizon (predicted tracks only)
+    # Per track: how close its surface comes to the robot's start, and how far it moves over
+    # the rollout / continuation steps. A sample's rollout (continuation) stays within its
+    # path length of the start, so a track farther than that plus the clearance cap (the
+    # safety margin) cannot change its clipped clearance (its continuation's tests).
+    gap = np.empty(k)
+    spr_r = np.zeros(k)
+    spr_c = np.zeros(k)
+    for q in range(k):
+        cx = obs_xy[q, 0, 0]
+        cy = obs_xy[q, 0, 1]
+        if tk > 1:
+            for j in range(min(tk, n)):
+                dm = math.sqrt((obs_xy[q, j, 0] - cx) ** 2 + (obs_xy[q, j, 1] - cy) ** 2)
+                if j < steps:
+                    spr_r[q] = max(spr_r[q], dm)
+                spr_c[q] = max(spr_c[q], dm)
+        extent = obs_size[q] * (1.4142135623730951 * (1.0 + 1e-12) if obs_square[q] else 1.0)
+        gap[q] = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - extent - radius - dyn - 1e-6
+    # how far each track moves in one step (0 held)
+    track_step = np.zeros(k)
+    for q in range(k):
+        for j in range(min(tk, n + 1) - 1):
+            track_step[q] = max(track_step[q], math.sqrt(
+                (obs_xy[q, j + 1, 0] - obs_xy[q, j, 0]) ** 2
+                + (obs_xy[q, j + 1, 1] - obs_xy[q, j, 1]) ** 2) * (1.0 + 1e-9))
+    # rounding of a surface distance anywhere a rollout or continuation reaches
+    slack_d = 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + _largest(obs_xy)
+                           + _largest_size(obs_size) + 1.0)
+    # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
+    inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
+    c0 = math.cos(th0)
+    s0 = math.sin(th0)
+    # The rollouts' positions, a block of _LANES samples at a time, step by step (the
+    # samples' recurrences are independent: the CPU overlaps them); then each sample's
+    # lookups over its stored positions. With threads, blocks of samples are dealt round the
+    # threads, each with its own scratch.
+    nt = max(1, min(threads, b))
+    kp = _padded(k)  # each thread's scratch rows in cache lines of their own
+    idx_t = np.empty((nt, kp), dtype=np.int64)
+    bud_t = np.empty((nt, kp))
+    use_t = np.empty((nt, kp))
+    lanes_t = np.empty((nt, 7, _LANES))
+    px_t = np.empty((nt, max(steps, 1), _LANES))
+    py_t = np.empty((nt, max(steps, 1), _LANES))
+    blocks = (b + _DEAL - 1) // _DEAL
+    for t in numba.prange(nt):
+        for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
+            _rollout_range(blk * _DEAL, min(b, (blk + 1) * _DEAL), x0, y0, th0, c0, s0, dt,
+                           steps, p, field, ox, oy, res, obs_xy, obs_size, obs_square, kind,
+                           inradius, outline, interior, vertices, gap, spr_r, track_step,
+                           slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
+                           use_t[t], lanes_t[t], px_t[t], py_t[t])
     # -- the clearance now, as current_clearance computes it -----------------------------------
     if kind == 0:
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
@@ -646,46 +757,22 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         eps = _continuation_error(x0, y0, th0, v_abs, w_max, dt, n)
         eps_d = 2.0 * eps + 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + 1.0
                                          + _largest(obs_xy))
-        hi_cut = max(margin, thr_s)
-        hi_cut_d = max(margin, thr_d)
+        need = np.empty(nc, dtype=np.bool_)
+        nt = max(1, min(threads, nc))
+        kp = _padded(k)
+        idx_t = np.empty((nt, kp), dtype=np.int64)
+        bud_t = np.empty((nt, kp))
+        use_t = np.empty((nt, kp))
+        blocks = (nc + _DEAL - 1) // _DEAL
+        for t in numba.prange(nt):
+            for blk in range(t, blocks, nt):
+                _continuation_range(blk * _DEAL, min(nc, (blk + 1) * _DEAL), x0, y0, th0,
+                                    dt, n, p, field, ox, oy, res, obs_xy, obs_size,
+                                    obs_square, gap, spr_c, track_step, eps, eps_d, lip,
+                                    clamp, thr_s, thr_d, ws, need, idx_t[t], bud_t[t],
+                                    use_t[t])
         for i in range(nc):
-            v0 = ws[_V, i]
-            w0 = ws[_W, i]
-            # the continuation's path length: |v0| dt (1 + sum of the braking factors)
-            t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
-            reach = abs(v0) * (dt + 0.5 * t_stop) * (1.0 + 1e-9)
-            m = 0
-            for q in range(k):
-                if gap[q] - reach - spr_c[q] < margin:
-                    idx[m] = q
-                    m += 1
-            lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
-                x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
-                obs_square, idx, m, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
-                rdm + hi_cut_d, field_round, budget_d, used_d)
-            lo_s -= radius
-            hi_s -= radius
-            lo_d -= radius + dyn
-            hi_d -= radius + dyn
-            ws[_LOS, i] = lo_s
-            ws[_HIS, i] = hi_s
-            ws[_LOD, i] = lo_d
-            ws[_HID, i] = hi_d
-            ws[_BAND, i] = 0.0
-            if hi_s < thr_s:  # touches the map for certain: no test can pass
-                ws[_CMS, i] = hi_s
-                ws[_CMD, i] = hi_d
-            elif lo_s >= hi_cut and (lo_d >= hi_cut_d or hi_d < thr_d):
-                ws[_CMS, i] = lo_s
-                ws[_CMD, i] = lo_d if lo_d >= hi_cut_d else hi_d
-            elif margin > 0 and lo_s >= thr_s and lo_d >= thr_d and min(hi_s, hi_d) < margin:
-                # Clear, and inside the margin, for certain: every test is decided; only the
-                # margin factor needs the exact clearance, and only if this sample can win
-                # (_score_phase asks, _exact_band answers).
-                ws[_CMS, i] = lo_s
-                ws[_CMD, i] = lo_d
-                ws[_BAND, i] = 1.0
-            else:
+            if need[i]:
                 exact_rows[n_exact] = i
                 n_exact += 1
         if n_exact > 0:
@@ -800,6 +887,18 @@ def _window_phase(x0: float, y0: float, th0: float, vc: float, wc: float, p: Flo
         if ws[_BAND, i] != 0.0:  # the factor lies between these (the bounds' clearances)
             f = min(ws[_HIS, i], ws[_HID, i]) / margin
             ws[_FHI, i] = min(max(f, 0.05), 1.0)
+
+
+_window_phase = numba.njit(cache=True)(_window_phase_py)
+"""Phase 1, serial (``numba.prange`` runs as ``range``)."""
+# The same function with its blocks of samples on threads. Numba's on-disk cache names a
+# compilation by the function's qualified name and keys it by bytecode and signature, not by
+# ``parallel``: compiled from the same function object, the two would share (and overwrite)
+# one cache entry. A copy under its own name gets an entry of its own.
+_window_phase_threads_py = types.FunctionType(_window_phase_py.__code__, globals(),
+                                              "_window_phase_threads_py")
+_window_phase_threads_py.__qualname__ = "_window_phase_threads_py"
+_window_phase_threads = numba.njit(cache=True, parallel=True)(_window_phase_threads_py)
 
 
 @numba.njit(cache=True)
@@ -1126,6 +1225,7 @@ class FusedCycle:
         # and of the rollouts' (their clearance matters up to the cap)
         self._clamp_r = float(robot.radius_m) + window.clearance_cap_m + 0.5
         self._steps = int(window.steps)
+        self._threads = int(window.threads)
         dt = window.dt_s
         self._times = dt * np.arange(1, self._steps + 1, dtype=float)
         n_e = self._steps + int(math.ceil(p[_P_LONGEST] / dt - 1e-9)) + 1
@@ -1216,14 +1316,15 @@ class FusedCycle:
             self._p[_P_FIELD_ROUND] = 32.0 * _U * (max(mag, mag_r) + 1.0)
             self._lip_of = field
         lip, lip_r = self._lip_c, self._lip_r
+        phase = _window_phase if self._threads <= 1 else _window_phase_threads
         ox, oy = field.origin_xy_m
         res = field.resolution_m
         while True:
-            _window_phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
+            phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
                           values, ox, oy, res, obs_xy, size, square, pos, size, square,
                           self._kind, self._inradius, self._outline, self._interior,
                           self._vertices, self._axis_v, self._axis_w, lip, self._clamp_c,
-                          lip_r, self._clamp_r, tx, ty, self._ws, self._ok, out)
+                          lip_r, self._clamp_r, tx, ty, self._ws, self._ok, out, self._threads)
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))
