@@ -42,10 +42,11 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import itertools
 import logging
 import math
 from collections import deque
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from types import MappingProxyType
 from typing import Any
@@ -374,28 +375,30 @@ class RecoveringPlanner:
         than its first one, and the per-sample values come from parallel queues.
         """
         c = self.config
-        times = list(self._times)
+        times = self._times  # deques index in O(1) at both ends and bisect without a copy
         now = obs.time_s
         if times[0] <= now - c.stuck_time_s + 1e-9:
             start = bisect.bisect_left(times, now - c.stuck_time_s - 1e-9)
-            dists = list(self._goal_dists)
-            before = min(self._best_goal, min(dists[:start])) if start else self._best_goal
+            dists = self._goal_dists
+            before = min(self._best_goal, min(itertools.islice(dists, start))) if start \
+                else self._best_goal
             if not math.isfinite(before):
                 before = dists[start]
-            closer = before - min(dists[start:])
+            closer = before - min(itertools.islice(dists, start, None))
             if closer < c.progress_m and \
-                    _moved(list(self._history)[start:]) < c.progress_m:
+                    _moved(itertools.islice(self._history, start, None)) < c.progress_m:
                 return "no progress"
         if times[0] <= now - c.oscillation_time_s + 1e-9:
             limit = now - c.oscillation_time_s - 1e-9
             start = bisect.bisect_left(times, limit)
             # sign changes between the window's turns: the running count of changes at its
             # last turn less that at its first (which counts the change into the window)
-            first = bisect.bisect_left(list(self._turn_times), limit)
+            first = bisect.bisect_left(self._turn_times, limit)
             cum = self._turn_cum
             flips = cum[-1] - cum[first] if first < len(cum) else 0
             if flips >= c.oscillation_flips and \
-                    _moved(list(self._history)[start:]) < c.oscillation_distance_m:
+                    _moved(itertools.islice(self._history, start, None)) \
+                    < c.oscillation_distance_m:
                 return "oscillation"
         return None
 
@@ -436,10 +439,12 @@ class RecoveringPlanner:
         return cmd if self.safe(obs, cmd) else decision.command
 
 
-def _moved(window: list[_Sample]) -> float:
+def _moved(window: Iterable[_Sample]) -> float:
     """How far the robot got from where ``window`` began (m)."""
-    x0, y0 = window[0].x, window[0].y
-    return max(math.hypot(h.x - x0, h.y - y0) for h in window)
+    it = iter(window)
+    first = next(it)
+    x0, y0 = first.x, first.y
+    return max((math.hypot(h.x - x0, h.y - y0) for h in it), default=0.0)
 
 
 class _Behaviour:
