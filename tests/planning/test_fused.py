@@ -117,31 +117,41 @@ class _Count:
         monkeypatch.setattr(fused, "_window_phase", count_phase)
 
 
-def _compare(planner_name: str, robot: RobotConfig, params: dict, seed: int, worlds: int = 2,
-             states: int = 10) -> int:
-    rng = np.random.default_rng(seed)
-    win = WindowConfig()
-    checked = 0
+def _pair(planner_name: str, robot: RobotConfig, params: dict, rng: np.random.Generator,
+          win_a: WindowConfig, win_b: WindowConfig, *, fuse_b: bool, worlds: int, states: int
+          ) -> tuple[int, int]:
+    """Two planners on the same random states, every decision field equal; returns the
+    decisions compared and how many of them had more samples than one thread's block."""
+    checked = split = 0
     for _ in range(worlds):
         grid = _world(rng)
-        a = make_planner(planner_name, robot, win, dict(params, recovery={"enabled": False}))
-        b = make_planner(planner_name, robot, win, dict(params, recovery={"enabled": False}))
+        a = make_planner(planner_name, robot, win_a, dict(params, recovery={"enabled": False}))
+        b = make_planner(planner_name, robot, win_b, dict(params, recovery={"enabled": False}))
         assert isinstance(b, SampledLocalPlanner)
-        b.fuse = False
+        b.fuse = fuse_b
         for _ in range(states):
             pose, vel, obstacles, goal = _state(rng, grid, robot, int(rng.integers(0, 6)))
             try:
-                a.reset(Problem(pose, goal, grid, robot, win))
+                a.reset(Problem(pose, goal, grid, robot, win_a))
             except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
                 continue
-            b.reset(Problem(pose, goal, grid, robot, win))
+            b.reset(Problem(pose, goal, grid, robot, win_b))
             for c in range(3):  # the fuzzy weights' first cycle, then the controller's
                 obs = Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal)
                 da, db = a.plan(obs), b.plan(obs)
                 assert _fields(da) == _fields(db), (planner_name, pose, vel, c)
                 checked += 1
+                split += da.n_samples > fused._DEAL
                 vel = db.command
-    return checked
+    return checked, split
+
+
+def _compare(planner_name: str, robot: RobotConfig, params: dict, seed: int, worlds: int = 2,
+             states: int = 10) -> int:
+    """Fused against the parts (``fuse = False``)."""
+    win = WindowConfig()
+    return _pair(planner_name, robot, params, np.random.default_rng(seed), win, win,
+                 fuse_b=False, worlds=worlds, states=states)[0]
 
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
@@ -167,25 +177,7 @@ def test_threads_decide_bit_for_bit_as_one(planner, footprint) -> None:
     # up to 15 x 25 samples: several blocks, and the polygon's exact continuations stay quick
     caps = {"max_samples_v": 15, "max_samples_w": 25}
     one, two = WindowConfig(threads=1, **caps), WindowConfig(threads=2, **caps)
-    checked = split = 0
-    for _ in range(2):
-        grid = _world(rng)
-        a = make_planner(planner, rob, one, {"recovery": {"enabled": False}})
-        b = make_planner(planner, rob, two, {"recovery": {"enabled": False}})
-        for _ in range(8):
-            pose, vel, obstacles, goal = _state(rng, grid, rob, int(rng.integers(0, 6)))
-            try:
-                a.reset(Problem(pose, goal, grid, rob, one))
-            except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
-                continue
-            b.reset(Problem(pose, goal, grid, rob, two))
-            for c in range(3):
-                da = a.plan(Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal))
-                db = b.plan(Observation(0.1 * c, pose, vel, grid, 0, obstacles, goal))
-                assert _fields(da) == _fields(db), (planner, footprint, pose, vel, c)
-                checked += 1
-                split += da.n_samples > fused._DEAL  # more than one block: both threads work
-                vel = da.command
+    checked, split = _pair(planner, rob, {}, rng, one, two, fuse_b=True, worlds=2, states=8)
     assert checked > 20 and split > 10
 
 
