@@ -13,6 +13,7 @@ from fuzzydwa.errors import MapError
 from fuzzydwa.world.grid import (
     DistanceField,
     OccupancyGrid,
+    edge_distance,
     from_array,
     load_image,
     load_map,
@@ -458,3 +459,11 @@ def test_loaders_check_the_budget_before_building(tmp_path, monkeypatch):
         assert info.value.where == str(path)
     monkeypatch.setenv("FUZZYDWA_MAX_MAP_CELLS", "100")
     assert load_map(png).shape == load_map(npy).shape == (10, 10)
+
+
+def test_edge_distance_is_the_distance_to_the_grids_border():
+    values = np.zeros((20, 40))  # 4 m wide, 2 m high at 0.1 m, origin (1, -1)
+    assert edge_distance(values, 1.0, -1.0, 0.1, 3.0, 0.0) == pytest.approx(1.0)  # to y edges
+    assert edge_distance(values, 1.0, -1.0, 0.1, 1.25, 0.0) == pytest.approx(0.25)  # left edge
+    assert edge_distance(values, 1.0, -1.0, 0.1, 4.9, 0.5) == pytest.approx(0.1)  # right edge
+    assert edge_distance(values, 1.0, -1.0, 0.1, 0.5, 0.0) == pytest.approx(-0.5)  # outside

@@ -28,7 +28,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Observation
 from fuzzydwa.planning.parts import CRITICS, Cycle, FusedTerm
-from fuzzydwa.world.grid import DistanceField, bilinear_low_at
+from fuzzydwa.world.grid import DistanceField, bilinear_low_at, edge_distance
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
 
@@ -126,11 +126,6 @@ def _sectors_kernel(x: float, y: float, values: FloatArray, ox: float, oy: float
     out = np.empty(n)
     m = int(math.ceil(range_m / step))
     k = obs_xy.shape[0]
-    h, w = values.shape
-    xmin = ox
-    xmax = ox + w * res
-    ymin = oy
-    ymax = oy + h * res
     inv_lip = (1.0 / lip) * (1.0 - 1e-12)
     for s in range(n):
         ang = -math.pi + (s + 0.5) * (2.0 * math.pi / n)
@@ -146,7 +141,7 @@ def _sectors_kernel(x: float, y: float, values: FloatArray, ox: float, oy: float
             py = y + sn * r
             d, low = bilinear_low_at(values, ox, oy, res, px, py, clamp)
             ahead = (low - slack - radius) * inv_lip
-            edge = min(min(px - xmin, xmax - px), min(py - ymin, ymax - py)) - slack
+            edge = edge_distance(values, ox, oy, res, px, py) - slack
             if edge < ahead:
                 ahead = edge
             for q in range(k):

@@ -86,7 +86,7 @@ from fuzzydwa.planning.window import (
 )
 from fuzzydwa.robot import DiffDrive, _braking_disc_kernel, _continuation_kernel, robot_model
 from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
-from fuzzydwa.world.grid import bilinear_at, bilinear_cell, bilinear_low_at
+from fuzzydwa.world.grid import bilinear_at, bilinear_cell, bilinear_low_at, edge_distance
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import nearest_shape_distance
 
@@ -239,11 +239,6 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     change no bound that can decide a test at or below the cuts.
     """
     tk = obs_xy.shape[1]
-    h, w = field.shape
-    xmin = ox
-    xmax = ox + w * res
-    ymin = oy
-    ymax = oy + h * res
     t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
     inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
     inv_res = 1.0 / res
@@ -299,7 +294,7 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
                 if val + err < hi_s:
                     hi_s = val + err
                 since = 0.0
-                edge = min(min(x - xmin, xmax - x), min(y - ymin, ymax - y))
+                edge = edge_distance(field, ox, oy, res, x, y)
                 budget = min((low - err - field_round - cut_s) * inv_lip, edge) - 4.0 * eps \
                     - 1e-9 * (1.0 + abs(x) + abs(y))
                 looked = True
@@ -425,11 +420,6 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
     field_round = p[_P_FIELD_ROUND]
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
-    fh, fw = field.shape
-    xmin = ox
-    xmax = ox + fw * res
-    ymin = oy
-    ymax = oy + fh * res
     for i in range(i_lo, i_hi):
         lane = (i - i_lo) % _LANES
         if lane == 0:
@@ -454,7 +444,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
         budget = -1.0
         misses = 0  # lookups in a row after which not even the next step could be skipped
         # can the rollout come near the grid's edge (where the field jumps)?
-        near_edge = not (min(min(x0 - xmin, xmax - x0), min(y0 - ymin, ymax - y0))
+        near_edge = not (edge_distance(field, ox, oy, res, x0, y0)
                          > 2.0 * reach + 1e-6 * (1.0 + abs(x0) + abs(y0)))
         for r in range(m):
             budget_d[r] = -1.0
@@ -500,8 +490,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                         budget = (low - field_round - 16.0 * _U * (clamp_r + 1.0) - cut) \
                             * inv_lip_r
                         if near_edge:
-                            budget = min(budget, min(min(x - xmin, xmax - x),
-                                                     min(y - ymin, ymax - y))
+                            budget = min(budget, edge_distance(field, ox, oy, res, x, y)
                                          - 1e-9 * (1.0 + abs(x) + abs(y)))
                         misses = misses + 1 if budget < step else 0
                 if m > 0:

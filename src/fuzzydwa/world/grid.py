@@ -365,6 +365,18 @@ def bilinear_cell(h: int, w: int, gx: float, gy: float
 
 
 @numba.njit(cache=True, inline="always")
+def edge_distance(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
+                  ) -> float:
+    """Distance from a world point to the nearest edge of a field's grid (m; < 0 outside).
+
+    Beyond the edge a field's lookups jump (to ``-res``), so the compiled kernels that skip
+    lookups by a field's Lipschitz certificate never skip across it.
+    """
+    h, w = values.shape
+    return min(min(x - ox, ox + w * res - x), min(y - oy, oy + h * res - y))
+
+
+@numba.njit(cache=True, inline="always")
 def bilinear_at(values: FloatArray, ox: float, oy: float, res: float, x: float, y: float
                 ) -> float:
     """Bilinear interpolation of a cell-centred field at one world point; outside is ``-res``.
