@@ -34,6 +34,7 @@ import json
 import math
 import sqlite3
 import sys
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,8 +110,8 @@ def replay(task: RunTask) -> Iterator[Contact]:
             check = getattr(local, "keeps_out_of_contact", None)
             if check is not None:
                 admitted = "brake" if check(obs, decision.command) else "evasion"
-            tracks = getattr(predictor, "_tracks", {})  # history: how long each was seen
-            seen = {k: float(tr.t[tr.n - 1] - tr.t[0]) for k, tr in tracks.items() if tr.n}
+            tracked_s = getattr(predictor, "tracked_s", None)  # the history predictor's
+            seen = {k: tracked_s(k) for k in index} if tracked_s is not None else {}
             last_ok = (run.t, index, predicted, admitted, getattr(decision, "mode", None), seen)
         before = run.collision_kinds
         run.advance(decision)
@@ -151,6 +152,9 @@ def summary(contacts: list[Contact]) -> dict[str, Any]:
         "with_a_prediction": len(known),
         "prediction_error_over_0.25_m": sum(c.prediction_error_m > 0.25 for c in known
                                             if c.prediction_error_m is not None),
+        "unforeseen_by_motion": dict(sorted(Counter(
+            c.motion for c in known if c.prediction_error_m is not None
+            and c.prediction_error_m > 0.25).items())),
         "while_stopped": sum(c.stopped for c in contacts),
         "admitted_by_evasion": sum(c.admitted_by == "evasion" for c in contacts),
         "median_lead_s": (float(np.median([c.lead_s for c in contacts if c.lead_s is not None]))

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import yaml
 
+from fuzzydwa.world.obstacles import MOTIONS
+
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("collision_story",
                                                ROOT / "benchmarks" / "collision_story.py")
@@ -17,6 +19,8 @@ assert _spec is not None and _spec.loader is not None
 story = importlib.util.module_from_spec(_spec)
 sys.modules["collision_story"] = story  # its dataclass looks its module up
 _spec.loader.exec_module(story)
+
+MOTION_CLASSES = {MOTIONS.get(name).__name__ for name in MOTIONS.names()}
 
 # Small random worlds with fast moving obstacles: classic DWA (obstacles held) and fuzzy-dwa
 # with the paper's constant-velocity prediction both touch some of them.
@@ -66,6 +70,8 @@ def test_every_moving_contact_of_the_database_is_replayed_and_described(tmp_path
             assert sum(c.stopped for c in contacts) == stopped
             for c in contacts:
                 assert c.t_s > 0 and (c.lead_s is None or c.lead_s > 0)
+                assert c.motion in MOTION_CLASSES
+                assert c.tracked_s is None  # neither planner uses the history predictor
                 if c.lead_s is None:  # hit before the planner had any admissible sample
                     assert c.admitted_by is None and c.prediction_error_m is None
                 elif predicts:  # the predictor was asked at the last OK cycle
@@ -78,11 +84,13 @@ def test_every_moving_contact_of_the_database_is_replayed_and_described(tmp_path
 
 def test_the_summary_counts_the_contacts():
     mk = story.Contact
-    contacts = [mk("s", "w", 0, 5.0, 1.0, 0.0, True, 0.0, "brake", "nominal"),
-                mk("s", "w", 0, 9.0, 3.0, 0.4, False, 1.5, "evasion", "nominal"),
-                mk("s", "w", 1, 2.0, None, 0.3, False, None, None, None)]
+    contacts = [mk("s", "w", 0, 5.0, 1.0, 0.0, True, 0.0, "brake", "nominal", "BackAndForth"),
+                mk("s", "w", 0, 9.0, 3.0, 0.4, False, 1.5, "evasion", "nominal",
+                   "WaypointLoop"),
+                mk("s", "w", 1, 2.0, None, 0.3, False, None, None, None, "WaypointLoop")]
     s = story.summary(contacts)
     assert s == {"contacts": 3, "with_a_prediction": 2, "prediction_error_over_0.25_m": 1,
+                 "unforeseen_by_motion": {"WaypointLoop": 1},
                  "while_stopped": 1, "admitted_by_evasion": 1, "median_lead_s": 2.0}
 
 

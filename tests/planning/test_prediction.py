@@ -136,3 +136,26 @@ def test_planners_take_a_prediction_and_fuzzy_dwa_defaults_to_history() -> None:
                                                        "prediction": {"type": "history"}})
     assert isinstance(sampled.prediction, HistoryPredictor)
     assert make_planner("dwa", robot, window).prediction is False
+
+
+def test_history_searches_each_track_once_per_cycle_and_state(monkeypatch) -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    pred = HistoryPredictor()
+    _watch(pred, [m], 21.0)
+    state = _state([m], 21.0)
+    searches = []
+    match = pred._match
+    monkeypatch.setattr(pred, "_match", lambda *a: searches.append(1) or match(*a))
+    long_times = DT * np.arange(1, 121)
+    both = pred.predict(state, long_times)
+    part = pred.predict(state, TIMES)  # another check of the same cycle: no new search
+    assert len(searches) == 1
+    np.testing.assert_array_equal(part, both[:, :len(TIMES)])
+    np.testing.assert_allclose(part[0], _truth(m, 21.0), atol=1e-6)  # the repeat, reversing
+    moved = _state([m], 21.05)  # another state in the same cycle: searched again
+    pred.predict(moved, TIMES)
+    assert len(searches) == 2
+    pred.observe(21.1, _state([m], 21.1))  # a new cycle forgets the matches
+    pred.predict(_state([m], 21.1), TIMES)
+    assert len(searches) == 3
+    assert pred.tracked_s(0) == pytest.approx(21.1) and pred.tracked_s(7) is None

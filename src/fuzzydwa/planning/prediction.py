@@ -17,7 +17,7 @@ in a planner's parameters (``prediction: history``) and kept by the planner for 
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -129,16 +129,19 @@ class HistoryPredictor:
         self.max_gap_s = float(max_gap_s)
         self.memory_s = float(memory_s)
         self._tracks: dict[int, _Track] = {}
+        self._matches: dict[tuple[int, float, float, float, float], _Repeat | None] = {}
         self._now = 0.0
 
     def reset(self) -> None:
         """Forget every track."""
         self._tracks = {}
+        self._matches = {}
         self._now = 0.0
 
     def observe(self, t: float, obstacles: ObstacleState) -> None:
         """Append each sensed obstacle's centre and velocity to its track."""
         self._now = float(t)
+        self._matches = {}
         for j, k in enumerate(obstacles.index):
             track = self._tracks.get(int(k))
             if track is None:
@@ -152,23 +155,38 @@ class HistoryPredictor:
         out = np.ascontiguousarray(obstacles.predict(times), dtype=np.float64)
         tau = np.asarray(times, dtype=float)
         for j, k in enumerate(obstacles.index):
-            track = self._tracks.get(int(k))
-            if track is not None and track.n > 2:
-                self._repeat(track, obstacles.position[j], obstacles.velocity[j], tau, out[j])
+            p_now, v_now = obstacles.position[j], obstacles.velocity[j]
+            # A cycle's checks ask for the same obstacles at other times: the track is searched
+            # once per cycle and state (observe() forgets the matches).
+            key = (int(k), float(p_now[0]), float(p_now[1]), float(v_now[0]), float(v_now[1]))
+            if key in self._matches:
+                rep = self._matches[key]
+            else:
+                track = self._tracks.get(int(k))
+                rep = self._matches[key] = (self._match(track, p_now, v_now)
+                                            if track is not None and track.n > 2 else None)
+            if rep is not None:
+                rep.apply(p_now, tau, out[j])
         return out
 
-    def _repeat(self, tr: _Track, p_now: FloatArray, v_now: FloatArray, tau: FloatArray,
-                out: FloatArray) -> None:
+    def tracked_s(self, index: int) -> float | None:
+        """Over how long obstacle ``index`` has been seen, as far as the track keeps (s)."""
+        track = self._tracks.get(int(index))
+        return float(track.t[track.n - 1] - track.t[0]) if track is not None and track.n \
+            else None
+
+    def _match(self, tr: _Track, p_now: FloatArray, v_now: FloatArray) -> _Repeat | None:
+        """Where the track repeats the obstacle's present motion, if it does."""
         n = tr.n
         ts, ps, vs = tr.t[:n], tr.p[:n], tr.v[:n]
         old = int(np.searchsorted(ts, self._now - self.min_lag_s, side="right"))
         if old == 0:
-            return
+            return None
         dp = np.hypot(ps[:old, 0] - p_now[0], ps[:old, 1] - p_now[1])
         dv = np.hypot(vs[:old, 0] - v_now[0], vs[:old, 1] - v_now[1])
         hits = np.flatnonzero((dp <= self.match_position_m) & (dv <= self.match_velocity_mps))
         if len(hits) == 0:
-            return
+            return None
         # The latest visit (a run of consecutive matching samples), at its closest sample,
         # refined along the velocity to the instant it was exactly abreast of where it is now.
         breaks = np.flatnonzero(np.diff(hits) > 1)
@@ -183,22 +201,39 @@ class HistoryPredictor:
         gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)
         end = i + (int(gaps[0]) if len(gaps) else n - 1 - i)
         if end <= i or ts[end] <= t_match:
-            return
+            return None
         first = max(i - 1, 0)
-        span_t, span_p = ts[first:end + 1], ps[first:end + 1]
+        # copies: the track's arrays shift when it grows or forgets
+        span_t, span_p = ts[first:end + 1].copy(), ps[first:end + 1].copy()
         at = np.array([t_match])
         px0 = float(np.interp(at, span_t, span_p[:, 0])[0])
         py0 = float(np.interp(at, span_t, span_p[:, 1])[0])
-        s = t_match + tau
-        sx = np.interp(np.minimum(s, ts[end]), span_t, span_p[:, 0])
-        sy = np.interp(np.minimum(s, ts[end]), span_t, span_p[:, 1])
+        return _Repeat(t_match, px0, py0, span_t, span_p, float(ts[end]), vs[end].copy())
+
+
+class _Repeat(NamedTuple):
+    """A matched stretch of track: the obstacle is taken to repeat it from ``t_match``."""
+
+    t_match: float
+    px0: float
+    py0: float
+    span_t: FloatArray
+    span_p: FloatArray
+    t_end: float
+    v_end: FloatArray
+
+    def apply(self, p_now: FloatArray, tau: FloatArray, out: FloatArray) -> None:
+        """Write the centres at ``tau`` from now into ``out`` ``(T, 2)``."""
+        s = self.t_match + tau
+        sx = np.interp(np.minimum(s, self.t_end), self.span_t, self.span_p[:, 0])
+        sy = np.interp(np.minimum(s, self.t_end), self.span_t, self.span_p[:, 1])
         # Past the covered span: constant velocity from where the repeat leaves off, at the
         # velocity the track had there.
-        beyond = np.maximum(s - ts[end], 0.0)
-        sx = sx + beyond * vs[end, 0]
-        sy = sy + beyond * vs[end, 1]
-        out[:, 0] = p_now[0] + (sx - px0)
-        out[:, 1] = p_now[1] + (sy - py0)
+        beyond = np.maximum(s - self.t_end, 0.0)
+        sx = sx + beyond * self.v_end[0]
+        sy = sy + beyond * self.v_end[1]
+        out[:, 0] = p_now[0] + (sx - self.px0)
+        out[:, 1] = p_now[1] + (sy - self.py0)
 
 
 def build_predictor(spec: str | dict[str, Any] | Predictor, where: str) -> Predictor:
