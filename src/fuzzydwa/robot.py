@@ -277,8 +277,6 @@ def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
     return min_static, min_dynamic, first
 
 
-
-
 @numba.njit(cache=True)
 def _braking_disc_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: float,
                          n: int, a_v: float, a_w: float, field: FloatArray, ox: float,

@@ -51,19 +51,26 @@ TABLE2 = [0.08, 0.2, 0.1]
 
 # --- detectors --------------------------------------------------------------------------------
 
-def moving_clearance(episode: Episode, sizes: Sequence[float], is_square: Sequence[bool],
-                     radius_m: float) -> float:
-    """Smallest footprint clearance to any moving obstacle over the episode (m; inf: none)."""
+def _centre_distances(episode: Episode, sizes: Sequence[float], is_square: Sequence[bool]
+                      ) -> np.ndarray | None:
+    """Distance ``(cycles, obstacles)`` from the robot's centre to each moving obstacle's
+    surface over the episode; None without moving obstacles."""
     pos = np.asarray(episode.obstacle_positions, dtype=float)
     if pos.ndim != 3 or pos.shape[1] == 0:
-        return math.inf
+        return None
     n = min(len(pos), len(episode.series["x"]))
     x = np.asarray(episode.series["x"][:n])[:, None]
     y = np.asarray(episode.series["y"][:n])[:, None]
-    d = shape_distance(x, y, pos[:n, :, 0], pos[:n, :, 1],
-                       np.asarray(sizes, dtype=float)[None, :],
-                       np.asarray(is_square, dtype=bool)[None, :])
-    return float(d.min()) - radius_m
+    return shape_distance(x, y, pos[:n, :, 0], pos[:n, :, 1],
+                          np.asarray(sizes, dtype=float)[None, :],
+                          np.asarray(is_square, dtype=bool)[None, :])
+
+
+def moving_clearance(episode: Episode, sizes: Sequence[float], is_square: Sequence[bool],
+                     radius_m: float) -> float:
+    """Smallest footprint clearance to any moving obstacle over the episode (m; inf: none)."""
+    d = _centre_distances(episode, sizes, is_square)
+    return math.inf if d is None else float(d.min()) - radius_m
 
 
 def meets_moving(episode: Episode, sizes: Sequence[float], is_square: Sequence[bool],
@@ -77,16 +84,8 @@ def meets_moving(episode: Episode, sizes: Sequence[float], is_square: Sequence[b
 def moving_detected(episode: Episode, sizes: Sequence[float], is_square: Sequence[bool],
                     range_m: float) -> int:
     """How many moving obstacles came within sensor range of the robot's centre."""
-    pos = np.asarray(episode.obstacle_positions, dtype=float)
-    if pos.ndim != 3 or pos.shape[1] == 0:
-        return 0
-    n = min(len(pos), len(episode.series["x"]))
-    x = np.asarray(episode.series["x"][:n])[:, None]
-    y = np.asarray(episode.series["y"][:n])[:, None]
-    d = shape_distance(x, y, pos[:n, :, 0], pos[:n, :, 1],
-                       np.asarray(sizes, dtype=float)[None, :],
-                       np.asarray(is_square, dtype=bool)[None, :])
-    return int(np.sum(d.min(axis=0) <= range_m))
+    d = _centre_distances(episode, sizes, is_square)
+    return 0 if d is None else int(np.sum(d.min(axis=0) <= range_m))
 
 
 def path_distance(points: np.ndarray, path: np.ndarray) -> np.ndarray:
