@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -198,24 +198,14 @@ JACKAL_FOOTPRINT: tuple[tuple[float, float], ...] = (
     (-0.254, -0.215), (0.254, -0.215), (0.254, 0.215), (-0.254, 0.215))
 """The Jackal's 0.508 x 0.430 m rectangle about its centre, x forward (Clearpath datasheet)."""
 
+_JACKAL = RobotConfig(v_min_mps=0.0, v_max_mps=2.0, w_max_radps=1.57, a_v_mps2=10.0,
+                      a_w_radps2=20.0, radius_m=JACKAL_RADIUS_M)
+
 ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
     "paper": RobotConfig(),
-    "jackal": RobotConfig(
-        v_min_mps=0.0,
-        v_max_mps=2.0,
-        w_max_radps=1.57,
-        a_v_mps2=10.0,
-        a_w_radps2=20.0,
-        radius_m=JACKAL_RADIUS_M,
-    ),
-    "jackal-rect": RobotConfig(
-        v_min_mps=0.0,
-        v_max_mps=2.0,
-        w_max_radps=1.57,
-        a_v_mps2=10.0,
-        a_w_radps2=20.0,
-        footprint=JACKAL_FOOTPRINT,
-    ),
+    "jackal": _JACKAL,
+    # the same limits; the rectangle's circumradius replaces the disc's radius
+    "jackal-rect": replace(_JACKAL, footprint=JACKAL_FOOTPRINT),
 })
 """Named robots for scenario files (``robot: jackal``), campaign sources and ``--robot``.
 
