@@ -180,6 +180,9 @@ class SimRun:
         self._obstacle_xy: list[np.ndarray] = []
         self._seen: list[np.ndarray] = []
         self._pending: Observation | None = None
+        # The moving obstacles at the last recorded state's time, which the next observation
+        # senses too: (t, state).
+        self._moving: tuple[float, ObstacleState] | None = None
         # Episode viewer: Decision.rollouts per cycle, when the planner records them.
         self._rollouts: list[tuple[np.ndarray, np.ndarray] | None] = []
         c_static, c_moving = self._record()  # state 0
@@ -222,6 +225,7 @@ class SimRun:
         c_moving = math.inf
         if world.dynamic:
             moving = world.obstacles_at(self.t)
+            self._moving = (self.t, moving)
             if fp.is_disc:
                 c_moving = moving.clearance_at(x, y) - r
             else:
@@ -248,9 +252,11 @@ class SimRun:
                                                                   exact_within_m=self._exact_m)
             self._version += 1
             self._seen.append(self.setup.world.true.cell_to_world(new_cells))
+        moving = self._moving
+        now = moving[1] if moving is not None and moving[0] == self.t else None
         self._pending = Observation(self.t, self.pose, self.velocity, self.known_grid,
                                     self._version,
-                                    self._sensor.sense_dynamic(np.array([x, y]), self.t),
+                                    self._sensor.sense_dynamic(np.array([x, y]), self.t, now),
                                     self.setup.goal_xy)
         return self._pending
 

@@ -218,15 +218,18 @@ class RangeSensor:
         self._all_seen = bool(self._seen.all())
         return self._new_cells[visible]
 
-    def sense_dynamic(self, xy: FloatArray, t: float) -> ObstacleState:
+    def sense_dynamic(self, xy: FloatArray, t: float, state: ObstacleState | None = None
+                      ) -> ObstacleState:
         """Moving obstacles visible from ``xy`` at time ``t``.
 
-        An obstacle in range is seen when a beam reaches its centre or one of the points of
+        ``state``: the world's obstacles at ``t``, when the caller has them already. An
+        obstacle in range is seen when a beam reaches its centre or one of the points of
         its outline turned toward the robot (straight ahead, and 45 and 80 degrees to either
         side, just inside the outline): one that comes round a corner is seen by its edge, as
         a range sensor sees it, not only once its centre is in view.
         """
-        state = self.world.obstacles_at(t)
+        if state is None:
+            state = self.world.obstacles_at(t)
         if len(state) == 0:
             return state
         p = np.asarray(xy, dtype=float).reshape(2)
