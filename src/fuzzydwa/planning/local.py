@@ -217,7 +217,6 @@ class SampledLocalPlanner:
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
 
-
     def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.
 
