@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+import yaml
 
 TINY_ROOM = """\
 name: {name}
@@ -43,3 +46,28 @@ def tiny_room(tmp_path_factory: pytest.TempPathFactory) -> Callable[..., Path]:
         return p
 
     return write
+
+
+MOVING_CAMPAIGN = {
+    "name": "moving", "seeds": [0, 1],
+    "planners": ["dwa", {"name": "fuzzy-dwa", "label": "fuzzy-cv",
+                         "params": {"prediction": "constant-velocity"}}],
+    "sources": [{"type": "random", "worlds": 4, "size_m": [8, 8], "resolution_m": 0.1,
+                 "density": 0.03, "dynamic": 3, "dynamic_speed_mps": [0.4, 0.8],
+                 "min_separation_m": 5, "time_limit_s": 30}],
+}
+"""Small random worlds with fast moving obstacles: classic DWA (obstacles held) and fuzzy-dwa
+with the paper's constant-velocity prediction both touch some of them."""
+
+
+@pytest.fixture(scope="session")
+def moving_campaign(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """:data:`MOVING_CAMPAIGN` written and benched once: ``(campaign file, results database)``."""
+    base = tmp_path_factory.mktemp("moving")
+    camp = base / "moving.yaml"
+    camp.write_text(yaml.safe_dump(MOVING_CAMPAIGN, sort_keys=False))
+    db = base / "moving.sqlite"
+    subprocess.run([str(Path(sys.executable).parent / "fuzzydwa"), "bench", str(camp), "--db",
+                    str(db), "--workers", "1", "--no-progress"], check=True,
+                   capture_output=True, timeout=300)
+    return camp, db

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import importlib.util
 import sqlite3
-import subprocess
 import sys
 from pathlib import Path
-
-import yaml
 
 from fuzzydwa.world.obstacles import MOTIONS
 
@@ -22,27 +19,6 @@ _spec.loader.exec_module(story)
 
 MOTION_CLASSES = {MOTIONS.get(name).__name__ for name in MOTIONS.names()}
 
-# Small random worlds with fast moving obstacles: classic DWA (obstacles held) and fuzzy-dwa
-# with the paper's constant-velocity prediction both touch some of them.
-CAMPAIGN = {
-    "name": "story", "seeds": [0, 1],
-    "planners": ["dwa", {"name": "fuzzy-dwa", "label": "fuzzy-cv",
-                         "params": {"prediction": "constant-velocity"}}],
-    "sources": [{"type": "random", "worlds": 4, "size_m": [8, 8], "resolution_m": 0.1,
-                 "density": 0.03, "dynamic": 3, "dynamic_speed_mps": [0.4, 0.8],
-                 "min_separation_m": 5, "time_limit_s": 30}],
-}
-
-
-def _bench(tmp_path: Path) -> tuple[Path, Path]:
-    camp = tmp_path / "story.yaml"
-    camp.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
-    db = tmp_path / "story.sqlite"
-    subprocess.run([str(Path(sys.executable).parent / "fuzzydwa"), "bench", str(camp), "--db",
-                    str(db), "--workers", "1", "--no-progress"], check=True,
-                   capture_output=True, timeout=300)
-    return camp, db
-
 
 def _moving(db: Path, planner: str) -> dict[tuple[str, int], tuple[int, int]]:
     with sqlite3.connect(db) as con:
@@ -53,8 +29,8 @@ def _moving(db: Path, planner: str) -> dict[tuple[str, int], tuple[int, int]]:
     return {(w, int(s)): (int(m), int(st)) for w, s, m, st in rows}
 
 
-def test_every_moving_contact_of_the_database_is_replayed_and_described(tmp_path):
-    camp, db = _bench(tmp_path)
+def test_every_moving_contact_of_the_database_is_replayed_and_described(moving_campaign):
+    camp, db = moving_campaign
     tasks = story.plan_runs(story.load_campaign_file(camp))
     for planner, predicts in (("dwa", False), ("fuzzy-cv", True)):
         want = _moving(db, planner)

@@ -5,13 +5,11 @@ from __future__ import annotations
 import importlib.util
 import json
 import sqlite3
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import BackAndForth, DynamicObstacle
@@ -23,17 +21,6 @@ assert _spec is not None and _spec.loader is not None
 foresight = importlib.util.module_from_spec(_spec)
 sys.modules["foresight"] = foresight
 _spec.loader.exec_module(foresight)
-
-# Small random worlds with fast moving obstacles, where fuzzy-dwa with the paper's
-# constant-velocity prediction touches some of them (as in tests/test_collision_story.py).
-CAMPAIGN = {
-    "name": "foresight", "seeds": [0, 1],
-    "planners": ["dwa", {"name": "fuzzy-dwa", "label": "fuzzy-cv",
-                         "params": {"prediction": "constant-velocity"}}],
-    "sources": [{"type": "random", "worlds": 4, "size_m": [8, 8], "resolution_m": 0.1,
-                 "density": 0.03, "dynamic": 3, "dynamic_speed_mps": [0.4, 0.8],
-                 "min_separation_m": 5, "time_limit_s": 30}],
-}
 
 
 def _shuttle_world() -> World:
@@ -71,18 +58,8 @@ def test_it_predicts_the_truth_up_to_its_horizon_then_the_true_velocity_of_that_
         foresight.Foresight(world, -1.0)
 
 
-def _bench(tmp_path: Path) -> tuple[Path, Path]:
-    camp = tmp_path / "foresight.yaml"
-    camp.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
-    db = tmp_path / "foresight.sqlite"
-    subprocess.run([str(Path(sys.executable).parent / "fuzzydwa"), "bench", str(camp), "--db",
-                    str(db), "--workers", "1", "--no-progress"], check=True,
-                   capture_output=True, timeout=300)
-    return camp, db
-
-
-def test_rows_count_every_run_and_zero_foresight_is_constant_velocity(tmp_path, capsys):
-    camp, db = _bench(tmp_path)
+def test_rows_count_every_run_and_zero_foresight_is_constant_velocity(moving_campaign, capsys):
+    camp, db = moving_campaign
     assert foresight.main([str(camp), "--planner", "fuzzy-cv", "--foresight", "0,inf"]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [r["foresight_s"] for r in rows] == [None, 0.0, "inf"]
@@ -105,9 +82,8 @@ def test_rows_count_every_run_and_zero_foresight_is_constant_velocity(tmp_path, 
 
 
 def test_a_planner_that_does_not_predict_or_is_not_in_the_campaign_is_one_line_exit_2(
-        tmp_path, capsys):
-    camp = tmp_path / "foresight.yaml"
-    camp.write_text(yaml.safe_dump(CAMPAIGN, sort_keys=False))
+        moving_campaign, capsys):
+    camp, _ = moving_campaign
     assert foresight.main([str(camp), "--planner", "dwa", "--foresight", "inf"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "does not predict moving obstacles" in err
