@@ -77,6 +77,7 @@ from fuzzydwa.planning.critics import (
     passable_heading_term_kernel,
     velocity_term_kernel,
 )
+from fuzzydwa.planning.lanes import LaneMemory
 from fuzzydwa.planning.parts import FusedTerm
 from fuzzydwa.planning.window import (
     CONTACT_TOLERANCE_M,
@@ -1262,8 +1263,13 @@ class FusedCycle:
         self._bear = np.zeros((2, columns))
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
-            info: Mapping[str, float], names: tuple[str, ...]) -> Decision | None:
-        """The cycle's decision, or None where the generic path must decide (fallback)."""
+            info: Mapping[str, float], names: tuple[str, ...], *,
+            lanes: LaneMemory | None = None) -> Decision | None:
+        """The cycle's decision, or None where the generic path must decide (fallback).
+
+        ``lanes``: the planner's lane memory; its factor of each sample's end point multiplies
+        the margin factor (both bounds of a banded one), as the generic path's ``scale``.
+        """
         if not self.supported:
             return None
         field = obs.known_grid.distance
@@ -1338,6 +1344,11 @@ class FusedCycle:
         nb = self._bearings
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
             np.arctan2(ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b], out=bear[:nb, :b])
+        lane = None if lanes is None else lanes.factor(ws[_EX, :b], ws[_EY, :b],
+                                                        self.robot.radius_m)
+        if lane is not None:
+            ws[_FACTOR, :b] *= lane
+            ws[_FHI, :b] *= lane
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
         if self._sectors and field is not self._sec_of:
@@ -1353,8 +1364,12 @@ class FusedCycle:
             if best > -2:
                 break
             # exact margin factors of the samples that can still win, then again
+            rows = self._need[:-2 - best].copy()
             _exact_band(x0, y0, th0, self._p, int(out[_R_N]), values, ox, oy, res, obs_xy,
-                        size, square, self._need[:-2 - best].copy(), ws)
+                        size, square, rows, ws)
+            if lane is not None:  # the exact margin factors, times the lanes' again
+                ws[_FACTOR, rows] *= lane[rows]
+                ws[_FHI, rows] = ws[_FACTOR, rows]
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None
         raw, nrm = self._best_terms.tolist()

@@ -32,6 +32,7 @@ from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.fuzzy import FuzzyWeightController
 from fuzzydwa.planning.critics import DistCritic, NewVelocityCritic, PassableHeadingCritic
 from fuzzydwa.planning.dwa import validate_weights
+from fuzzydwa.planning.lanes import lane_memory
 from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.parts import PLANNERS
 from fuzzydwa.planning.targeting import RouteTarget
@@ -49,6 +50,11 @@ REST_HORIZON_S = 6.0
 moving obstacles beyond the horizon (s). Chosen on ``examples/campaigns/dynamic-dev.yaml``
 (not the acceptance campaign): runs with a collision 39 -> 33 of 156 and contacts with moving
 obstacles 73 -> 51 against 0 s; 4, 8 and 10 s were in between (docs/design.md, Safety)."""
+
+LANE_PENALTY = 0.5
+"""How much of a sample's score fuzzy-dwa takes at most for a rollout ending where a moving
+obstacle has been (:mod:`fuzzydwa.planning.lanes`). Chosen on the development worlds, not the
+acceptance campaign (docs/performance.md, Safety): 0.3 changed little, 0.8 froze the robot."""
 
 PLANNER_SETTINGS: tuple[str, ...] = ("max_gamma", "terms")
 """Keys a controller file's optional ``planner:`` section may hold (see :func:`load_controller`)."""
@@ -127,7 +133,9 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       rejoin_threshold_m: float = 0.3, lookahead_m: float = 2.0,
                       replan: bool = True, inflation_margin_m: float = 0.15,
                       prediction: str | Mapping[str, Any] = "history",
-                      rest_horizon_s: float = REST_HORIZON_S) -> SampledLocalPlanner:
+                      rest_horizon_s: float = REST_HORIZON_S,
+                      lane_penalty: float = LANE_PENALTY, lane_gap_m: float = 0.5
+                      ) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
     Args:
@@ -156,6 +164,11 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
         rest_horizon_s: how long, once stopped, a sample's braking continuation must stay clear
             of the predicted moving obstacles beyond the 3 s horizon (s; beyond the paper, 0
             for the paper's check alone).
+        lane_penalty: the largest share of a sample's score taken for a rollout that ends
+            where a sensed moving obstacle has been (beyond the paper; 0 for none): obstacles
+            come back along the ways they used (:mod:`fuzzydwa.planning.lanes`).
+        lane_gap_m: the penalty starts once the end point comes this close to such a place
+            (m).
     """
     name = "fuzzy-dwa"
     settings: dict[str, Any] = {}
@@ -198,6 +211,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                               lookahead_m=lookahead_m, replan=replan),
         predict_obstacles=predict_obstacles, prediction=prediction,
         rest_horizon_s=rest_horizon_s,
+        lanes=lane_memory(lane_penalty, lane_gap_m, name),
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

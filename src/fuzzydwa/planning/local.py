@@ -23,6 +23,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
 from fuzzydwa.planning.fused import FusedCycle, fused_terms
+from fuzzydwa.planning.lanes import LaneMemory, lane_memory
 from fuzzydwa.planning.parts import (
     CRITICS,
     PLANNERS,
@@ -75,6 +76,8 @@ class SampledLocalPlanner:
             horizon alone); see :func:`~fuzzydwa.planning.window.continuation_check`.
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
+        lanes: remember where moving obstacles have been and rank samples whose rollout ends
+            there lower (:mod:`fuzzydwa.planning.lanes`); None, off.
 
     When every critic has a compiled term (the built-in ones do) the cycle runs fused
     (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
@@ -87,7 +90,7 @@ class SampledLocalPlanner:
                  predict_obstacles: bool = False, dynamic_margin_m: float = 0.0,
                  record_rollouts: bool = False,
                  prediction: str | Mapping[str, Any] | Predictor = "constant-velocity",
-                 rest_horizon_s: float = 0.0) -> None:
+                 rest_horizon_s: float = 0.0, lanes: LaneMemory | None = None) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
@@ -113,6 +116,7 @@ class SampledLocalPlanner:
         self.dynamic_margin_m = float(dynamic_margin_m)
         self.rest_horizon_s = float(rest_horizon_s)
         self.record_rollouts = bool(record_rollouts)
+        self.lanes = lanes
         self.fuse = True
         self._problem: Problem | None = None
         self._fused: FusedCycle | None = None
@@ -137,6 +141,8 @@ class SampledLocalPlanner:
         self.targeting.reset(problem)
         self.weighting.reset(problem)
         self.predictor.reset()
+        if self.lanes is not None:
+            self.lanes.reset()
 
     @property
     def prediction(self) -> bool | Predictor:
@@ -180,6 +186,9 @@ class SampledLocalPlanner:
         _ = self.problem
         if self.predict_obstacles:
             self.predictor.observe(obs.time_s, obs.obstacles)
+        lanes = self.lanes
+        if lanes is not None:
+            lanes.observe(obs.time_s, obs.obstacles)
         fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
         if fused is None:
             batch = self._batch(obs)
@@ -187,7 +196,7 @@ class SampledLocalPlanner:
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple(float(by_name[n]) for n in self.critic_names)
         if fused is not None:
-            decision = fused.run(obs, target, weights, info, self.critic_names)
+            decision = fused.run(obs, target, weights, info, self.critic_names, lanes=lanes)
             if decision is not None:
                 return decision
             # Cycles the fused path hands back (the fallback): the parts, from scratch.
@@ -205,7 +214,12 @@ class SampledLocalPlanner:
                 if newly.any():
                     rejected[c.name] = rejected.get(c.name, 0) + int(newly.sum())
                     admissible = admissible & ~newly
-        best, total, breakdown = score(terms, weights, admissible, batch.margin_factor)
+        scale = batch.margin_factor
+        lane = None if lanes is None else lanes.factor(
+            batch.rollouts[:, -1, 0], batch.rollouts[:, -1, 1], self.robot.radius_m)
+        if lane is not None:
+            scale = scale * lane
+        best, total, breakdown = score(terms, weights, admissible, scale)
         # Episode viewer: the evaluated samples, only on request.
         rollouts = _thinned_rollouts(batch.rollouts, total) if self.record_rollouts else None
         if best < 0:
@@ -320,7 +334,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                     target: str | Mapping[str, Any] = "goal", predict_obstacles: bool = False,
                     dynamic_margin_m: float = 0.0, name: str = "sampled",
                     prediction: str | Mapping[str, Any] = "constant-velocity",
-                    rest_horizon_s: float = 0.0) -> SampledLocalPlanner:
+                    rest_horizon_s: float = 0.0, lane_penalty: float = 0.0,
+                    lane_gap_m: float = 0.5) -> SampledLocalPlanner:
     """A planner assembled from registered parts.
 
     The defaults are classic DWA's parts (Fox et al.'s three critics and weights, aiming at
@@ -340,6 +355,10 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         prediction: how predicted obstacles move (``constant-velocity``, ``history`` or
             ``{type: history, **params}``).
         rest_horizon_s: how long a stop must stay clear of predicted obstacles (s).
+        lane_penalty: the largest share of a sample's score taken for a rollout that ends
+            where a moving obstacle has been (:mod:`fuzzydwa.planning.lanes`; 0, off).
+        lane_gap_m: the penalty starts once the end point comes this close to such a place
+            (m).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
         raise PlannerError("critics must be a list of critic names or {type: ...} entries",
@@ -356,4 +375,5 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                              "weighting", robot=robot, window=window),
         targeting=build_part(TARGETS, target, "target", robot=robot, window=window),
         predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m,
-        prediction=prediction, rest_horizon_s=rest_horizon_s)
+        prediction=prediction, rest_horizon_s=rest_horizon_s,
+        lanes=lane_memory(lane_penalty, lane_gap_m, name))

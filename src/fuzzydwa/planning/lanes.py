@@ -1,0 +1,143 @@
+"""Lanes: where the moving obstacles have been, kept out of the robot's stopping places.
+
+Obstacles that patrol or shuttle come back along the ways they used; a person in a building
+walks the same corridors again. No prediction from a track foresees the first reversal of a
+shuttle or the first corner of a patrol (docs/performance.md, Safety: with three seconds of
+true foresight fuzzy-dwa's runs with a collision on ``dynamic.yaml`` fall from 19 to 5 of 92),
+and a robot with 0.2 m/s² and 20°/s cannot leave such a place once the obstacle turns back
+towards it. So the planner remembers where each sensed moving obstacle has been and prefers
+samples whose rollout ends away from those places: each sample's total is scaled by ::
+
+    factor = 1 - penalty * clip((gap_m - c) / gap_m, 0, 1)
+
+where ``c`` is the clearance between the footprint's circumscribed disc at the rollout's end
+point and the nearest remembered obstacle surface (the obstacle's centre at that time and
+its size). A factor, like the safety margin's, so it never makes a sample inadmissible: it
+only ranks, and the robot still crosses a lane when nothing else gets it on. Written by hand
+because no library keeps a per-obstacle trail of this kind; the distance loop is compiled
+(a few hundred remembered points against the window's samples every cycle).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzydwa.config import validate_values
+from fuzzydwa.errors import ConfigError, PlannerError
+from fuzzydwa.world.world import ObstacleState
+
+__all__ = ["LaneMemory", "lane_memory"]
+
+FloatArray = NDArray[np.float64]
+
+
+class LaneMemory:
+    """Where each sensed moving obstacle has been, and the score factor it gives samples.
+
+    Args:
+        penalty: how much of a sample's total is taken at most, for an end point on a lane
+            (0 to 1; 0 turns the memory off).
+        gap_m: the factor starts below 1 once the end point's clearance to a remembered
+            obstacle surface is under this (m).
+        spacing_s: a point of an obstacle's trail is kept every this many seconds.
+        memory_s: points older than this are forgotten (s).
+    """
+
+    def __init__(self, *, penalty: float = 0.5, gap_m: float = 0.5, spacing_s: float = 0.5,
+                 memory_s: float = 300.0, where: str = "lanes") -> None:
+        validate_values({"penalty": penalty, "gap_m": gap_m, "spacing_s": spacing_s,
+                         "memory_s": memory_s}, where,
+                        positive=("gap_m", "spacing_s", "memory_s"),
+                        non_negative=("penalty",))
+        if penalty > 1:
+            raise ConfigError(f"penalty must be in [0, 1], got {penalty}", where, "penalty")
+        self.penalty = float(penalty)
+        self.gap_m = float(gap_m)
+        self.spacing_s = float(spacing_s)
+        self.memory_s = float(memory_s)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every trail."""
+        self._last: dict[int, float] = {}
+        self._t = np.empty(0)
+        self._xys = np.empty((0, 3))  # x, y, size per kept point
+
+    @property
+    def points(self) -> FloatArray:
+        """The kept points ``(N, 3)``: centre x, y and the obstacle's size (m)."""
+        return self._xys
+
+    def observe(self, t: float, obstacles: ObstacleState) -> None:
+        """Keep each sensed obstacle's centre when its last kept point is ``spacing_s`` old."""
+        if self.penalty <= 0:
+            return
+        rows = []
+        for j, k in enumerate(obstacles.index):
+            last = self._last.get(int(k))
+            if last is None or t - last >= self.spacing_s - 1e-9:
+                self._last[int(k)] = t
+                rows.append((float(obstacles.position[j, 0]), float(obstacles.position[j, 1]),
+                             float(obstacles.size[j])))
+        if rows:
+            self._xys = np.vstack([self._xys, np.asarray(rows, dtype=float)])
+            self._t = np.concatenate([self._t, np.full(len(rows), float(t))])
+        if len(self._t) and self._t[0] < t - self.memory_s:
+            keep = self._t >= t - self.memory_s
+            self._t, self._xys = self._t[keep], self._xys[keep]
+
+    def factor(self, ex: FloatArray, ey: FloatArray, radius_m: float) -> FloatArray | None:
+        """Each end point's factor in ``[1 - penalty, 1]``; None when every one is 1."""
+        if self.penalty <= 0 or not len(self._xys):
+            return None
+        out = np.empty(len(ex))
+        touched = _lane_factor(np.ascontiguousarray(ex, dtype=np.float64),
+                               np.ascontiguousarray(ey, dtype=np.float64), self._xys,
+                               float(radius_m), self.gap_m, self.penalty, out)
+        return out if touched else None
+
+
+@numba.njit(cache=True)
+def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float, gap: float,
+                 penalty: float, out: FloatArray) -> bool:
+    # 1 - penalty * clip((gap - c) / gap, 0, 1), c the end point's disc clearance to the
+    # nearest kept surface; True when some factor is below 1.
+    reach = gap + radius
+    touched = False
+    for i in range(ex.shape[0]):
+        c = math.inf
+        for j in range(pts.shape[0]):
+            dx = ex[i] - pts[j, 0]
+            dy = ey[i] - pts[j, 1]
+            lim = reach + pts[j, 2]
+            if abs(dx) >= lim or abs(dy) >= lim:
+                continue
+            d = math.sqrt(dx * dx + dy * dy) - pts[j, 2] - radius
+            if d < c:
+                c = d
+        if c < gap:
+            r = (gap - c) / gap
+            out[i] = 1.0 - penalty * (r if r < 1.0 else 1.0)
+            touched = True
+        else:
+            out[i] = 1.0
+    return touched
+
+
+def lane_memory(penalty: float, gap_m: float, where: str) -> LaneMemory:
+    """A planner's lane memory from its ``lane_penalty`` and ``lane_gap_m`` parameters.
+
+    Raises:
+        PlannerError: a penalty outside [0, 1] or a gap that is not a positive number.
+    """
+    ok = isinstance(penalty, int | float) and not isinstance(penalty, bool) and 0 <= penalty <= 1
+    if not ok:
+        raise PlannerError(f"lane_penalty must be in [0, 1], got {penalty!r}", where)
+    if isinstance(gap_m, bool) or not isinstance(gap_m, int | float) \
+            or not (0 < gap_m < math.inf):
+        raise PlannerError(f"lane_gap_m must be a positive number, got {gap_m!r}", where)
+    return LaneMemory(penalty=float(penalty), gap_m=float(gap_m), where=where)

@@ -1,0 +1,97 @@
+"""Lane memory (fuzzydwa.planning.lanes): where moving obstacles have been ranks samples lower."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.errors import ConfigError, PlannerError
+from fuzzydwa.planning.base import Observation, PlanStatus, Problem
+from fuzzydwa.planning.factory import make_planner
+from fuzzydwa.planning.lanes import LaneMemory
+from fuzzydwa.planning.local import SampledLocalPlanner
+from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.world import ObstacleState
+
+
+def _one(x: float, y: float, size: float = 0.25, index: int = 0) -> ObstacleState:
+    return ObstacleState(np.array([[x, y]]), np.array([[0.5, 0.0]]), np.array([size]),
+                         np.array([False]), np.array([index]))
+
+
+def test_a_point_is_kept_per_obstacle_every_spacing_and_forgotten_after_the_memory():
+    lanes = LaneMemory(spacing_s=0.5, memory_s=2.0)
+    for c in range(11):  # 0.0 .. 1.0 s, one cycle every 0.1 s
+        lanes.observe(0.1 * c, _one(0.05 * c, 0.0))
+    np.testing.assert_allclose(lanes.points, [[0.0, 0.0, 0.25], [0.25, 0.0, 0.25],
+                                              [0.5, 0.0, 0.25]])
+    lanes.observe(1.0, _one(9.0, 9.0, 0.4, index=1))  # another obstacle keeps its own trail
+    assert lanes.points.shape == (4, 3) and tuple(lanes.points[-1]) == (9.0, 9.0, 0.4)
+    lanes.observe(2.6, _one(1.0, 0.0))  # t - 2 s: the points of 0.0 and 0.5 s go
+    np.testing.assert_allclose(lanes.points[:, 0], [0.5, 9.0, 1.0])
+    lanes.reset()
+    assert lanes.points.shape == (0, 3)
+
+
+def test_the_factor_falls_linearly_from_the_gap_to_contact():
+    lanes = LaneMemory(penalty=0.5, gap_m=0.5)
+    lanes.observe(0.0, _one(0.0, 0.0, size=0.2))
+    r = 0.3
+    # end points at disc clearance 0 (touching), 0.25 (half the gap), 0.5 (the gap) and beyond
+    ex = np.array([0.5, 0.75, 1.0, 3.0, 0.0])
+    ey = np.zeros(5)
+    np.testing.assert_allclose(lanes.factor(ex, ey, r), [0.5, 0.75, 1.0, 1.0, 0.5])
+    assert lanes.factor(np.array([1.0, 3.0]), np.zeros(2), r) is None  # nothing within the gap
+
+
+def test_no_penalty_keeps_nothing_and_bad_settings_are_config_errors():
+    off = LaneMemory(penalty=0.0)
+    off.observe(0.0, _one(0.0, 0.0))
+    assert off.points.shape == (0, 3) and off.factor(np.zeros(1), np.zeros(1), 0.3) is None
+    for bad in ({"penalty": 1.5}, {"penalty": -0.1}, {"gap_m": 0.0}, {"penalty": math.nan},
+                {"spacing_s": -1.0}):
+        with pytest.raises(ConfigError):
+            LaneMemory(**bad)
+    for bad in ({"lane_penalty": 2.0}, {"lane_penalty": math.nan}, {"lane_gap_m": -1.0}):
+        with pytest.raises(PlannerError, match=f"^fuzzy-dwa: {next(iter(bad))} must be"):
+            make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)
+
+
+def _planner(penalty: float, fuse: bool) -> SampledLocalPlanner:
+    p = make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(),
+                     {"lane_penalty": penalty, "recovery": {"enabled": False}})
+    assert isinstance(p, SampledLocalPlanner)
+    p.fuse = fuse
+    return p
+
+
+def _ahead_of(p: SampledLocalPlanner, grid: OccupancyGrid, trail: bool) -> tuple:
+    """One cycle in an open field, driving at 0.5 m/s toward the goal straight ahead; with
+    ``trail`` an obstacle has passed along the left of the way ahead (sensed then, gone now)."""
+    pose, vel, goal = (2.0, 5.0, 0.0), (0.5, 0.0), (9.0, 5.0)
+    p.reset(Problem(pose, goal, grid, p.robot, p.window))
+    if trail:  # it went along y = 5.45 m, from x = 2.5 to x = 5.5, a few seconds ago
+        for c in range(13):
+            obs = Observation(0.5 * c, pose, vel, grid, 0, _one(2.5 + 0.25 * c, 5.45, 0.0),
+                              goal)
+            p.lanes.observe(obs.time_s, obs.obstacles)  # type: ignore[union-attr]
+    return p.plan(Observation(7.0, pose, vel, grid, 0, ObstacleState.empty(), goal))
+
+
+def test_a_lane_across_the_way_ahead_changes_the_choice_and_both_paths_agree():
+    grid = OccupancyGrid(np.zeros((100, 110), dtype=bool), 0.1)
+    plain = _ahead_of(_planner(0.5, True), grid, trail=False)
+    with_lane = {f: _ahead_of(_planner(0.5, f), grid, trail=True) for f in (True, False)}
+    fused, parts = with_lane[True], with_lane[False]
+    assert plain.status == fused.status == PlanStatus.OK
+    # the fused cycle and the named parts decide alike with the lane factor
+    assert (fused.command, fused.best_index, fused.terms) == \
+        (parts.command, parts.best_index, parts.terms)
+    # straight on ends 3 s later 0.45 m right of the trail, inside its gap; the planner now
+    # turns right, away from it
+    assert abs(plain.command[1]) < 1e-9 and fused.command[1] < 0
+    zero = _ahead_of(_planner(0.0, True), grid, trail=True)
+    assert zero.command == plain.command  # without the penalty the trail changes nothing
