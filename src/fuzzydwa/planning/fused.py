@@ -237,107 +237,161 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     and each track's distance (1 per metre of the robot's path, plus the track's own
     ``track_step`` per step) cannot fall below the cut within the distance left. Such steps
     change no bound that can decide a test at or below the cuts.
+
+    One candidate of :func:`_bounds_block` (tracks ``idx[:m]``).
     """
-    tk = obs_xy.shape[1]
-    t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
-    inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
-    inv_res = 1.0 / res
-    inv_lip = (1.0 / lip) * (1.0 - 1e-12)
-    x = x0
-    y = y0
-    c = math.cos(th0)
-    sn = math.sin(th0)
-    # The heading turns by w0 s dt per step, with s falling by dt / t_stop per step: the turn
-    # itself is rotated by a fixed angle each step.
-    alpha = w0 * dt
-    beta = alpha * dt * inv_t
-    cd = math.cos(alpha)
-    sd = math.sin(alpha)
-    cb = math.cos(beta)
-    sb = math.sin(beta)
-    lo_s = np.inf
-    hi_s = np.inf
-    lo_d = np.inf
-    hi_d = np.inf
-    budget = -1.0
-    since = 0.0
-    for r in range(m):
-        budget_d[r] = -1.0
-        used_d[r] = 0.0
-    # what the steps' lengths after step j can add up to at most, over (1 - j dt / t_stop)^2:
-    # |v0| dt times the sum of the braking factors still to come, which is at most their
-    # integral from j on (they fall linearly), inflated well beyond the rounding of the
-    # factors and of the running sums
-    rest_scale = abs(v0) * (1.0 + 1e-9) * (0.5 * t_stop) * (1.0 + 1e-6)
-    for j in range(n):
-        # the exact kernel's steps (its branches taken alike), s as a product
-        if j == 0:
-            s = 1.0
-        elif t_stop > j * dt:
-            s = 1.0 - j * dt * inv_t
+    vw = np.empty((2, 1))
+    vw[0, 0] = v0
+    vw[1, 0] = w0
+    out = np.empty((4, 1))
+    _bounds_block(0, 1, x0, y0, math.cos(th0), math.sin(th0), vw, dt, n, a_v, a_w, field,
+                  ox, oy, res, obs_xy, obs_size, obs_square, obs_size, obs_size, 0.0, idx, m,
+                  track_step, eps, eps_d, lip, clamp, cut_s, cut_d, field_round, budget_d,
+                  used_d, out)
+    return out[0, 0], out[1, 0], out[2, 0], out[3, 0]
+
+
+@numba.njit(cache=True)
+def _bounds_block(i_lo: int, i_hi: int, x0: float, y0: float, c0: float, s0: float,
+                  vw: FloatArray, dt: float, n: int, a_v: float, a_w: float,
+                  field: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
+                  obs_size: FloatArray, obs_square: NDArray[np.bool_], gap: FloatArray,
+                  spr_c: FloatArray, near: float, idx: NDArray[np.int64], m_all: int,
+                  track_step: FloatArray, eps: float, eps_d: float, lip: float,
+                  clamp: float, cut_s: float, cut_d: float, field_round: float,
+                  budget_d: FloatArray, used_d: FloatArray, out: FloatArray) -> None:
+    """:func:`_continuation_bounds` of candidates ``i_lo .. i_hi - 1``, into ``out[:, i]``.
+
+    Commands ``vw[:, i]``; ``c0``, ``s0`` the start heading's cosine and sine. The tracks
+    looked at: ``idx[:m_all]`` where ``m_all >= 0``, else per candidate those whose surface
+    (``gap``, ``spr_c``, see :func:`_window_phase`) its continuation can come within ``near``
+    of. The candidates are looped over here, not in a caller of a per-candidate function:
+    numba counts references to the arrays a function is handed, two atomic operations per
+    array and call (inlined or not), about a tenth of a cycle in PythonRobotics' setting.
+    """
+    k = obs_xy.shape[0]
+    for i in range(i_lo, i_hi):
+        v0 = vw[0, i]
+        w0 = vw[1, i]
+        if m_all >= 0:
+            m = m_all
         else:
-            s = 0.0
-        step = 0.0
-        looked = False
-        if s > 0.0:
-            v = v0 * s
-            x += v * c * dt
-            y += v * sn * dt
-            c, sn = c * cd - sn * sd, sn * cd + c * sd
-            cd, sd = cd * cb + sd * sb, sd * cb - cd * sb
-            step = abs(v) * dt * (1.0 + 1e-9)
-            since += step
-            if since > budget:
-                val, err, low = _bilinear_bounds(field, ox, oy, res, inv_res, x, y, eps, clamp)
-                if val - err < lo_s:
-                    lo_s = val - err
-                if val + err < hi_s:
-                    hi_s = val + err
-                since = 0.0
-                edge = edge_distance(field, ox, oy, res, x, y)
-                budget = min((low - err - field_round - cut_s) * inv_lip, edge) - 4.0 * eps \
-                    - 1e-9 * (1.0 + abs(x) + abs(y))
-                looked = True
-        elif m == 0 or tk == 1:
-            break
-        if m > 0:
-            jj = j if tk > 1 else 0
-            dd = np.inf
-            for r in range(m):
-                q = idx[r]
-                used_d[r] += step + track_step[q]
-                if used_d[r] <= budget_d[r]:
-                    continue
-                e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
-                                     obs_square[q])
-                used_d[r] = 0.0
-                budget_d[r] = e - eps_d - cut_d - 1e-9 * (1.0 + abs(e))
-                looked = True
-                if e < dd:
-                    dd = e
-            if dd - eps_d < lo_d:
-                lo_d = dd - eps_d
-            if dd + eps_d < hi_d:
-                hi_d = dd + eps_d
-        if looked:
-            # Nothing left to look up (every later step within every budget): the bounds are
-            # final, the remaining steps would change nothing.
-            rest = 0.0
-            if s > 0.0 and inv_t > 0.0:
-                f = max(1.0 - j * dt * inv_t, 0.0) + 1e-12
-                rest = rest_scale * f * f + 1e-12 * (1.0 + abs(v0) * dt * n)
-            if (since + rest) * (1.0 + 1e-6) > budget:
-                continue
-            done = True
-            for r in range(m):
-                q = idx[r]
-                more = rest + (n - 1 - j) * track_step[q] if tk > 1 else rest
-                if (used_d[r] + more) * (1.0 + 1e-6) > budget_d[r]:
-                    done = False
-                    break
-            if done:
+            # the continuation's path length: |v0| dt (1 + sum of the braking factors)
+            t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+            reach = abs(v0) * (dt + 0.5 * t_stop) * (1.0 + 1e-9)
+            m = 0
+            for q in range(k):
+                if gap[q] - reach - spr_c[q] < near:
+                    idx[m] = q
+                    m += 1
+        tk = obs_xy.shape[1]
+        t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
+        inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
+        inv_res = 1.0 / res
+        inv_lip = (1.0 / lip) * (1.0 - 1e-12)
+        x = x0
+        y = y0
+        c = c0  # cos and sin of the start heading (the same for every candidate of a cycle)
+        sn = s0
+        # The heading turns by w0 s dt per step, with s falling by dt / t_stop per step: the turn
+        # itself is rotated by a fixed angle each step. Its cosines and sines are taken only when
+        # a second step is reached (many continuations are decided at their first lookup).
+        cd = sd = cb = sb = 0.0
+        lo_s = np.inf
+        hi_s = np.inf
+        lo_d = np.inf
+        hi_d = np.inf
+        budget = -1.0
+        since = 0.0
+        for r in range(m):
+            budget_d[r] = -1.0
+            used_d[r] = 0.0
+        # what the steps' lengths after step j can add up to at most, over (1 - j dt / t_stop)^2:
+        # |v0| dt times the sum of the braking factors still to come, which is at most their
+        # integral from j on (they fall linearly), inflated well beyond the rounding of the
+        # factors and of the running sums
+        rest_scale = abs(v0) * (1.0 + 1e-9) * (0.5 * t_stop) * (1.0 + 1e-6)
+        for j in range(n):
+            # the exact kernel's steps (its branches taken alike), s as a product
+            if j == 0:
+                s = 1.0
+            elif t_stop > j * dt:
+                s = 1.0 - j * dt * inv_t
+            else:
+                s = 0.0
+            step = 0.0
+            looked = False
+            if s > 0.0:
+                if j > 0:
+                    # the previous step's rotations (s > 0 there too), as the kernel took them
+                    if j == 1:
+                        alpha = w0 * dt
+                        beta = alpha * dt * inv_t
+                        cd = math.cos(alpha)
+                        sd = math.sin(alpha)
+                        cb = math.cos(beta)
+                        sb = math.sin(beta)
+                    c, sn = c * cd - sn * sd, sn * cd + c * sd
+                    cd, sd = cd * cb + sd * sb, sd * cb - cd * sb
+                v = v0 * s
+                x += v * c * dt
+                y += v * sn * dt
+                step = abs(v) * dt * (1.0 + 1e-9)
+                since += step
+                if since > budget:
+                    val, err, low = _bilinear_bounds(field, ox, oy, res, inv_res, x, y, eps, clamp)
+                    if val - err < lo_s:
+                        lo_s = val - err
+                    if val + err < hi_s:
+                        hi_s = val + err
+                    since = 0.0
+                    edge = edge_distance(field, ox, oy, res, x, y)
+                    budget = min((low - err - field_round - cut_s) * inv_lip, edge) \
+                        - 4.0 * eps - 1e-9 * (1.0 + abs(x) + abs(y))
+                    looked = True
+            elif m == 0 or tk == 1:
                 break
-    return lo_s, hi_s, lo_d, hi_d
+            if m > 0:
+                jj = j if tk > 1 else 0
+                dd = np.inf
+                for r in range(m):
+                    q = idx[r]
+                    used_d[r] += step + track_step[q]
+                    if used_d[r] <= budget_d[r]:
+                        continue
+                    e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                                         obs_square[q])
+                    used_d[r] = 0.0
+                    budget_d[r] = e - eps_d - cut_d - 1e-9 * (1.0 + abs(e))
+                    looked = True
+                    if e < dd:
+                        dd = e
+                if dd - eps_d < lo_d:
+                    lo_d = dd - eps_d
+                if dd + eps_d < hi_d:
+                    hi_d = dd + eps_d
+            if looked:
+                # Nothing left to look up (every later step within every budget): the bounds are
+                # final, the remaining steps would change nothing.
+                rest = 0.0
+                if s > 0.0 and inv_t > 0.0:
+                    f = max(1.0 - j * dt * inv_t, 0.0) + 1e-12
+                    rest = rest_scale * f * f + 1e-12 * (1.0 + abs(v0) * dt * n)
+                if (since + rest) * (1.0 + 1e-6) > budget:
+                    continue
+                done = True
+                for r in range(m):
+                    q = idx[r]
+                    more = rest + (n - 1 - j) * track_step[q] if tk > 1 else rest
+                    if (used_d[r] + more) * (1.0 + 1e-6) > budget_d[r]:
+                        done = False
+                        break
+                if done:
+                    break
+        out[0, i] = lo_s
+        out[1, i] = hi_s
+        out[2, i] = lo_d
+        out[3, i] = hi_d
 
 
 _LANES = 8
@@ -357,7 +411,7 @@ _DEAL = 64
 long enough that two threads seldom write the same cache line of a row of the workspace."""
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: float, s0: float,
                 dt: float, steps: int, lanes: FloatArray, px: FloatArray, py: FloatArray
                 ) -> None:
@@ -397,6 +451,17 @@ def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: floa
             py[j, q] = y
             lc[q] = c * lcw[q] - sn * lsw[q]
             ls[q] = sn * lcw[q] + c * lsw[q]
+
+
+@numba.njit(cache=True, inline="always")
+def _steps_within(budget: float, inv_step: float, limit: int) -> int:
+    """The most steps ``k <= limit`` of length ``1 / inv_step`` whose path fits ``budget``."""
+    kf = budget * inv_step * (1.0 - 1e-9)  # k * step <= budget for every k <= kf
+    if not kf >= 1.0:  # (NaN too)
+        return 0
+    if kf >= limit:
+        return limit
+    return int(kf)
 
 
 @numba.njit(cache=True)
@@ -446,9 +511,13 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
         # can the rollout come near the grid's edge (where the field jumps)?
         near_edge = not (edge_distance(field, ox, oy, res, x0, y0)
                          > 2.0 * reach + 1e-6 * (1.0 + abs(x0) + abs(y0)))
+        # Per track in reach: the step at which it is next due for a lookup (budget_d) and
+        # one over the most a step changes its distance (used_d), see below.
         for r in range(m):
-            budget_d[r] = -1.0
-            used_d[r] = 0.0
+            budget_d[r] = 0.0
+            span = step + track_step[idx[r]]
+            used_d[r] = 1.0 / span if span > 0.0 else np.inf  # inf: neither moves
+        next_due = 0
         if kind == 0 and steps > 0:
             # The end point first: a rollout that closes in on an obstacle has its smallest
             # clearance there, and with it as the running minimum most of the steps before it
@@ -493,21 +562,26 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                             budget = min(budget, edge_distance(field, ox, oy, res, x, y)
                                          - 1e-9 * (1.0 + abs(x) + abs(y)))
                         misses = misses + 1 if budget < step else 0
-                if m > 0:
-                    dd = np.inf  # nearest_surface over the tracks in reach
+                if m > 0 and j >= next_due:
+                    # A track is looked up only where its distance (1 per metre of path, plus
+                    # its own motion per step) could fall below the running clipped minimum:
+                    # after a lookup it is next due after the steps its budget covers. Steps
+                    # where no track is due are passed at once, not track by track (most
+                    # track-steps of a wide window were such steps).
+                    dd = np.inf  # nearest_surface over the tracks due
                     cut = min(md, cap) + rdm
                     cut += 8.0 * _U * (abs(cut) + rdm + 1.0)
+                    next_due = steps
                     for r in range(m):
-                        q = idx[r]
-                        used_d[r] += step + track_step[q]
-                        if used_d[r] <= budget_d[r]:
-                            continue
-                        e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
-                                             obs_size[q], obs_square[q])
-                        used_d[r] = 0.0
-                        budget_d[r] = e - cut - slack_d
-                        if e < dd:
-                            dd = e
+                        if budget_d[r] <= j:
+                            q = idx[r]
+                            e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
+                                                 obs_size[q], obs_square[q])
+                            budget_d[r] = j + 1 + _steps_within(e - cut - slack_d, used_d[r],
+                                                                steps)
+                            if e < dd:
+                                dd = e
+                        next_due = min(next_due, int(budget_d[r]))
                     dd -= rdm
                     if dd < md:
                         md = dd
@@ -560,29 +634,20 @@ def _continuation_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, 
     rdm = radius + dyn
     margin = p[_P_MARGIN]
     field_round = p[_P_FIELD_ROUND]
-    k = obs_xy.shape[0]
     hi_cut = max(margin, thr_s)
     hi_cut_d = max(margin, thr_d)
+    # every candidate's bounds first, into rows _LOS ... _HID (one call for the block, see
+    # _bounds_block), then the tests
+    _bounds_block(i_lo, i_hi, x0, y0, math.cos(th0), math.sin(th0), ws[_V:_W + 1], dt, n,
+                  a_v, a_w, field, ox, oy, res, obs_xy, obs_size, obs_square, gap, spr_c,
+                  margin, idx, -1, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
+                  rdm + hi_cut_d, field_round, budget_d, used_d, ws[_LOS:_HID + 1])
     for i in range(i_lo, i_hi):
         need[i] = False
-        v0 = ws[_V, i]
-        w0 = ws[_W, i]
-        # the continuation's path length: |v0| dt (1 + sum of the braking factors)
-        t_stop = max(abs(v0) / a_v, abs(w0) / a_w)
-        reach = abs(v0) * (dt + 0.5 * t_stop) * (1.0 + 1e-9)
-        m = 0
-        for q in range(k):
-            if gap[q] - reach - spr_c[q] < margin:
-                idx[m] = q
-                m += 1
-        lo_s, hi_s, lo_d, hi_d = _continuation_bounds(
-            x0, y0, th0, v0, w0, dt, n, a_v, a_w, field, ox, oy, res, obs_xy, obs_size,
-            obs_square, idx, m, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
-            rdm + hi_cut_d, field_round, budget_d, used_d)
-        lo_s -= radius
-        hi_s -= radius
-        lo_d -= radius + dyn
-        hi_d -= radius + dyn
+        lo_s = ws[_LOS, i] - radius
+        hi_s = ws[_HIS, i] - radius
+        lo_d = ws[_LOD, i] - (radius + dyn)
+        hi_d = ws[_HID, i] - (radius + dyn)
         ws[_LOS, i] = lo_s
         ws[_HIS, i] = hi_s
         ws[_LOD, i] = lo_d
