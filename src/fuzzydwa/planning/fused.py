@@ -86,7 +86,13 @@ from fuzzydwa.planning.window import (
 )
 from fuzzydwa.robot import DiffDrive, _braking_disc_kernel, _continuation_kernel, robot_model
 from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
-from fuzzydwa.world.grid import bilinear_at, bilinear_cell, bilinear_low_at, edge_distance
+from fuzzydwa.world.grid import (
+    bilinear_at,
+    bilinear_cell,
+    bilinear_flat_at,
+    bilinear_flat_low_at,
+    edge_distance,
+)
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import nearest_shape_distance
 
@@ -467,8 +473,9 @@ def _steps_within(budget: float, inv_step: float, limit: int) -> int:
 @numba.njit(cache=True)
 def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: float,
                    s0: float, dt: float, steps: int, p: FloatArray, field: FloatArray,
-                   ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
-                   obs_square: NDArray[np.bool_], kind: int, inradius: float,
+                   flat: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
+                   obs_size: FloatArray, obs_square: NDArray[np.bool_], kind: int,
+                   inradius: float,
                    outline: FloatArray, interior: FloatArray, vertices: FloatArray,
                    gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
                    clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
@@ -477,8 +484,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
     """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
     Samples are independent: a range writes only its own columns of ``ws`` and uses only its
-    own scratch (``idx`` ... ``py``), so ranges may run on different threads.
+    own scratch (``idx`` ... ``py``), so ranges may run on different threads. ``flat`` is
+    ``field.ravel()`` (C order), for the disc footprint's lookups.
     """
+    fh, fw = field.shape
     radius = p[_P_RADIUS]
     rdm = radius + p[_P_DYN]
     cap = p[_P_CAP]
@@ -525,7 +534,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             # steps is the same whatever their order (below the cap, where it matters).
             x = px[steps - 1, lane]
             y = py[steps - 1, lane]
-            ms = bilinear_at(field, ox, oy, res, x, y) - radius
+            ms = bilinear_flat_at(flat, fh, fw, ox, oy, res, x, y) - radius
             if m > 0:
                 jj = steps - 1 if tk > 1 else 0
                 dd = np.inf
@@ -542,14 +551,15 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             jj = j if tk > 1 else 0
             if kind == 0:
                 if misses >= 4:  # near obstacles all along: no step to skip, plain lookups
-                    d = bilinear_at(field, ox, oy, res, x, y)
+                    d = bilinear_flat_at(flat, fh, fw, ox, oy, res, x, y)
                     d -= radius
                     if d < ms:
                         ms = d
                 else:
                     since += step
                     if since > budget:
-                        d, low = bilinear_low_at(field, ox, oy, res, x, y, clamp_r)
+                        d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y,
+                                                       clamp_r)
                         d -= radius
                         if d < ms:
                             ms = d
@@ -761,6 +771,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
                            + _largest_size(obs_size) + 1.0)
     # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
     inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
+    flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
     c0 = math.cos(th0)
     s0 = math.sin(th0)
     # The rollouts' positions, a block of _LANES samples at a time, step by step (the
@@ -779,7 +790,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     for t in numba.prange(nt):
         for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
             _rollout_range(blk * _DEAL, min(b, (blk + 1) * _DEAL), x0, y0, th0, c0, s0, dt,
-                           steps, p, field, ox, oy, res, obs_xy, obs_size, obs_square, kind,
+                           steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
                            inradius, outline, interior, vertices, gap, spr_r, track_step,
                            slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
                            use_t[t], lanes_t[t], px_t[t], py_t[t])

@@ -420,6 +420,54 @@ def bilinear_low_at(values: FloatArray, ox: float, oy: float, res: float, x: flo
     return val, low
 
 
+@numba.njit(cache=True, inline="always")
+def bilinear_flat_low_at(flat: FloatArray, h: int, w: int, ox: float, oy: float, res: float,
+                         x: float, y: float, clamp: float) -> tuple[float, float]:
+    """:func:`bilinear_low_at` on a C-ordered field's ``ravel()`` (``h x w``); same bits.
+
+    The same arithmetic; only the cells are addressed by one unsigned flat index: numba wraps
+    negative signed indices (a compare and a select per index and axis), and its 2-D indexing
+    reads the strides; in the hot loops of the fused cycle that was about a fifth of a lookup.
+    """
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res, -np.inf
+    x0, y0, x1, y1, fx, fy = bilinear_cell(h, w, gx, gy)
+    r0 = np.uint64(y0 * w)
+    r1 = np.uint64(y1 * w)
+    c0 = np.uint64(x0)
+    c1 = np.uint64(x1)
+    v00 = flat[r0 + c0]
+    v10 = flat[r0 + c1]
+    v01 = flat[r1 + c0]
+    v11 = flat[r1 + c1]
+    val = float((v00 * (1 - fx) + v10 * fx) * (1 - fy) + (v01 * (1 - fx) + v11 * fx) * fy)
+    low = ((min(v00, clamp) * (1 - fx) + min(v10, clamp) * fx) * (1 - fy)
+           + (min(v01, clamp) * (1 - fx) + min(v11, clamp) * fx) * fy)
+    return val, low
+
+
+@numba.njit(cache=True, inline="always")
+def bilinear_flat_at(flat: FloatArray, h: int, w: int, ox: float, oy: float, res: float,
+                     x: float, y: float) -> float:
+    """:func:`bilinear_at` on a C-ordered field's ``ravel()`` (``h x w``); same bits.
+
+    See :func:`bilinear_flat_low_at` for why the flat index.
+    """
+    gx = (x - ox) / res - 0.5
+    gy = (y - oy) / res - 0.5
+    if not (gx >= -0.5 and gy >= -0.5 and gx <= w - 0.5 and gy <= h - 0.5):
+        return -res
+    x0, y0, x1, y1, fx, fy = bilinear_cell(h, w, gx, gy)
+    r0 = np.uint64(y0 * w)
+    r1 = np.uint64(y1 * w)
+    c0 = np.uint64(x0)
+    c1 = np.uint64(x1)
+    return float((flat[r0 + c0] * (1 - fx) + flat[r0 + c1] * fx) * (1 - fy)
+                 + (flat[r1 + c0] * (1 - fx) + flat[r1 + c1] * fx) * fy)
+
+
 @numba.njit(cache=True)
 def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1: int
                   ) -> tuple[float, float]:
