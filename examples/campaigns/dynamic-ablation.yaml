@@ -1,13 +1,15 @@
 # What each safety step gives fuzzy-dwa on the acceptance campaign's worlds (dynamic.yaml):
 #   fuzzydwa bench examples/campaigns/dynamic-ablation.yaml --db ablation.sqlite --workers 2
 name: dynamic-ablation
-description: fuzzy-dwa with and without the history predictor and the rest horizon
+description: fuzzy-dwa with and without the history predictor, the rest horizon and lane memory
 seeds: [0, 1, 2]
 planners:
-  - {name: fuzzy-dwa, label: cv-rest-0, params: {prediction: constant-velocity, rest_horizon_s: 0}}
-  - {name: fuzzy-dwa, label: cv-rest-6, params: {prediction: constant-velocity}}
-  - {name: fuzzy-dwa, label: history-rest-0, params: {rest_horizon_s: 0}}
-  - {name: fuzzy-dwa, label: history-rest-6}
+  - {name: fuzzy-dwa, label: cv-rest-0,
+     params: {prediction: constant-velocity, rest_horizon_s: 0, lane_penalty: 0}}
+  - {name: fuzzy-dwa, label: cv-rest-6, params: {prediction: constant-velocity, lane_penalty: 0}}
+  - {name: fuzzy-dwa, label: history-rest-0, params: {rest_horizon_s: 0, lane_penalty: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6, params: {lane_penalty: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes}
 sources:
   - type: random
     worlds: 20

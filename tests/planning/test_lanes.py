@@ -95,3 +95,21 @@ def test_a_lane_across_the_way_ahead_changes_the_choice_and_both_paths_agree():
     assert abs(plain.command[1]) < 1e-9 and fused.command[1] < 0
     zero = _ahead_of(_planner(0.0, True), grid, trail=True)
     assert zero.command == plain.command  # without the penalty the trail changes nothing
+
+
+def test_the_compiled_factor_is_the_formula_over_every_kept_point():
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        b, n = int(rng.integers(1, 60)), int(rng.integers(1, 300))
+        ex, ey = rng.uniform(0, 5, b), rng.uniform(0, 5, b)
+        lanes = LaneMemory(penalty=0.5, gap_m=0.5)
+        lanes._xys = np.column_stack([rng.uniform(-3, 8, n), rng.uniform(-3, 8, n),
+                                      rng.uniform(0, 0.5, n)])
+        d = np.hypot(ex[:, None] - lanes.points[None, :, 0],
+                     ey[:, None] - lanes.points[None, :, 1]) - lanes.points[None, :, 2] - 0.3
+        want = 1 - 0.5 * np.clip((0.5 - d.min(axis=1)) / 0.5, 0, 1)
+        got = lanes.factor(ex, ey, 0.3)
+        if (want == 1).all():
+            assert got is None
+        else:
+            np.testing.assert_allclose(got, want, atol=1e-12)

@@ -105,12 +105,29 @@ class LaneMemory:
 def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float, gap: float,
                  penalty: float, out: FloatArray) -> bool:
     # 1 - penalty * clip((gap - c) / gap, 0, 1), c the end point's disc clearance to the
-    # nearest kept surface; True when some factor is below 1.
+    # nearest kept surface; True when some factor is below 1. Only the kept points inside the
+    # end points' bounding box, grown by their reach, can matter: those are gathered first
+    # (the trail of a long episode holds hundreds of points, the window's reach a few).
     reach = gap + radius
+    b = ex.shape[0]
+    x_lo, x_hi, y_lo, y_hi = math.inf, -math.inf, math.inf, -math.inf
+    for i in range(b):
+        x_lo = min(x_lo, ex[i])
+        x_hi = max(x_hi, ex[i])
+        y_lo = min(y_lo, ey[i])
+        y_hi = max(y_hi, ey[i])
+    near = np.empty(pts.shape[0], dtype=np.int64)
+    m = 0
+    for j in range(pts.shape[0]):
+        lim = reach + pts[j, 2]
+        if x_lo - lim < pts[j, 0] < x_hi + lim and y_lo - lim < pts[j, 1] < y_hi + lim:
+            near[m] = j
+            m += 1
     touched = False
-    for i in range(ex.shape[0]):
+    for i in range(b):
         c = math.inf
-        for j in range(pts.shape[0]):
+        for q in range(m):
+            j = near[q]
             dx = ex[i] - pts[j, 0]
             dy = ey[i] - pts[j, 1]
             lim = reach + pts[j, 2]
