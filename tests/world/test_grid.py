@@ -13,6 +13,10 @@ from fuzzydwa.errors import MapError
 from fuzzydwa.world.grid import (
     DistanceField,
     OccupancyGrid,
+    bilinear_at,
+    bilinear_flat_at,
+    bilinear_flat_low_at,
+    bilinear_low_at,
     edge_distance,
     from_array,
     load_image,
@@ -467,3 +471,21 @@ def test_edge_distance_is_the_distance_to_the_grids_border():
     assert edge_distance(values, 1.0, -1.0, 0.1, 1.25, 0.0) == pytest.approx(0.25)  # left edge
     assert edge_distance(values, 1.0, -1.0, 0.1, 4.9, 0.5) == pytest.approx(0.1)  # right edge
     assert edge_distance(values, 1.0, -1.0, 0.1, 0.5, 0.0) == pytest.approx(-0.5)  # outside
+
+
+def test_flat_lookups_are_the_2d_lookups_bit_for_bit():
+    rng = np.random.default_rng(3)
+    values = np.ascontiguousarray(rng.uniform(-0.2, 3.0, (37, 53)))
+    flat = values.ravel()
+    h, w = values.shape
+    ox, oy, res = -1.3, 0.7, 0.05
+    # inside, on the border cells and off the grid on every side
+    xs = rng.uniform(ox - 0.2, ox + w * res + 0.2, 4000)
+    ys = rng.uniform(oy - 0.2, oy + h * res + 0.2, 4000)
+    xs[:4] = [ox, ox + w * res, ox + 0.5 * res, ox + (w - 0.5) * res]
+    ys[:4] = [oy, oy + h * res, oy + 0.5 * res, oy + (h - 0.5) * res]
+    for x, y in zip(xs, ys, strict=True):
+        assert bilinear_flat_at(flat, h, w, ox, oy, res, x, y) == \
+            bilinear_at(values, ox, oy, res, x, y)
+        assert bilinear_flat_low_at(flat, h, w, ox, oy, res, x, y, 0.8) == \
+            bilinear_low_at(values, ox, oy, res, x, y, 0.8)
