@@ -204,4 +204,19 @@ class Registry(Generic[T]):
         try:
             return factory(**fixed, **params)  # type: ignore[operator]
         except (TypeError, ValueError) as exc:
-            raise self.error(str(exc), where or name) from None
+            raise self.error(*_placed(exc, where or name)) from None
+
+
+def _placed(exc: Exception, where: str) -> tuple[str, str]:
+    """``(message, where)`` for an error a factory raised while built at ``where``.
+
+    An error that already names ``where`` (or a place inside it) keeps its own place, so the
+    line reads ``fuzzy-dwa: rest_horizon_s must be >= 0``, not ``fuzzy-dwa: fuzzy-dwa: ...``;
+    one placed elsewhere is nested under ``where``; any other error is placed at ``where``.
+    """
+    if isinstance(exc, FuzzyDWAError) and exc.where:
+        inner = exc.where
+        if inner == where or inner.startswith((f"{where}:", f"{where}.")):
+            return exc.message, inner
+        return exc.message, f"{where}: {inner}"
+    return str(exc), where

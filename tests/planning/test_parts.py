@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fuzzydwa.config import RobotConfig, WindowConfig
-from fuzzydwa.errors import PlannerError
+from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.planning import make_planner
 from fuzzydwa.planning.base import Observation, PlanStatus, Problem
 from fuzzydwa.planning.critics import CriticBase
@@ -207,6 +207,37 @@ def test_registry_refuses_duplicates_suggests_names_and_checks_parameters() -> N
     with pytest.raises(PlannerError, match="no parameter 'teth'; did you mean 'teeth'"):
         reg.build("gear", {"teth": 3}, robot="r")
     assert reg.parameters("gear") == ["teeth"] and reg.names() == ["gear"]
+
+
+def test_a_factory_error_is_placed_once() -> None:
+    reg: Registry = Registry("widget", error=PlannerError)
+
+    @reg.register("gear")
+    def gear(*, teeth: int = 12, where: str = "gear"):
+        if teeth < 0:
+            raise ConfigError(f"teeth must be >= 0, got {teeth}", where, "teeth")
+        if teeth == 0:
+            raise ValueError("no teeth")
+        return teeth
+
+    # an error that names the part's own place is not prefixed again
+    with pytest.raises(PlannerError) as own:
+        reg.build("gear", {"teeth": -1})
+    assert str(own.value) == "gear: teeth must be >= 0, got -1"
+    # one placed inside the part, or elsewhere, is nested under it
+    with pytest.raises(PlannerError) as inside:
+        reg.build("gear", {"teeth": -1, "where": "gear.axle"})
+    assert str(inside.value) == "gear.axle: teeth must be >= 0, got -1"
+    with pytest.raises(PlannerError) as other:
+        reg.build("gear", {"teeth": -1, "where": "axle"})
+    assert str(other.value) == "gear: axle: teeth must be >= 0, got -1"
+    with pytest.raises(PlannerError) as plain:
+        reg.build("gear", {"teeth": 0})
+    assert str(plain.value) == "gear: no teeth"
+    # the planners' own validation, through the planner registry
+    with pytest.raises(PlannerError) as planner:
+        make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), {"rest_horizon_s": -1})
+    assert str(planner.value) == "fuzzy-dwa: rest_horizon_s must be >= 0, got -1"
 
 
 def test_suggest_finds_the_closest_name_case_and_cutoff_as_asked() -> None:
