@@ -1,7 +1,7 @@
 # What each safety step gives fuzzy-dwa on the acceptance campaign's worlds (dynamic.yaml):
 #   fuzzydwa bench examples/campaigns/dynamic-ablation.yaml --db ablation.sqlite --workers 2
 name: dynamic-ablation
-description: fuzzy-dwa with and without the history predictor, the rest horizon and lane memory
+description: fuzzy-dwa with and without the history predictor, the rest horizon, lane memory and its patience
 seeds: [0, 1, 2]
 planners:
   - {name: fuzzy-dwa, label: cv-rest-0,
@@ -9,7 +9,8 @@ planners:
   - {name: fuzzy-dwa, label: cv-rest-6, params: {prediction: constant-velocity, lane_penalty: 0}}
   - {name: fuzzy-dwa, label: history-rest-0, params: {rest_horizon_s: 0, lane_penalty: 0}}
   - {name: fuzzy-dwa, label: history-rest-6, params: {lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: history-rest-6-lanes}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes, params: {lane_patience_s: .inf}}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes-patience}
 sources:
   - type: random
     worlds: 20

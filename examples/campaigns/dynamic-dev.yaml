@@ -1,10 +1,11 @@
 # Development campaign for the moving-obstacle safety parameters (not the acceptance campaign:
 # other random worlds, other seeds). It chose fuzzy-dwa's rest horizon (without lane memory, as
-# it was chosen) and then its lane penalty (docs/design.md, Safety):
+# it was chosen), then its lane penalty (without patience) and then the lanes' patience
+# (docs/design.md, Safety):
 #   fuzzydwa bench examples/campaigns/dynamic-dev.yaml --db dev.sqlite --workers 2
 #   fuzzydwa report dev.sqlite --out out/dev
 name: dynamic-dev
-description: fuzzy-dwa's rest horizon and lane penalty on random worlds and ROS maps with moving obstacles
+description: fuzzy-dwa's rest horizon, lane penalty and lanes' patience on random worlds and ROS maps with moving obstacles
 seeds: [10, 11, 12]
 planners:
   - {name: fuzzy-dwa, label: rest-0, params: {rest_horizon_s: 0, lane_penalty: 0}}
@@ -12,9 +13,14 @@ planners:
   - {name: fuzzy-dwa, label: rest-6, params: {rest_horizon_s: 6, lane_penalty: 0}}
   - {name: fuzzy-dwa, label: rest-8, params: {rest_horizon_s: 8, lane_penalty: 0}}
   - {name: fuzzy-dwa, label: rest-10, params: {rest_horizon_s: 10, lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: lanes-0.3, params: {lane_penalty: 0.3}}
-  - {name: fuzzy-dwa, label: lanes-0.5}
-  - {name: fuzzy-dwa, label: lanes-0.8, params: {lane_penalty: 0.8}}
+  - {name: fuzzy-dwa, label: lanes-0.3, params: {lane_penalty: 0.3, lane_patience_s: .inf}}
+  - {name: fuzzy-dwa, label: lanes-0.5, params: {lane_patience_s: .inf}}
+  - {name: fuzzy-dwa, label: lanes-0.8, params: {lane_penalty: 0.8, lane_patience_s: .inf}}
+  - {name: fuzzy-dwa, label: patience-3, params: {lane_patience_s: 3}}
+  - {name: fuzzy-dwa, label: patience-5}
+  - {name: fuzzy-dwa, label: patience-8, params: {lane_patience_s: 8}}
+  - {name: fuzzy-dwa, label: patience-5-clear-0, params: {lane_clear_m: 0}}
+  - {name: fuzzy-dwa, label: patience-5-clear-2.5, params: {lane_clear_m: 2.5}}
 sources:
   - type: random
     worlds: 50

@@ -113,3 +113,65 @@ def test_the_compiled_factor_is_the_formula_over_every_kept_point():
             assert got is None
         else:
             np.testing.assert_allclose(got, want, atol=1e-12)
+
+
+def _empty() -> ObstacleState:
+    return ObstacleState.empty()
+
+
+def test_the_patience_fades_the_penalty_after_waiting_and_restores_it_on_way_made():
+    lanes = LaneMemory(penalty=0.5, gap_m=0.5, patience_s=5.0, clear_m=1.5)
+    lanes.observe(0.0, _one(0.0, 0.0, size=0.2), (5.0, 0.0))  # the obstacle passes, far off
+    end = (np.array([0.5]), np.zeros(1))  # an end point touching the remembered surface
+    for t, scale in ((0.1, 1.0), (5.0, 1.0), (7.5, 0.5), (10.0, 0.0), (12.0, 0.0)):
+        lanes.observe(t, _empty(), (5.0, 0.0))  # standing still with the way clear
+        assert lanes.scale == pytest.approx(scale)
+        got = lanes.factor(*end, 0.3)
+        if scale == 0.0:
+            assert got is None
+        else:
+            np.testing.assert_allclose(got, [1 - 0.5 * scale])
+    lanes.observe(12.1, _empty(), (5.0, 0.29))  # under PROGRESS_M: still waiting
+    assert lanes.scale == 0.0
+    lanes.observe(12.2, _empty(), (5.0, 0.31))  # way made: the penalty is back in full
+    assert lanes.scale == 1.0
+    np.testing.assert_allclose(lanes.factor(*end, 0.3), [0.5])
+
+
+def test_the_patience_waits_while_a_moving_obstacle_is_near():
+    lanes = LaneMemory(penalty=0.5, patience_s=2.0, clear_m=1.5)
+    for c in range(100):  # 10 s standing still; an obstacle's surface 1.4 m away all along
+        lanes.observe(0.1 * c, _one(1.6, 0.0, size=0.2), (0.0, 0.0))
+    assert lanes.scale == 1.0
+    lanes.observe(10.0, _one(1.8, 0.0, size=0.2), (0.0, 0.0))  # 1.6 m: it runs again
+    assert lanes.scale == 0.0  # the robot has been waiting 10 s: past twice the patience
+    never = LaneMemory(penalty=0.5)  # the default: no patience, the memory as before
+    for c in range(300):
+        never.observe(0.1 * c, _empty() if c else _one(1.0, 0.0), (0.0, 0.0))
+    assert never.scale == 1.0 and never.factor(np.array([1.0]), np.zeros(1), 0.3) is not None
+
+
+def test_bad_patience_settings_are_one_line_errors():
+    for bad in ({"patience_s": 0.0}, {"patience_s": -1.0}, {"patience_s": math.nan},
+                {"clear_m": -0.5}, {"clear_m": math.nan}, {"clear_m": math.inf}):
+        with pytest.raises(ConfigError):
+            LaneMemory(**bad)
+    for bad in ({"lane_patience_s": 0}, {"lane_patience_s": math.nan},
+                {"lane_patience_s": "soon"}, {"lane_clear_m": -1.0}, {"lane_clear_m": math.inf}):
+        with pytest.raises(PlannerError, match=f"^fuzzy-dwa: {next(iter(bad))} must be"):
+            make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)
+
+
+def test_a_planner_held_by_a_lane_decides_as_without_it_once_its_patience_is_spent():
+    grid = OccupancyGrid(np.zeros((100, 110), dtype=bool), 0.1)
+    plain = _ahead_of(_planner(0.0, True), grid, trail=True)
+    for fuse in (True, False):
+        p = _planner(0.5, fuse)
+        held = _ahead_of(p, grid, trail=True)
+        assert held.command != plain.command  # the lane turns it (see above)
+        pose, vel, goal = (2.0, 5.0, 0.0), (0.5, 0.0), (9.0, 5.0)
+        # ... and it is still where it was 10 s later, with no moving obstacle in sight
+        obs = Observation(17.1, pose, vel, grid, 0, ObstacleState.empty(), goal)
+        assert p.lanes is not None and p.lanes.scale == 1.0
+        assert p.plan(obs).command == plain.command
+        assert p.lanes.scale == 0.0

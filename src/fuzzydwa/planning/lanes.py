@@ -16,6 +16,15 @@ its size). A factor, like the safety margin's, so it never makes a sample inadmi
 only ranks, and the robot still crosses a lane when nothing else gets it on. Written by hand
 because no library keeps a per-obstacle trail of this kind; the distance loop is compiled
 (a few hundred remembered points against the window's samples every cycle).
+
+*Patience.* A robot this sluggish cannot get through a lane within one 3 s rollout: from a
+standstill every way forward ends on it, so the factor holds it at the lane's edge for as long
+as the lane is remembered (most of fuzzy-dwa's timeouts among moving obstacles). So the memory
+is patient only for a while: once the robot has made no ``PROGRESS_M`` of way for
+``patience_s`` while no sensed moving obstacle is within ``clear_m`` of it (centre to the
+obstacle's surface), the penalty fades out linearly over the next ``patience_s`` and the
+robot crosses; it is back in full as soon as the robot has moved on or an obstacle comes that
+near. Crossing then is guarded by the planner's own prediction of the obstacles in sight.
 """
 
 from __future__ import annotations
@@ -30,7 +39,10 @@ from fuzzydwa.config import validate_values
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.world.world import ObstacleState
 
-__all__ = ["LaneMemory", "lane_memory"]
+__all__ = ["PROGRESS_M", "LaneMemory", "lane_memory"]
+
+PROGRESS_M = 0.3
+"""Way (m) the robot must make for its patience with the lanes to start afresh."""
 
 FloatArray = NDArray[np.float64]
 
@@ -45,20 +57,32 @@ class LaneMemory:
             obstacle surface is under this (m).
         spacing_s: a point of an obstacle's trail is kept every this many seconds.
         memory_s: points older than this are forgotten (s).
+        patience_s: after this long without ``PROGRESS_M`` of way, and with no sensed moving
+            obstacle within ``clear_m``, the penalty fades out over as long again (s; ``inf``:
+            never, the memory's behaviour before patience).
+        clear_m: the patience waits while a sensed moving obstacle's surface is this close
+            to the robot's centre (m; 0: it never waits for one).
     """
 
     def __init__(self, *, penalty: float = 0.5, gap_m: float = 0.5, spacing_s: float = 0.5,
-                 memory_s: float = 300.0, where: str = "lanes") -> None:
+                 memory_s: float = 300.0, patience_s: float = math.inf, clear_m: float = 0.0,
+                 where: str = "lanes") -> None:
         validate_values({"penalty": penalty, "gap_m": gap_m, "spacing_s": spacing_s,
-                         "memory_s": memory_s}, where,
+                         "memory_s": memory_s, "clear_m": clear_m}, where,
                         positive=("gap_m", "spacing_s", "memory_s"),
-                        non_negative=("penalty",))
+                        non_negative=("penalty", "clear_m"))
         if penalty > 1:
             raise ConfigError(f"penalty must be in [0, 1], got {penalty}", where, "penalty")
+        if isinstance(patience_s, bool) or not isinstance(patience_s, int | float) \
+                or not patience_s > 0:  # NaN fails too; inf is allowed
+            raise ConfigError(f"patience_s must be a positive number or inf, got "
+                              f"{patience_s!r}", where, "patience_s")
         self.penalty = float(penalty)
         self.gap_m = float(gap_m)
         self.spacing_s = float(spacing_s)
         self.memory_s = float(memory_s)
+        self.patience_s = float(patience_s)
+        self.clear_m = float(clear_m)
         self.reset()
 
     def reset(self) -> None:
@@ -66,16 +90,29 @@ class LaneMemory:
         self._last: dict[int, float] = {}
         self._t = np.empty(0)
         self._xys = np.empty((0, 3))  # x, y, size per kept point
+        self._anchor: tuple[float, float, float] | None = None  # x, y, t of the last way made
+        self._scale = 1.0  # the share of the penalty that applies this cycle
+
+    @property
+    def scale(self) -> float:
+        """The share of the penalty that applies this cycle (1 until the patience runs out)."""
+        return self._scale
 
     @property
     def points(self) -> FloatArray:
         """The kept points ``(N, 3)``: centre x, y and the obstacle's size (m)."""
         return self._xys
 
-    def observe(self, t: float, obstacles: ObstacleState) -> None:
-        """Keep each sensed obstacle's centre when its last kept point is ``spacing_s`` old."""
+    def observe(self, t: float, obstacles: ObstacleState,
+                xy: tuple[float, float] | None = None) -> None:
+        """Keep each sensed obstacle's centre when its last kept point is ``spacing_s`` old.
+
+        ``xy``: the robot's position, for the patience (None: the patience is not updated).
+        """
         if self.penalty <= 0:
             return
+        if xy is not None and math.isfinite(self.patience_s):
+            self._scale = self._patience(float(t), obstacles, float(xy[0]), float(xy[1]))
         rows = []
         for j, k in enumerate(obstacles.index):
             last = self._last.get(int(k))
@@ -90,14 +127,27 @@ class LaneMemory:
             keep = self._t >= t - self.memory_s
             self._t, self._xys = self._t[keep], self._xys[keep]
 
+    def _patience(self, t: float, obstacles: ObstacleState, x: float, y: float) -> float:
+        """The share of the penalty that applies at ``t`` (see the module docstring)."""
+        a = self._anchor
+        if a is None or math.hypot(x - a[0], y - a[1]) > PROGRESS_M:
+            self._anchor = a = (x, y, t)
+        if self.clear_m > 0 and len(obstacles):
+            surface = np.hypot(obstacles.position[:, 0] - x, obstacles.position[:, 1] - y) \
+                - obstacles.size
+            if float(surface.min()) < self.clear_m:
+                return 1.0
+        waited = t - a[2]
+        return min(max(2.0 - waited / self.patience_s, 0.0), 1.0)
+
     def factor(self, ex: FloatArray, ey: FloatArray, radius_m: float) -> FloatArray | None:
-        """Each end point's factor in ``[1 - penalty, 1]``; None when every one is 1."""
-        if self.penalty <= 0 or not len(self._xys):
+        """Each end point's factor in ``[1 - penalty * scale, 1]``; None when every one is 1."""
+        if self.penalty <= 0 or not len(self._xys) or self._scale <= 0.0:
             return None
         out = np.empty(len(ex))
         touched = _lane_factor(np.ascontiguousarray(ex, dtype=np.float64),
                                np.ascontiguousarray(ey, dtype=np.float64), self._xys,
-                               float(radius_m), self.gap_m, self.penalty, out)
+                               float(radius_m), self.gap_m, self.penalty * self._scale, out)
         return out if touched else None
 
 
@@ -145,11 +195,14 @@ def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float,
     return touched
 
 
-def lane_memory(penalty: float, gap_m: float, where: str) -> LaneMemory:
-    """A planner's lane memory from its ``lane_penalty`` and ``lane_gap_m`` parameters.
+def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf,
+                clear_m: float = 0.0) -> LaneMemory:
+    """A planner's lane memory from its ``lane_*`` parameters.
 
     Raises:
-        PlannerError: a penalty outside [0, 1] or a gap that is not a positive number.
+        PlannerError: a penalty outside [0, 1], a gap that is not a positive number, a
+            patience that is neither a positive number nor ``inf``, or a negative or
+            non-finite clear distance.
     """
     ok = isinstance(penalty, int | float) and not isinstance(penalty, bool) and 0 <= penalty <= 1
     if not ok:
@@ -157,4 +210,12 @@ def lane_memory(penalty: float, gap_m: float, where: str) -> LaneMemory:
     if isinstance(gap_m, bool) or not isinstance(gap_m, int | float) \
             or not (0 < gap_m < math.inf):
         raise PlannerError(f"lane_gap_m must be a positive number, got {gap_m!r}", where)
-    return LaneMemory(penalty=float(penalty), gap_m=float(gap_m), where=where)
+    if isinstance(patience_s, bool) or not isinstance(patience_s, int | float) \
+            or not patience_s > 0:
+        raise PlannerError(f"lane_patience_s must be a positive number or inf, got "
+                           f"{patience_s!r}", where)
+    if isinstance(clear_m, bool) or not isinstance(clear_m, int | float) \
+            or not (0 <= clear_m < math.inf):
+        raise PlannerError(f"lane_clear_m must be a number >= 0, got {clear_m!r}", where)
+    return LaneMemory(penalty=float(penalty), gap_m=float(gap_m), patience_s=float(patience_s),
+                      clear_m=float(clear_m), where=where)

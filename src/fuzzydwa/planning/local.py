@@ -13,6 +13,7 @@ file::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -188,7 +189,7 @@ class SampledLocalPlanner:
             self.predictor.observe(obs.time_s, obs.obstacles)
         lanes = self.lanes
         if lanes is not None:
-            lanes.observe(obs.time_s, obs.obstacles)
+            lanes.observe(obs.time_s, obs.obstacles, (obs.pose[0], obs.pose[1]))
         fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
         if fused is None:
             batch = self._batch(obs)
@@ -335,7 +336,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                     dynamic_margin_m: float = 0.0, name: str = "sampled",
                     prediction: str | Mapping[str, Any] = "constant-velocity",
                     rest_horizon_s: float = 0.0, lane_penalty: float = 0.0,
-                    lane_gap_m: float = 0.5) -> SampledLocalPlanner:
+                    lane_gap_m: float = 0.5, lane_patience_s: float = math.inf,
+                    lane_clear_m: float = 0.0) -> SampledLocalPlanner:
     """A planner assembled from registered parts.
 
     The defaults are classic DWA's parts (Fox et al.'s three critics and weights, aiming at
@@ -359,6 +361,9 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
             where a moving obstacle has been (:mod:`fuzzydwa.planning.lanes`; 0, off).
         lane_gap_m: the penalty starts once the end point comes this close to such a place
             (m).
+        lane_patience_s: how long the robot may wait at a lane without way made before the
+            penalty fades (s; :class:`LaneMemory`; ``inf``, never: off here by default).
+        lane_clear_m: the patience waits while a sensed moving obstacle is this close (m).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
         raise PlannerError("critics must be a list of critic names or {type: ...} entries",
@@ -376,4 +381,4 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         targeting=build_part(TARGETS, target, "target", robot=robot, window=window),
         predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m,
         prediction=prediction, rest_horizon_s=rest_horizon_s,
-        lanes=lane_memory(lane_penalty, lane_gap_m, name))
+        lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s, lane_clear_m))
