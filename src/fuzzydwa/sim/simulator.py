@@ -172,11 +172,14 @@ class SimRun:
         world.tabulate([k * self.dt for k in range(self.n_max + 1)])
         self._states: dict[str, list[float]] = {k: [] for k in STATE_KEYS}
         self._state_columns = [self._states[k] for k in STATE_KEYS]
-        self._weight_keys: dict[tuple[str, ...], tuple[str, ...]] = {}
+        self._true_field = world.true.distance
+        self._weight_keys: dict[tuple[tuple[str, ...], int, tuple[str, ...]],
+                                tuple[str, ...]] = {}
         self._decisions: list[list[float]] = []  # one row of DECISION_KEYS per cycle
         self._term_rows: list[list[float]] = []
         self._term_names: tuple[str, ...] = ()
-        self._named: list[dict[str, float]] = []  # weights and inputs by name, per cycle
+        # weights and inputs per cycle: (their record names, their values)
+        self._named: list[tuple[tuple[str, ...], tuple[float, ...]]] = []
         self._obstacle_xy: list[np.ndarray] = []
         self._seen: list[np.ndarray] = []
         self._pending: Observation | None = None
@@ -218,9 +221,9 @@ class SimRun:
         v, w = self.velocity
         fp = self._footprint
         if fp.is_disc:
-            c_static = world.true.distance.at(x, y) - r
+            c_static = self._true_field.at(x, y) - r
         else:
-            c_static = current_clearance(self.pose, world.true.distance, ObstacleState.empty(),
+            c_static = current_clearance(self.pose, self._true_field, ObstacleState.empty(),
                                          r, footprint=fp)[0]
         c_moving = math.inf
         if world.dynamic:
@@ -229,13 +232,19 @@ class SimRun:
             if fp.is_disc:
                 c_moving = moving.clearance_at(x, y) - r
             else:
-                c_moving = current_clearance(self.pose, world.true.distance, moving, r,
+                c_moving = current_clearance(self.pose, self._true_field, moving, r,
                                              footprint=fp)[1]
             if self._record_obstacles:
                 self._obstacle_xy.append(moving.position)
         c = min(c_static, c_moving)
-        for column, val in zip(self._state_columns, (self.t, x, y, th, v, w, c), strict=True):
-            column.append(val)
+        t_, x_, y_, th_, v_, w_, c_ = self._state_columns  # STATE_KEYS' order
+        t_.append(self.t)
+        x_.append(x)
+        y_.append(y)
+        th_.append(th)
+        v_.append(v)
+        w_.append(w)
+        c_.append(c)
         return c_static, c_moving
 
     def observe(self) -> Observation:
@@ -246,7 +255,8 @@ class SimRun:
         if self._pending is not None:
             return self._pending
         x, y, _ = self.pose
-        new_cells = self._sensor.sense_static(np.array([x, y]))
+        xy = np.array([x, y])
+        new_cells = self._sensor.sense_static(xy)
         if len(new_cells):
             self.known_grid = self.known_grid.with_cells_occupied(new_cells,
                                                                   exact_within_m=self._exact_m)
@@ -256,7 +266,7 @@ class SimRun:
         now = moving[1] if moving is not None and moving[0] == self.t else None
         self._pending = Observation(self.t, self.pose, self.velocity, self.known_grid,
                                     self._version,
-                                    self._sensor.sense_dynamic(np.array([x, y]), self.t, now),
+                                    self._sensor.sense_dynamic(xy, self.t, now),
                                     self.setup.goal_xy)
         return self._pending
 
@@ -282,20 +292,22 @@ class SimRun:
         self.pose, self.velocity = (x, y, th), (v, w)
         self.step += 1
         self.t = self.step * dt
-        if decision.terms:
-            self._term_names = tuple(ts.name for ts in decision.terms)
-        self._term_rows.append([ts.weighted for ts in decision.terms])
+        terms = decision.terms
+        if terms:
+            self._term_names = tuple([ts.name for ts in terms])
+        self._term_rows.append([ts.weight * ts.normalised for ts in terms])  # ts.weighted
+        target = decision.target_xy
         self._decisions.append([
-            decision.target_xy[0], decision.target_xy[1], compute_ms,
-            float(decision.n_admissible), float(decision.status is PlanStatus.OK),
-            float(MODE_CODES.get(decision.mode, -1))])
-        names = decision.weight_names or tuple(f"w{i}" for i in range(len(decision.weights)))
-        keys = self._weight_keys.get(names)
+            target[0], target[1], compute_ms, float(decision.n_admissible),
+            float(decision.status is PlanStatus.OK), float(MODE_CODES.get(decision.mode, -1))])
+        # weights and inputs by name: the names once per distinct set (see _named_keys), the
+        # values as they come
+        weights, info = decision.weights, decision.info
+        key = (decision.weight_names, len(weights), tuple(info))
+        keys = self._weight_keys.get(key)
         if keys is None:
-            keys = self._weight_keys[names] = tuple(f"weight_{n}" for n in names)
-        named = {k: float(w) for k, w in zip(keys, decision.weights, strict=True)}
-        named.update({f"input_{k}": float(v) for k, v in decision.info.items()})
-        self._named.append(named)
+            keys = self._weight_keys[key] = _named_keys(*key)
+        self._named.append((keys, (*weights, *info.values())))
         self._rollouts.append(decision.rollouts)  # episode viewer (None unless recorded)
         c_static, c_moving = self._record()
         touching = min(c_static, c_moving) < 0
@@ -335,9 +347,14 @@ class SimRun:
             arr = np.asarray([rows[0], *rows], dtype=float)
             for i, name in enumerate(term_names):
                 series[f"term_{name}"] = arr[:, i]
-        keys = list(dict.fromkeys(k for row in self._named for k in row))
+        # each distinct set of names once: where each name's value is in its rows (the last
+        # of equal names, as a dict of the row would keep)
+        where = {keys: {k: i for i, k in enumerate(keys)} for keys, _ in self._named}
+        keys = list(dict.fromkeys(k for keys in dict.fromkeys(ks for ks, _ in self._named)
+                                  for k in where[keys]))
         for k in keys:
-            vals = [row.get(k, math.nan) for row in self._named]
+            vals = [float(row[at[k]]) if k in (at := where[ks]) else math.nan
+                    for ks, row in self._named]
             series[k] = np.asarray([vals[0], *vals], dtype=float)
         reached, collisions = self.reached, self.collisions
         metrics = compute_metrics(series, reached=reached, collisions=collisions,
@@ -356,6 +373,19 @@ class SimRun:
             seen_cells_xy=np.vstack(self._seen) if self._seen else np.zeros((0, 2)),
             rollouts=_rollout_log(self._rollouts),
         )
+
+
+def _named_keys(weight_names: tuple[str, ...], n_weights: int, inputs: tuple[str, ...]
+                ) -> tuple[str, ...]:
+    """Record names of a decision's weights and info values, as its values are kept.
+
+    ``weight_<name>`` (unnamed weights ``weight_w0``, ``weight_w1``, ...), then ``input_<name>``,
+    in the order of ``(*weights, *info.values())``.
+    """
+    names = weight_names or tuple(f"w{i}" for i in range(n_weights))
+    if len(names) != n_weights:
+        raise ValueError(f"{n_weights} weights for {len(names)} weight names {names}")
+    return (*(f"weight_{n}" for n in names), *(f"input_{k}" for k in inputs))
 
 
 def _rollout_log(per_cycle: list[tuple[np.ndarray, np.ndarray] | None]) -> RolloutLog | None:

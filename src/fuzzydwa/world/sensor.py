@@ -162,6 +162,9 @@ def _visible_obstacles(occ: NDArray[np.bool_], ox: float, oy: float, res: float,
     return mask
 
 
+_NO_CELLS = np.zeros((0, 2), dtype=np.int64)
+_NO_CELLS.flags.writeable = False
+"""What sense_static returns when no new cell is seen (immutable)."""
 _NONE_SEEN = ObstacleState.empty()
 """What sense_dynamic returns when no moving obstacle is in view (immutable: empty arrays)."""
 
@@ -206,7 +209,7 @@ class RangeSensor:
         not at its centre, so a face seen at a grazing angle is not hidden by its neighbours.
         """
         if self._all_seen:
-            return np.zeros((0, 2), dtype=np.int64)
+            return _NO_CELLS
         p = np.asarray(xy, dtype=float).reshape(2)
         grid = self.world.true
         half = 0.5 * grid.resolution_m * (1.0 - 1e-3)
@@ -214,7 +217,7 @@ class RangeSensor:
                                 grid.resolution_m, float(p[0]), float(p[1]), self._new_xy,
                                 self._seen, float(self.config.range_m), half)
         if len(visible) == 0:
-            return np.zeros((0, 2), dtype=np.int64)
+            return _NO_CELLS
         self._all_seen = bool(self._seen.all())
         return self._new_cells[visible]
 
@@ -239,6 +242,7 @@ class RangeSensor:
                                   np.ascontiguousarray(state.position, dtype=np.float64),
                                   np.asarray(state.size, dtype=np.float64),
                                   float(self.config.range_m), _OUTLINE)
-        if mask.all():
+        seen = int(np.count_nonzero(mask))
+        if seen == len(mask):
             return state
-        return state.subset(mask) if mask.any() else _NONE_SEEN
+        return state.subset(mask) if seen else _NONE_SEEN

@@ -151,16 +151,17 @@ class World:
         cached = self._last.get(t)
         if cached is not None:
             return cached
-        k = self._table.get("index", {}).get(t)  # type: ignore[attr-defined]
-        if k is not None:
-            pos = self._table["position"][k]  # type: ignore[index]
-            vel = self._table["velocity"][k]  # type: ignore[index]
+        table = self._table
+        k = table["index"].get(t) if table else None  # type: ignore[attr-defined]
+        if k is not None:  # the table's (K, 2) rows
+            pos = table["position"][k]  # type: ignore[index]
+            vel = table["velocity"][k]  # type: ignore[index]
         else:
-            pos = np.array([d.motion.position(np.array(t)) for d in self.dynamic], dtype=float)
+            pos = np.array([d.motion.position(np.array(t)) for d in self.dynamic],
+                           dtype=float).reshape(-1, 2)
             vel = np.array([d.motion.velocity_at(np.array(t)) for d in self.dynamic],
-                           dtype=float)
-        state = ObstacleState(pos.reshape(-1, 2), vel.reshape(-1, 2), self._sizes, self._square,
-                              self._index)
+                           dtype=float).reshape(-1, 2)
+        state = ObstacleState(pos, vel, self._sizes, self._square, self._index)
         self._last.clear()
         self._last[t] = state
         return state
