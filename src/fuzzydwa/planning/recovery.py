@@ -309,21 +309,25 @@ class RecoveringPlanner:
             self._turn_times.append(t)
             self._turn_cum.append(self._turn_flips)
         keep = max(self.config.stuck_time_s, self.config.oscillation_time_s)
-        while self._history and self._history[0].t < obs.time_s - keep - 1e-9:
-            old = self._history.popleft()
-            self._times.popleft()
-            self._goal_dists.popleft()
-            self._turns.popleft()
-            self._best_goal = min(self._best_goal, old.goal_dist)
-        while self._turn_times and self._turn_times[0] < obs.time_s - keep - 1e-9:
-            self._turn_times.popleft()
+        limit = t - keep - 1e-9
+        if self._times[0] < limit:  # (in time order: the times' front is the history's)
+            history, times = self._history, self._times
+            while history and history[0].t < limit:
+                old = history.popleft()
+                times.popleft()
+                self._goal_dists.popleft()
+                self._turns.popleft()
+                self._best_goal = min(self._best_goal, old.goal_dist)
+        turn_times = self._turn_times
+        while turn_times and turn_times[0] < limit:
+            turn_times.popleft()
             self._turn_cum.popleft()
 
     def _moving_obstacle_near(self, obs: Observation) -> bool:
         r = self.config.yield_range_m
         if r <= 0 or not len(obs.obstacles):
             return False
-        c = obs.obstacles.clearance(np.asarray([obs.pose[:2]], dtype=float))[0]
+        c = obs.obstacles.clearance_at(float(obs.pose[0]), float(obs.pose[1]))
         return bool(c - self.problem.robot.radius_m < r)
 
     def _clear_history(self) -> None:
