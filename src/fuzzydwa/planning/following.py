@@ -174,13 +174,13 @@ class RouteFollower:
         self.replans += 1
 
     # -- targets ----------------------------------------------------------------------------
-    def _advance(self, p: FloatArray, s_now: float) -> FloatArray:
+    def _advance(self, px: float, py: float, s_now: float) -> FloatArray:
         """Move on past every sub-goal reached (within R2) or passed along the path."""
         assert self.subgoals is not None
         last = len(self.subgoals) - 1
         while self._index < last:
             sg = self.subgoals[self._index]
-            near = math.hypot(sg[0] - p[0], sg[1] - p[1]) <= self.config.subgoal_radius_m
+            near = math.hypot(sg[0] - px, sg[1] - py) <= self.config.subgoal_radius_m
             if near or s_now >= self._sub_s[self._index]:
                 self._index += 1
             else:
@@ -206,37 +206,36 @@ class RouteFollower:
         behind a wall from the robot; the heading critic would then pull the robot into it.
         """
         assert self._tracker is not None
-        p = np.asarray(xy, dtype=float)
+        px, py = float(xy[0]), float(xy[1])
         # Search near the last projection: the robot moves at most v_max dt per cycle, but an
         # avoidance can take it sideways, so the window is generous; a robot far off it (more
         # than the window from every point in it) gets a full search.
-        s_now, lateral, _ = self._tracker.project_between(p, self._s_last - 3.0,
+        s_now, lateral, _ = self._tracker.project_between((px, py), self._s_last - 3.0,
                                                           self._s_last + 6.0)
         if lateral > 3.0:
-            s_now, lateral, _ = self._tracker.project(p)
+            s_now, lateral, _ = self._tracker.project((px, py))
         self._s_last = s_now
-        sg = self._advance(p, s_now)
+        sg = self._advance(px, py, s_now)
         s_target = float(self._sub_s[self._index])
         out = (float(sg[0]), float(sg[1]))
         rejoining = self.config.rejoin and lateral > self.config.rejoin_threshold_m
         final = self._index == len(self._sub_s) - 1
-        if rejoining and not (final and math.hypot(sg[0] - p[0], sg[1] - p[1])
+        if rejoining and not (final and math.hypot(sg[0] - px, sg[1] - py)
                               <= self.config.lookahead_m):
             s_target = min(s_now + self.config.lookahead_m, s_target)
             q = self._tracker.point_at(s_target)
             out = (float(q[0]), float(q[1]))
         if not self.config.line_of_sight or self._grid is None:
             return out
-        return self._in_sight(p, out, s_now, s_target)
+        return self._in_sight(px, py, out, s_now, s_target)
 
-    def _in_sight(self, p: FloatArray, out: tuple[float, float], s_now: float,
+    def _in_sight(self, px: float, py: float, out: tuple[float, float], s_now: float,
                   s_target: float) -> tuple[float, float]:
         """``out`` if the robot sees it, else the farthest visible path point before it."""
         assert self._grid is not None
         field = self._grid.distance
         if _visible_one(field.values, field.origin_xy_m[0], field.origin_xy_m[1],
-                        field.resolution_m, float(p[0]), float(p[1]), float(out[0]),
-                        float(out[1]), float(self.radius_m)):
+                        field.resolution_m, px, py, out[0], out[1], float(self.radius_m)):
             return out
         assert self._tracker is not None
         step = self.config.sight_step_m
@@ -245,7 +244,7 @@ class RouteFollower:
         if len(ss) == 0:
             ss = np.array([s_lo])
         pts = self._tracker.point_at(ss)
-        ok = self._visible(p, pts)
+        ok = self._visible(np.array([px, py]), pts)
         q = pts[int(np.argmax(ok))] if ok.any() else self._tracker.point_at(s_lo)
         return (float(q[0]), float(q[1]))
 

@@ -467,12 +467,16 @@ class PathTracker:
         Cheaper than :meth:`project` on long paths when the caller knows roughly where the
         robot is along the path.
         """
-        q = np.asarray(xy, dtype=np.float64).reshape(2)
+        if type(xy) is tuple and len(xy) == 2:  # a point of floats (the route follower's)
+            qx, qy = float(xy[0]), float(xy[1])
+        else:
+            q = np.asarray(xy, dtype=np.float64).reshape(2)
+            qx, qy = float(q[0]), float(q[1])
         if len(self._seg_len) == 0:
-            s, d, c = self._project(q.reshape(1, 2), s_lo, s_hi)
+            s, d, c = self._project(np.array([[qx, qy]]), s_lo, s_hi)
             return Projection(float(s[0]), float(d[0]), c[0])
         s_m, lateral, cx, cy = _project_one(self._pts, self._seg, self._seg_len, self._s,
-                                            float(q[0]), float(q[1]), float(s_lo), float(s_hi))
+                                            qx, qy, float(s_lo), float(s_hi))
         return Projection(s_m, lateral, np.array([cx, cy]))
 
     def project_many(self, points: NDArray[np.floating]
