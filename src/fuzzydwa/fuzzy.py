@@ -480,13 +480,10 @@ class FuzzyWeightController:
         if math.isnan(dist_goal) or math.isnan(dist_obstacle):
             vals = self(dist_goal, dist_obstacle)[0]  # raises the NaN error of __call__
             return float(vals[0]), float(vals[1]), float(vals[2])
-        out = np.empty((1, 3), dtype=np.float64)
         t = self._tables
-        _evaluate(np.array([float(dist_goal)]), np.array([float(dist_obstacle)]), t.in_mf,
-                  t.in_n, t.in_dom, t.rule_in, t.rule_out, t.out_mf, t.out_n, t.out_dom,
-                  t.fixed, t.n_fixed, t.piece, t.n_piece, out)
-        a, b, g = out[0].tolist()
-        return a, b, g
+        return _evaluate_one(float(dist_goal), float(dist_obstacle), t.in_mf, t.in_n, t.in_dom,
+                             t.rule_in, t.rule_out, t.out_mf, t.out_n, t.out_dom, t.fixed,
+                             t.n_fixed, t.piece, t.n_piece)
 
 
 def paper_yaml_path() -> Path:
@@ -775,3 +772,21 @@ def _evaluate(
             else:
                 out[n, o] = 0.5 * (lo + hi)
     return -1
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate_one(
+    dg: float, do: float, in_mf: FloatArray, in_n: IntArray, in_dom: FloatArray,
+    rule_in: IntArray, rule_out: IntArray, out_mf: FloatArray, out_n: IntArray,
+    out_dom: FloatArray, fixed: FloatArray, n_fixed: IntArray, piece: FloatArray,
+    n_piece: IntArray,
+) -> tuple[float, float, float]:  # pragma: no cover - compiled
+    """:func:`_evaluate` of one input pair (no NaN), as ``(alpha, beta, gamma)``."""
+    xg = np.empty(1)
+    xg[0] = dg
+    xo = np.empty(1)
+    xo[0] = do
+    out = np.empty((1, 3))
+    _evaluate(xg, xo, in_mf, in_n, in_dom, rule_in, rule_out, out_mf, out_n, out_dom, fixed,
+              n_fixed, piece, n_piece, out)
+    return out[0, 0], out[0, 1], out[0, 2]
