@@ -106,3 +106,22 @@ def test_unknown_planner_suggests_a_name() -> None:
     name = PLANNERS[0]
     with pytest.raises(PlannerError, match=f"did you mean '{name}'"):
         make_planner(name[:-1] + "#", RobotConfig(), WindowConfig())
+
+
+def test_nominal_decision_is_the_constructors() -> None:
+    """The planners' per-cycle constructor gives the same frozen Decision as ``Decision(...)``."""
+    import dataclasses
+
+    from fuzzydwa.planning.base import Decision, TermScore, nominal_decision
+
+    terms = (TermScore("heading", 1.0, 0.5, 0.2),)
+    args = ((0.1, -0.2), PlanStatus.OK, (1.0, 2.0), (0.2,), terms, 55, 40, {"margin": 3}, 7,
+            {"dist_goal": 1.5})
+    fast = nominal_decision(*args, ("heading",))
+    slow = Decision(*args, weight_names=("heading",))
+    assert fast == slow
+    assert vars(fast) == vars(slow)
+    assert list(vars(fast)) == [f.name for f in dataclasses.fields(Decision)]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast.mode = "rotate"  # type: ignore[misc]
+    assert dataclasses.replace(fast, mode="wait").mode == "wait"

@@ -25,6 +25,7 @@ __all__ = [
     "Observation",
     "TermScore",
     "Decision",
+    "nominal_decision",
     "Planner",
 ]
 
@@ -154,6 +155,26 @@ class Decision:
     # Episode viewer (fuzzydwa.viz.viewer): recorded only on request; never compared.
     rollouts: tuple[NDArray[np.float32], NDArray[np.float32]] | None = field(
         default=None, compare=False, repr=False)
+
+
+def nominal_decision(command: tuple[float, float], status: PlanStatus,
+                     target_xy: tuple[float, float], weights: tuple[float, ...],
+                     terms: tuple[TermScore, ...], n_samples: int, n_admissible: int,
+                     rejected: Mapping[str, int], best_index: int, info: Mapping[str, float],
+                     weight_names: tuple[str, ...]) -> Decision:
+    """``Decision(command, ..., info, weight_names=weight_names)``: the planner's own decision.
+
+    The same object as the constructor's (mode ``"nominal"``, no reverse speed, no rollouts),
+    frozen all the same, for the planners' per-cycle path: a frozen dataclass's ``__init__``
+    sets its 14 fields one ``object.__setattr__`` at a time, which is most of its cost; here
+    they are set at once.
+    """
+    d = object.__new__(Decision)
+    d.__dict__.update(command=command, status=status, target_xy=target_xy, weights=weights,
+                      terms=terms, n_samples=n_samples, n_admissible=n_admissible,
+                      rejected=rejected, best_index=best_index, info=info, mode="nominal",
+                      reverse_mps=0.0, weight_names=weight_names, rollouts=None)
+    return d
 
 
 class Planner(Protocol):

@@ -62,7 +62,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, TermScore
+from fuzzydwa.planning.base import (
+    Decision,
+    Observation,
+    PlanStatus,
+    TermScore,
+    nominal_decision,
+)
 from fuzzydwa.planning.critics import (
     KIND_CLEARANCE,
     KIND_DIST,
@@ -1414,8 +1420,8 @@ class FusedCycle:
             if not out[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
             brake = (float(ws[_V, b]), float(ws[_W, b]))
-            return Decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
-                            rejected, -1, info, weight_names=names)
+            return nominal_decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
+                                    rejected, -1, info, names)
         bear = self._bear
         nb = self._bearings
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
@@ -1451,6 +1457,6 @@ class FusedCycle:
         raw, nrm = self._best_terms.tolist()
         breakdown = tuple([TermScore(name, raw[t], nrm[t], float(weights[t]))
                            for t, name in enumerate(names)])
-        return Decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK, target,
-                        weights, breakdown, b, int(out[_R_NADM]), rejected, best,
-                        info, weight_names=names)
+        return nominal_decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK,
+                                target, weights, breakdown, b, int(out[_R_NADM]), rejected,
+                                best, info, names)
