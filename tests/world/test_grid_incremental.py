@@ -28,3 +28,31 @@ def test_no_new_cells_keeps_the_field() -> None:
     grid = OccupancyGrid(np.eye(10, dtype=bool), 0.5)
     same = grid.with_cells_occupied(np.zeros((0, 2), dtype=np.int64), exact_within_m=1.0)
     np.testing.assert_array_equal(same.distance.values, grid.distance.values)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_few_new_cells_give_the_windows_transform_bit_for_bit(seed: int) -> None:
+    """Up to _FEW_CELLS new cells are measured directly: the same bits as the window's EDT."""
+    from scipy import ndimage
+
+    from fuzzydwa.world.grid import _FEW_CELLS, _lower_near_cells
+
+    rng = np.random.default_rng(seed)
+    for _ in range(50):
+        h, w = (int(v) for v in rng.integers(5, 60, size=2))
+        res = float(rng.choice([0.025, 0.05, 0.1, 0.137, 0.2]))
+        values = rng.normal(size=(h, w)) * float(rng.choice([0.1, 1.0, 5.0]))
+        n = int(rng.integers(1, _FEW_CELLS + 1))
+        cells = np.stack([rng.integers(0, w, n), rng.integers(0, h, n)], axis=1)
+        k = int(rng.integers(0, 30))
+        x0, x1 = max(int(cells[:, 0].min()) - k, 0), min(int(cells[:, 0].max()) + k + 1, w)
+        y0, y1 = max(int(cells[:, 1].min()) - k, 0), min(int(cells[:, 1].max()) + k + 1, h)
+        want = values.copy()
+        mask = np.ones((y1 - y0, x1 - x0), dtype=bool)
+        mask[cells[:, 1] - y0, cells[:, 0] - x0] = False
+        local = ndimage.distance_transform_edt(mask) * res - 0.5 * res
+        local[~mask] = -0.5 * res
+        want[y0:y1, x0:x1] = np.minimum(want[y0:y1, x0:x1], local)
+        got = values.copy()
+        _lower_near_cells(got, cells.astype(np.int64), y0, y1, x0, x1, res)
+        np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))

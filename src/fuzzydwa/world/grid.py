@@ -316,12 +316,17 @@ class DistanceField:
         x1 = min(int(cells[:, 0].max()) + k + 1, w)
         y0 = max(int(cells[:, 1].min()) - k, 0)
         y1 = min(int(cells[:, 1].max()) + k + 1, h)
-        mask = np.ones((y1 - y0, x1 - x0), dtype=bool)
-        mask[cells[:, 1] - y0, cells[:, 0] - x0] = False
-        local = ndimage.distance_transform_edt(mask) * res - 0.5 * res
-        local[~mask] = -0.5 * res
         values = self.values.copy()
-        values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
+        inside = bool(cells.min() >= 0 and cells[:, 0].max() < w and cells[:, 1].max() < h)
+        if inside and len(cells) <= _FEW_CELLS:
+            # what the transform below gives, from the few new cells directly
+            _lower_near_cells(values, np.ascontiguousarray(cells), y0, y1, x0, x1, res)
+        else:
+            mask = np.ones((y1 - y0, x1 - x0), dtype=bool)
+            mask[cells[:, 1] - y0, cells[:, 0] - x0] = False
+            local = ndimage.distance_transform_edt(mask) * res - 0.5 * res
+            local[~mask] = -0.5 * res
+            values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
         values.setflags(write=False)
         out = DistanceField(values, res, self.origin_xy_m)
         # Certificates carry over: only pairs touching the window changed.
@@ -489,6 +494,38 @@ def _clamped_step(values: FloatArray, cap: float, r0: int, r1: int, c0: int, c1:
                 if not d <= m:
                     m = d if d == d else np.inf
     return m, mag
+
+
+_FEW_CELLS = 16
+"""Up to this many new cells, :meth:`DistanceField.with_obstacles` measures the distance to
+each of them instead of running the window's transform (a sensor sees 1 to 9 a cycle)."""
+
+
+@numba.njit(cache=True)
+def _lower_near_cells(values: FloatArray, cells: NDArray[np.int64], y0: int, y1: int, x0: int,
+                      x1: int, res: float) -> None:
+    """``values[y0:y1, x0:x1]`` lowered, in place, to the clearance of the new ``cells``.
+
+    The arithmetic of ``with_obstacles``' transform: the exact Euclidean distance (in cells) to
+    the nearest new cell, the square root of an integer sum of squares, times ``res`` less half
+    a cell; the new cells themselves ``-res / 2``; each value the smaller one (NumPy's
+    ``minimum``: NaN stays).
+    """
+    half = 0.5 * res
+    n = cells.shape[0]
+    for i in range(y0, y1):
+        for j in range(x0, x1):
+            best = -1
+            for c in range(n):
+                dx = j - cells[c, 0]
+                dy = i - cells[c, 1]
+                d2 = dy * dy + dx * dx
+                if best < 0 or d2 < best:
+                    best = d2
+            loc = -half if best == 0 else math.sqrt(float(best)) * res - half
+            old = values[i, j]
+            if not (old <= loc or old != old):
+                values[i, j] = loc
 
 
 @numba.njit(cache=True)
