@@ -89,10 +89,11 @@ def _los_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x0: fl
 
 @numba.njit(cache=True)
 def _sense_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: float, y: float,
-                  new_xy: FloatArray, seen: NDArray[np.bool_], range_m: float, half: float
-                  ) -> NDArray[np.int64]:
+                  new_xy: FloatArray, seen: NDArray[np.bool_], range_m: float, half: float,
+                  out: NDArray[np.int64]) -> int:
     # RangeSensor.sense_static: the unseen candidates within range whose face toward the
-    # robot (either of the two) is in line of sight; marks them seen, returns their indices.
+    # robot (either of the two) is in line of sight; marks them seen, writes their indices to
+    # the front of ``out`` and returns how many.
     n = new_xy.shape[0]
     near = np.empty(n, dtype=np.int64)
     m = 0
@@ -113,26 +114,28 @@ def _sense_kernel(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: f
         face_x[r, 1] = cy + 0.0
         face_y[r, 0] = cx + 0.0
         face_y[r, 1] = cy + sy * half
+    if m == 0:
+        return 0
     los_x = _los_kernel(occ, ox, oy, res, x, y, face_x)
     los_y = _los_kernel(occ, ox, oy, res, x, y, face_y)
-    out = np.empty(m, dtype=np.int64)
     k = 0
     for r in range(m):
         if los_x[r] or los_y[r]:
             seen[near[r]] = True
             out[k] = near[r]
             k += 1
-    return out[:k]
+    return k
 
 
 @numba.njit(cache=True)
 def _visible_obstacles(occ: NDArray[np.bool_], ox: float, oy: float, res: float, x: float,
                        y: float, pos: FloatArray, size: FloatArray, range_m: float,
-                       outline: FloatArray) -> NDArray[np.bool_]:
+                       outline: FloatArray, mask: NDArray[np.bool_]) -> int:
     # RangeSensor.sense_dynamic: surface within range, and the centre or one of the outline
-    # points turned toward the robot (_OUTLINE_ANGLES) in line of sight.
+    # points turned toward the robot (_OUTLINE_ANGLES) in line of sight. Writes the mask
+    # (K,), returns how many are seen.
     k = pos.shape[0]
-    mask = np.zeros(k, dtype=np.bool_)
+    mask[:] = False
     near = np.empty(k, dtype=np.int64)
     m = 0
     for q in range(k):
@@ -159,7 +162,10 @@ def _visible_obstacles(occ: NDArray[np.bool_], ox: float, oy: float, res: float,
                         seen[r] = True
                         break
             mask[q] = seen[r]
-    return mask
+    count = 0
+    for q in range(k):
+        count += mask[q]
+    return count
 
 
 _NO_CELLS = np.zeros((0, 2), dtype=np.int64)
@@ -189,6 +195,7 @@ class RangeSensor:
         self._new_cells = np.stack([ix, iy], axis=1).astype(np.int64)
         self._new_xy = world.true.cell_to_world(self._new_cells) if len(ix) else np.zeros((0, 2))
         self._seen = np.zeros(len(ix), dtype=bool)
+        self._visible = np.empty(len(ix), dtype=np.int64)  # sense_static's indices
         self._all_seen = not len(ix)
 
     def reset(self) -> None:
@@ -213,13 +220,14 @@ class RangeSensor:
         p = np.asarray(xy, dtype=float).reshape(2)
         grid = self.world.true
         half = 0.5 * grid.resolution_m * (1.0 - 1e-3)
-        visible = _sense_kernel(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
-                                grid.resolution_m, float(p[0]), float(p[1]), self._new_xy,
-                                self._seen, float(self.config.range_m), half)
-        if len(visible) == 0:
+        buf = self._visible
+        n = _sense_kernel(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
+                          grid.resolution_m, float(p[0]), float(p[1]), self._new_xy, self._seen,
+                          float(self.config.range_m), half, buf)
+        if n == 0:
             return _NO_CELLS
         self._all_seen = bool(self._seen.all())
-        return self._new_cells[visible]
+        return self._new_cells[buf[:n]]
 
     def sense_dynamic(self, xy: FloatArray, t: float, state: ObstacleState | None = None
                       ) -> ObstacleState:
@@ -237,12 +245,12 @@ class RangeSensor:
             return state
         p = np.asarray(xy, dtype=float).reshape(2)
         grid = self.world.true
-        mask = _visible_obstacles(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
+        mask = np.empty(len(state), dtype=bool)
+        seen = _visible_obstacles(grid.occupied, grid.origin_xy_m[0], grid.origin_xy_m[1],
                                   grid.resolution_m, float(p[0]), float(p[1]),
                                   np.ascontiguousarray(state.position, dtype=np.float64),
                                   np.asarray(state.size, dtype=np.float64),
-                                  float(self.config.range_m), _OUTLINE)
-        seen = int(np.count_nonzero(mask))
+                                  float(self.config.range_m), _OUTLINE, mask)
         if seen == len(mask):
             return state
         return state.subset(mask) if seen else _NONE_SEEN
