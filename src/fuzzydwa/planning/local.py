@@ -194,7 +194,7 @@ class SampledLocalPlanner:
             batch = self._batch(obs)
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
-        weights = tuple(float(by_name[n]) for n in self.critic_names)
+        weights = tuple([float(by_name[n]) for n in self.critic_names])
         if fused is not None:
             decision = fused.run(obs, target, weights, info, self.critic_names, lanes=lanes)
             if decision is not None:

@@ -161,6 +161,8 @@ class FuzzyWeights:
         else:
             a, b, g = self.controller.evaluate(dg, do)
             w = (a, b, float(min(g, self.max_gamma)))
+        if critics == self.outputs:  # the three outputs are the critics, in order
+            return dict(zip(critics, w, strict=True)), info
         by_output = dict(zip(self.outputs, w, strict=True))
         return {c: by_output[c] if c in by_output else float(self._others[c])
                 for c in critics}, info
