@@ -236,3 +236,35 @@ def test_valid_dynamic_obstacle():
     d = DynamicObstacle("square", 0.25, BackAndForth((0, 0), (1, 0), 0.5), name="box")
     assert d.is_square and d.size_m == 0.25 and d.name == "box"
     assert not DynamicObstacle("disc", 0.3, ConstantVelocity((0, 0), (0, 0))).is_square
+
+
+def test_rasterise_tests_each_shape_on_its_box_as_on_the_whole_grid() -> None:
+    """Only the cells near a shape are tested: the same mask as every cell's centre tested."""
+    from fuzzydwa.world.grid import OccupancyGrid
+
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        res = float(rng.choice([0.05, 0.1, 0.137, 0.5, 1.0]))
+        h, w = (int(v) for v in rng.integers(3, 80, 2))
+        ox, oy = (float(v) for v in rng.normal(0.0, 5.0, 2))
+        grid = OccupancyGrid(np.zeros((h, w), bool), res, (ox, oy))
+        shapes: list[Rect | Disc] = []
+        for _ in range(int(rng.integers(1, 6))):
+            x0 = ox + rng.uniform(-2, w * res + 2)
+            y0 = oy + rng.uniform(-2, h * res + 2)
+            if rng.random() < 0.3:  # an edge exactly on a column of cell centres
+                x0 = ox + (int(rng.integers(0, w)) + 0.5) * res
+            if rng.random() < 0.5:
+                shapes.append(Rect(x0, y0, x0 + rng.uniform(1e-3, 3), y0 + rng.uniform(1e-3, 3)))
+            else:
+                shapes.append(Disc(x0, y0, rng.uniform(1e-3, 3)))
+        gx, gy = np.meshgrid(ox + (np.arange(w) + 0.5) * res, oy + (np.arange(h) + 0.5) * res)
+        want = np.zeros((h, w), dtype=bool)
+        for s in shapes:
+            want |= s.contains(gx, gy)
+            cx, cy = ((s.xmin + s.xmax) / 2, (s.ymin + s.ymax) / 2) if isinstance(s, Rect) \
+                else (s.x, s.y)
+            ix, iy = math.floor((cx - ox) / res), math.floor((cy - oy) / res)
+            if 0 <= ix < w and 0 <= iy < h:
+                want[iy, ix] = True
+        np.testing.assert_array_equal(rasterise(grid, shapes), want)

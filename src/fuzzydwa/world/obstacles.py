@@ -93,12 +93,22 @@ def rasterise(grid: OccupancyGrid, shapes: list[StaticShape] | tuple[StaticShape
     ox, oy = grid.origin_xy_m
     xs = ox + (np.arange(w) + 0.5) * res
     ys = oy + (np.arange(h) + 0.5) * res
-    gx, gy = np.meshgrid(xs, ys)
     mask = np.zeros((h, w), dtype=bool)
     for s in shapes:
-        mask |= s.contains(gx, gy)
-        cx, cy = ((s.xmin + s.xmax) / 2, (s.ymin + s.ymax) / 2) if isinstance(s, Rect) else (s.x,
-                                                                                             s.y)
+        if isinstance(s, Rect):
+            cx, cy = (s.xmin + s.xmax) / 2, (s.ymin + s.ymax) / 2
+            box = (s.xmin, s.ymin, s.xmax, s.ymax)
+        else:
+            cx, cy = s.x, s.y
+            box = (s.x - s.radius, s.y - s.radius, s.x + s.radius, s.y + s.radius)
+        # only the cells whose centre can be inside: the shape's box, a cell wider each side
+        # (the same centre coordinates as the whole grid's, elementwise)
+        i0 = max(int(math.floor((box[0] - ox) / res - 0.5)) - 1, 0)
+        i1 = min(int(math.ceil((box[2] - ox) / res - 0.5)) + 2, w)
+        j0 = max(int(math.floor((box[1] - oy) / res - 0.5)) - 1, 0)
+        j1 = min(int(math.ceil((box[3] - oy) / res - 0.5)) + 2, h)
+        if i0 < i1 and j0 < j1:
+            mask[j0:j1, i0:i1] |= s.contains(xs[None, i0:i1], ys[j0:j1, None])
         ix, iy = int(math.floor((cx - ox) / res)), int(math.floor((cy - oy) / res))
         if 0 <= ix < w and 0 <= iy < h:
             mask[iy, ix] = True
