@@ -266,3 +266,54 @@ def test_tracker_degenerate_paths() -> None:
     assert dup.point_at(0.0) == pytest.approx([0.0, 0.0])
     with pytest.raises(ValueError):
         PathTracker(np.zeros((0, 2)))
+
+
+def _segment_free_reference(occ: np.ndarray, ax: float, ay: float, bx: float, by: float
+                            ) -> bool:
+    """The rule of subgoals._segment_free, spelled out.
+
+    Every grid-line crossing sorted, the ends, and the midpoint of each two consecutive
+    parameters.
+    """
+    h, w = occ.shape
+    dx, dy = bx - ax, by - ay
+    ts = [0.0]
+    for lo_a, hi_a, a, d in ((min(ax, bx), max(ax, bx), ax, dx), (min(ay, by), max(ay, by), ay,
+                                                                    dy)):
+        lo = math.floor(lo_a)
+        for j in range(1, int(math.floor(hi_a) - lo) + 1):
+            ts.append(min(max(((lo + j) - a) / d, 0.0), 1.0))
+    ts = sorted(ts) + [1.0]
+
+    def blocked(px: float, py: float) -> bool:
+        xs = range(math.floor(px - 1e-9), math.floor(px + 1e-9) + 1)
+        ys = range(math.floor(py - 1e-9), math.floor(py + 1e-9) + 1)
+        return any(not (0 <= x < w and 0 <= y < h) or occ[y, x] for x in xs for y in ys)
+
+    prev = 0.0
+    for k, t in enumerate(ts):
+        pts = [t] if k == 0 else [0.5 * (t + prev), t]
+        if any(blocked(ax + u * dx, ay + u * dy) for u in pts):
+            return False
+        prev = t
+    return True
+
+
+def test_segment_kernel_follows_its_rule() -> None:
+    """The compiled supercover test (crossings merged, each worked out once) against the rule."""
+    from fuzzydwa.planning.subgoals import _segments_free_kernel
+
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        h, w = (int(v) for v in rng.integers(4, 30, 2))
+        occ = rng.random((h, w)) < float(rng.choice([0.0, 0.03, 0.15]))
+        a = rng.uniform(-1.0, max(h, w) + 1.0, (200, 2))
+        b = rng.uniform(-1.0, max(h, w) + 1.0, (200, 2))
+        a[:50] = np.round(a[:50])  # on grid lines and corners
+        b[:25] = np.round(b[:25])
+        b[100:130, 0] = a[100:130, 0]  # vertical and horizontal
+        b[130:160, 1] = a[130:160, 1]
+        got = np.empty(len(a), dtype=bool)
+        _segments_free_kernel(occ, np.ascontiguousarray(a), np.ascontiguousarray(b), got)
+        want = [_segment_free_reference(occ, *a[i], *b[i]) for i in range(len(a))]
+        assert got.tolist() == want

@@ -126,33 +126,42 @@ def _segment_free(occ: BoolArray, ax: float, ay: float, bx: float, by: float) ->
     prev = 0.0
     if _cell_blocked(occ, ax + 0.0 * dx, ay + 0.0 * dy):
         return False
+    # the next crossing of each axis, worked out again only once it is passed
+    tx = _crossing(ix, nx, lox, ax, dx)
+    ty = _crossing(iy, ny, loy, ay, dy)
     while True:
-        if ix < nx:
-            jx = ix + 1 if dx > 0 else nx - ix
-            tx = min(max(((lox + jx) - ax) / dx, 0.0), 1.0)
-        else:
-            tx = 2.0
-        if iy < ny:
-            jy = iy + 1 if dy > 0 else ny - iy
-            ty = min(max(((loy + jy) - ay) / dy, 0.0), 1.0)
-        else:
-            ty = 2.0
         if tx <= ty:
             t = tx
             ix += 1
+            tx = _crossing(ix, nx, lox, ax, dx)
         else:
             t = ty
             iy += 1
-        if t > 1.0:
+            ty = _crossing(iy, ny, loy, ay, dy)
+        last = t > 1.0  # both axes' crossings passed
+        if last:
             t = 1.0  # the segment's end, the last point
         mid = 0.5 * (t + prev)
         if _cell_blocked(occ, ax + mid * dx, ay + mid * dy):
             return False
         if _cell_blocked(occ, ax + t * dx, ay + t * dy):
             return False
-        if tx > 1.0 and ty > 1.0:
+        if last:
             return True
         prev = t
+
+
+@numba.njit(cache=True, inline="always")
+def _crossing(i: int, n: int, lo: float, a: float, d: float) -> float:
+    """The ``i``-th crossing of one axis's grid lines along the segment (:func:`_segment_free`).
+
+    Its parameter clipped to ``[0, 1]``, in order along the segment; 2 once all ``n`` are
+    passed.
+    """
+    if i >= n:
+        return 2.0
+    j = i + 1 if d > 0 else n - i
+    return min(max(((lo + j) - a) / d, 0.0), 1.0)
 
 
 @numba.njit(cache=True)
