@@ -91,8 +91,8 @@ def rasterise(grid: OccupancyGrid, shapes: list[StaticShape] | tuple[StaticShape
     h, w = grid.shape
     res = grid.resolution_m
     ox, oy = grid.origin_xy_m
-    xs = ox + (np.arange(w) + 0.5) * res
-    ys = oy + (np.arange(h) + 0.5) * res
+    xs = ox + (np.arange(w, dtype=np.float64) + 0.5) * res
+    ys = oy + (np.arange(h, dtype=np.float64) + 0.5) * res
     mask = np.zeros((h, w), dtype=bool)
     for s in shapes:
         if isinstance(s, Rect):
