@@ -88,6 +88,7 @@ class Registry(Generic[T]):
         self._fixed = tuple(fixed)
         self._items: dict[str, T] = {}
         self._memo: OrderedDict[tuple[Hashable, ...], Any] = OrderedDict()
+        self._signatures: dict[str, tuple[T, inspect.Signature]] = {}
 
     # -- registration -----------------------------------------------------------------------
     def register(self, name: str) -> Callable[[T], T]:
@@ -153,15 +154,24 @@ class Registry(Generic[T]):
             raise self.error(f"unknown {self.kind} '{name}' (known: {', '.join(self.names())})"
                              f"{suggest(name, self._items)}", where or self.kind) from None
 
+    def _signature(self, name: str) -> inspect.Signature:
+        """The signature of ``name``'s factory, inspected once per factory (every build asks)."""
+        factory = self.get(name)
+        hit = self._signatures.get(name)
+        if hit is None or hit[0] is not factory:
+            hit = self._signatures[name] = (factory,
+                                            inspect.signature(factory))  # type: ignore[arg-type]
+        return hit[1]
+
     def parameters(self, name: str) -> list[str]:
         """The user parameters the factory of ``name`` takes."""
-        sig = inspect.signature(self.get(name))  # type: ignore[arg-type]
+        sig = self._signature(name)
         return [k for k, p in sig.parameters.items()
                 if k not in self._fixed and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
 
     def required(self, name: str) -> list[str]:
         """The user parameters of ``name`` that have no default."""
-        sig = inspect.signature(self.get(name))  # type: ignore[arg-type]
+        sig = self._signature(name)
         return [k for k in self.parameters(name) if sig.parameters[k].default is sig.empty]
 
     def memo(self, name: str, *args: Hashable, where: str | None = None) -> Any:
