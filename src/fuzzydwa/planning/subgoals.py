@@ -245,6 +245,8 @@ def _fill_long_segment(a: FloatArray, b: FloatArray, originals: FloatArray, grid
     step = 0.5 * grid.resolution_m
     slack = 1e-12 * max_spacing_m  # < 1e-9 pieces: each step strictly lowers ``pieces``
     max_steps = math.ceil(float(math.hypot(*(b - a))) / max_spacing_m) + 1
+    n_s = max(2, math.ceil(max_spacing_m / step) + 1)
+    t_s = np.linspace(0.0, max_spacing_m, n_s)
     for _ in range(max_steps):
         rem = float(math.hypot(*(b - prev)))
         if rem <= max_spacing_m:
@@ -252,9 +254,7 @@ def _fill_long_segment(a: FloatArray, b: FloatArray, originals: FloatArray, grid
         pieces = math.ceil(rem / max_spacing_m - 1e-9)
         ideal = rem / pieces
         # On-segment samples of prev -> b (always collision-free: prev -> b is) ...
-        n_s = max(2, math.ceil(max_spacing_m / step) + 1)
-        t = np.linspace(0.0, max_spacing_m, n_s)
-        t = np.unique(np.concatenate([t, [ideal]]))
+        t = np.unique(np.concatenate([t_s, [ideal]]))
         t = t[(t > 0) & (t < rem)]
         cand_seg = prev + t[:, None] * ((b - prev) / rem)
         # ... and the original path points (the paper's "path points far from obstacles").
