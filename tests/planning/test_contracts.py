@@ -125,3 +125,19 @@ def test_nominal_decision_is_the_constructors() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         fast.mode = "rotate"  # type: ignore[misc]
     assert dataclasses.replace(fast, mode="wait").mode == "wait"
+
+
+def test_term_scores_are_the_constructors() -> None:
+    """The fused cycle's term records equal ``TermScore(...)`` field for field and stay frozen."""
+    import dataclasses
+
+    from fuzzydwa.planning.base import TermScore, term_scores
+
+    names, raw, nrm, weights = ("a", "b"), [1.5, -2.0], [0.25, 0.75], (0.2, 1)
+    fast = term_scores(names, raw, nrm, weights)
+    slow = tuple(TermScore(n, raw[t], nrm[t], float(weights[t])) for t, n in enumerate(names))
+    assert fast == slow
+    assert [vars(f) for f in fast] == [vars(s) for s in slow]
+    assert type(fast[1].weight) is float and fast[1].weighted == 0.75
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast[0].raw = 0.0  # type: ignore[misc]

@@ -26,6 +26,7 @@ __all__ = [
     "TermScore",
     "Decision",
     "nominal_decision",
+    "term_scores",
     "Planner",
 ]
 
@@ -155,6 +156,21 @@ class Decision:
     # Episode viewer (fuzzydwa.viz.viewer): recorded only on request; never compared.
     rollouts: tuple[NDArray[np.float32], NDArray[np.float32]] | None = field(
         default=None, compare=False, repr=False)
+
+
+def term_scores(names: tuple[str, ...], raw: list[float], normalised: list[float],
+                weights: tuple[float, ...]) -> tuple[TermScore, ...]:
+    """``TermScore(names[t], raw[t], normalised[t], float(weights[t]))`` for every term.
+
+    The same frozen records, their fields set at once (see :func:`nominal_decision`).
+    """
+    out = []
+    for t, name in enumerate(names):
+        ts = object.__new__(TermScore)
+        ts.__dict__.update(name=name, raw=raw[t], normalised=normalised[t],
+                           weight=float(weights[t]))
+        out.append(ts)
+    return tuple(out)
 
 
 def nominal_decision(command: tuple[float, float], status: PlanStatus,

@@ -66,8 +66,8 @@ from fuzzydwa.planning.base import (
     Decision,
     Observation,
     PlanStatus,
-    TermScore,
     nominal_decision,
+    term_scores,
 )
 from fuzzydwa.planning.critics import (
     KIND_CLEARANCE,
@@ -1455,8 +1455,7 @@ class FusedCycle:
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None
         raw, nrm = self._best_terms.tolist()
-        breakdown = tuple([TermScore(name, raw[t], nrm[t], float(weights[t]))
-                           for t, name in enumerate(names)])
+        breakdown = term_scores(names, raw, nrm, weights)
         return nominal_decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK,
                                 target, weights, breakdown, b, int(out[_R_NADM]), rejected,
                                 best, info, names)
