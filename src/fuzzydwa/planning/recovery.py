@@ -200,10 +200,9 @@ class RecoveringPlanner:
         self.name = inner.name
         self._problem: Problem | None = None
         self._history: deque[_Sample] = deque()
-        # the history's times, distances to the goal and turn commands, in parallel
+        # the history's times and distances to the goal, in parallel
         self._times: deque[float] = deque()
         self._goal_dists: deque[float] = deque()
-        self._turns: deque[float] = deque()
         # the history's turns (|w| above a tenth of the limit): times, running sign changes
         self._turn_times: deque[float] = deque()
         self._turn_cum: deque[int] = deque()
@@ -232,7 +231,6 @@ class RecoveringPlanner:
         self._history.clear()
         self._times.clear()
         self._goal_dists.clear()
-        self._turns.clear()
         self._turn_times.clear()
         self._turn_cum.clear()
         self._turn_sign = 0.0
@@ -300,7 +298,6 @@ class RecoveringPlanner:
         self._history.append(_Sample(t, obs.pose[0], obs.pose[1], goal_dist, w_cmd))
         self._times.append(t)
         self._goal_dists.append(goal_dist)
-        self._turns.append(w_cmd)
         if abs(w_cmd) > 0.1 * self.problem.robot.w_max_radps:  # a turn the oscillation counts
             sign = math.copysign(1.0, w_cmd)
             if self._turn_sign and sign != self._turn_sign:
@@ -316,7 +313,6 @@ class RecoveringPlanner:
                 old = history.popleft()
                 times.popleft()
                 self._goal_dists.popleft()
-                self._turns.popleft()
                 self._best_goal = min(self._best_goal, old.goal_dist)
         turn_times = self._turn_times
         while turn_times and turn_times[0] < limit:
@@ -336,7 +332,6 @@ class RecoveringPlanner:
         self._history.clear()
         self._times.clear()
         self._goal_dists.clear()
-        self._turns.clear()
         self._turn_times.clear()
         self._turn_cum.clear()
         self._monotone = True
