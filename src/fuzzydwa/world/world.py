@@ -43,7 +43,7 @@ class ObstacleState:
                    np.zeros(0, dtype=np.int64))
 
     def __len__(self) -> int:
-        return int(self.size.shape[0])
+        return len(self.size)
 
     def subset(self, mask: NDArray[np.bool_]) -> ObstacleState:
         """The obstacles where ``mask`` is True."""
