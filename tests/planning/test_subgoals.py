@@ -317,3 +317,74 @@ def test_segment_kernel_follows_its_rule() -> None:
         _segments_free_kernel(occ, np.ascontiguousarray(a), np.ascontiguousarray(b), got)
         want = [_segment_free_reference(occ, *a[i], *b[i]) for i in range(len(a))]
         assert got.tolist() == want
+
+
+def _fill_reference(a, b, originals, grid, clearance, max_spacing_m, clearance_tol_m):
+    """The intermediate key points of a long run, as NumPy computed them before the kernel."""
+    out = []
+    prev = a
+    step = 0.5 * grid.resolution_m
+    slack = 1e-12 * max_spacing_m
+    max_steps = math.ceil(float(math.hypot(*(b - a))) / max_spacing_m) + 1
+    for _ in range(max_steps):
+        rem = float(math.hypot(*(b - prev)))
+        if rem <= max_spacing_m:
+            break
+        pieces = math.ceil(rem / max_spacing_m - 1e-9)
+        ideal = rem / pieces
+        t = np.linspace(0.0, max_spacing_m, max(2, math.ceil(max_spacing_m / step) + 1))
+        t = np.unique(np.concatenate([t, [ideal]]))
+        t = t[(t > 0) & (t < rem)]
+        cand_seg = prev + t[:, None] * ((b - prev) / rem)
+        cand = np.concatenate([cand_seg, originals], axis=0)
+        d_prev = np.hypot(*(cand - prev).T)
+        d_goal = np.hypot(*(b - cand).T)
+        ok = ((d_prev <= max_spacing_m + slack) & (d_prev >= 0.5 * ideal - slack)
+              & (d_goal <= (pieces - 1) * max_spacing_m + slack))
+        n_seg = len(cand_seg)
+        off = np.flatnonzero(ok[n_seg:]) + n_seg
+        if len(off):
+            vis = (segments_collision_free(grid, np.repeat(prev[None], len(off), axis=0),
+                                           cand[off])
+                   & segments_collision_free(grid, cand[off],
+                                             np.repeat(b[None], len(off), axis=0)))
+            ok[off[~vis]] = False
+        if not ok.any():
+            ok[np.argmin(np.abs(d_prev[:n_seg] - ideal))] = True
+        idx = np.flatnonzero(ok)
+        c = clearance.lookup(cand[idx])
+        near_best = idx[c >= c.max() - clearance_tol_m]
+        best = near_best[np.argmin(np.abs(d_prev[near_best] - ideal))]
+        prev = cand[best].copy()
+        out.append(prev)
+    return out
+
+
+def test_long_runs_are_filled_as_numpy_filled_them() -> None:
+    """The compiled candidate search of a long run gives the NumPy version's points, bit for bit."""
+    from fuzzydwa.planning.subgoals import _fill_long_segment
+
+    rng = np.random.default_rng(9)
+    checked = 0
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(30, 90, 2))
+        res = float(rng.choice([0.05, 0.1, 0.2]))
+        occ = rng.random((h, w)) < float(rng.choice([0.0, 0.02, 0.08]))
+        grid = OccupancyGrid(occ, res, (float(rng.normal()), float(rng.normal())))
+        free = np.argwhere(~occ)
+        i, j = rng.choice(len(free), 2, replace=False)
+        start = tuple(np.asarray(grid.origin_xy_m) + (free[i][::-1] + 0.5) * res)
+        goal = tuple(np.asarray(grid.origin_xy_m) + (free[j][::-1] + 0.5) * res)
+        route = plan_path(grid, start, goal, inflate_m=0.0)
+        if not route.found or len(route.points) < 3:
+            continue
+        pts = np.asarray(route.points, dtype=float)
+        for spacing in (0.5, 1.0, 4.0):
+            k1 = len(pts) - 1
+            args = (pts[0], pts[k1], pts[1:k1], grid, grid.distance, spacing, 0.05 * res)
+            got, want = _fill_long_segment(*args), _fill_reference(*args)
+            assert len(got) == len(want)
+            for p, q in zip(got, want, strict=True):
+                np.testing.assert_array_equal(p.view(np.int64), q.view(np.int64))
+            checked += len(want)
+    assert checked > 50

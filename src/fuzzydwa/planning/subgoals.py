@@ -18,7 +18,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzydwa.world.grid import DistanceField, OccupancyGrid
+from fuzzydwa.world.grid import DistanceField, OccupancyGrid, bilinear_at
 
 __all__ = [
     "segments_collision_free",
@@ -247,39 +247,120 @@ def _fill_long_segment(a: FloatArray, b: FloatArray, originals: FloatArray, grid
     max_steps = math.ceil(float(math.hypot(*(b - a))) / max_spacing_m) + 1
     n_s = max(2, math.ceil(max_spacing_m / step) + 1)
     t_s = np.linspace(0.0, max_spacing_m, n_s)
+    b = np.ascontiguousarray(b, dtype=np.float64)
+    originals = np.ascontiguousarray(originals, dtype=np.float64).reshape(-1, 2)
+    ox, oy = grid.origin_xy_m
+    cx, cy = clearance.origin_xy_m
     for _ in range(max_steps):
         rem = float(math.hypot(*(b - prev)))
         if rem <= max_spacing_m:
             break
         pieces = math.ceil(rem / max_spacing_m - 1e-9)
         ideal = rem / pieces
-        # On-segment samples of prev -> b (always collision-free: prev -> b is) ...
-        t = np.unique(np.concatenate([t_s, [ideal]]))
-        t = t[(t > 0) & (t < rem)]
-        cand_seg = prev + t[:, None] * ((b - prev) / rem)
-        # ... and the original path points (the paper's "path points far from obstacles").
-        cand = np.concatenate([cand_seg, originals], axis=0)
-        d_prev = np.hypot(*(cand - prev).T)
-        d_goal = np.hypot(*(b - cand).T)
-        ok = ((d_prev <= max_spacing_m + slack) & (d_prev >= 0.5 * ideal - slack)
-              & (d_goal <= (pieces - 1) * max_spacing_m + slack))
-        n_seg = len(cand_seg)
-        # Off-segment candidates must see both the previous key point and the segment end.
-        off = np.flatnonzero(ok[n_seg:]) + n_seg
-        if len(off):
-            vis = (segments_collision_free(grid, np.repeat(prev[None], len(off), axis=0),
-                                           cand[off])
-                   & segments_collision_free(grid, cand[off],
-                                             np.repeat(b[None], len(off), axis=0)))
-            ok[off[~vis]] = False
-        if not ok.any():  # cannot happen (the ideal on-segment sample qualifies); stay safe
-            ok[np.argmin(np.abs(d_prev[:n_seg] - ideal))] = True
-        idx = np.flatnonzero(ok)
-        c = clearance.lookup(cand[idx])
-        near_best = idx[c >= c.max() - clearance_tol_m]
-        best = near_best[np.argmin(np.abs(d_prev[near_best] - ideal))]
-        prev = cand[best].copy()
+        best = _fill_point(np.ascontiguousarray(prev, dtype=np.float64), b, originals, t_s,
+                           rem, ideal, 0.5 * ideal - slack, max_spacing_m + slack,
+                           (pieces - 1) * max_spacing_m + slack, grid.occupied, float(ox),
+                           float(oy), float(grid.resolution_m), clearance.values, float(cx),
+                           float(cy), float(clearance.resolution_m), float(clearance_tol_m))
+        prev = best
         out.append(prev)
+    return out
+
+
+@numba.njit(cache=True)
+def _fill_point(prev: FloatArray, b: FloatArray, originals: FloatArray, t_s: FloatArray,
+                rem: float, ideal: float, lo_prev: float, hi_prev: float, hi_goal: float,
+                occ: BoolArray, ox: float, oy: float, res: float, values: FloatArray,
+                cx: float, cy: float, cres: float, tol: float) -> FloatArray:
+    """The next key point of :func:`_fill_long_segment` after ``prev`` (a new ``(2,)`` array).
+
+    The candidates: ``prev + t (b - prev) / rem`` for the samples ``t_s`` and ``ideal`` (sorted,
+    without repeats, inside ``(0, rem)``), then the original path points; those within
+    ``[lo_prev, hi_prev]`` of ``prev`` and ``hi_goal`` of ``b`` qualify, the original points
+    only when both ``prev`` and ``b`` see them (:func:`_segment_free` on ``occ``, in cells).
+    Of those whose clearance (bilinear on ``values``) is within ``tol`` of the best, the first
+    closest to ``ideal`` from ``prev`` wins.
+    """
+    n_t = t_s.shape[0]
+    ts = np.empty(n_t + 1)
+    m = 0
+    placed = False
+    for i in range(n_t + 1):  # t_s with ideal in order, once (np.unique of the two)
+        if i < n_t:
+            v = t_s[i]
+            if not placed and ideal <= v:
+                placed = True
+                if ideal < v:
+                    ts[m] = ideal
+                    m += 1
+            ts[m] = v
+            m += 1
+        elif not placed:
+            ts[m] = ideal
+            m += 1
+    n_o = originals.shape[0]
+    cand = np.empty((m + n_o, 2))
+    fx = (b[0] - prev[0]) / rem
+    fy = (b[1] - prev[1]) / rem
+    n_seg = 0
+    for i in range(m):
+        t = ts[i]
+        if t > 0 and t < rem:
+            cand[n_seg, 0] = prev[0] + t * fx
+            cand[n_seg, 1] = prev[1] + t * fy
+            n_seg += 1
+    n = n_seg + n_o
+    for i in range(n_o):
+        cand[n_seg + i, 0] = originals[i, 0]
+        cand[n_seg + i, 1] = originals[i, 1]
+    d_prev = np.empty(n)
+    ok = np.empty(n, dtype=np.bool_)
+    any_ok = False
+    pax = (prev[0] - ox) / res
+    pay = (prev[1] - oy) / res
+    pbx = (b[0] - ox) / res
+    pby = (b[1] - oy) / res
+    for i in range(n):
+        dp = math.hypot(cand[i, 0] - prev[0], cand[i, 1] - prev[1])
+        dg = math.hypot(b[0] - cand[i, 0], b[1] - cand[i, 1])
+        d_prev[i] = dp
+        good = dp <= hi_prev and dp >= lo_prev and dg <= hi_goal
+        if good and i >= n_seg:
+            ux = (cand[i, 0] - ox) / res
+            uy = (cand[i, 1] - oy) / res
+            good = _segment_free(occ, pax, pay, ux, uy) and _segment_free(occ, ux, uy, pbx,
+                                                                          pby)
+        ok[i] = good
+        any_ok = any_ok or good
+    if not any_ok:  # cannot happen (the ideal on-segment sample qualifies); stay safe
+        if n_seg == 0:
+            raise ValueError("no candidate key point")
+        j = 0
+        for i in range(1, n_seg):
+            if abs(d_prev[i] - ideal) < abs(d_prev[j] - ideal):
+                j = i
+        ok[j] = True
+    c = np.empty(n)
+    c_max = -np.inf
+    nan = False
+    for i in range(n):
+        if ok[i]:
+            c[i] = bilinear_at(values, cx, cy, cres, cand[i, 0], cand[i, 1])
+            if c[i] != c[i]:
+                nan = True
+            elif c[i] > c_max:
+                c_max = c[i]
+    threshold = np.nan if nan else c_max - tol
+    best = -1
+    for i in range(n):
+        if ok[i] and c[i] >= threshold:
+            if best < 0 or abs(d_prev[i] - ideal) < abs(d_prev[best] - ideal):
+                best = i
+    if best < 0:
+        raise ValueError("no candidate key point")
+    out = np.empty(2)
+    out[0] = cand[best, 0]
+    out[1] = cand[best, 1]
     return out
 
 
