@@ -1,5 +1,7 @@
 """The local distance-field update agrees with a full transform where it promises to."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -54,5 +56,35 @@ def test_few_new_cells_give_the_windows_transform_bit_for_bit(seed: int) -> None
         local[~mask] = -0.5 * res
         want[y0:y1, x0:x1] = np.minimum(want[y0:y1, x0:x1], local)
         got = values.copy()
-        _lower_near_cells(got, cells.astype(np.int64), y0, y1, x0, x1, res)
+        changed = np.empty((y1 - y0) * (x1 - x0), dtype=np.int64)
+        n = _lower_near_cells(got, cells.astype(np.int64), y0, y1, x0, x1, res, changed)
         np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
+        assert sorted(changed[:n]) == np.flatnonzero(got != values).tolist()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_certificates_of_a_few_new_cells_are_the_windows(seed: int) -> None:
+    """Updated from the cells a few new ones lowered: the certificates of the whole window's."""
+    from fuzzydwa.world.grid import _clamped_step
+
+    rng = np.random.default_rng(seed)
+    occ = rng.random((70, 90)) < 0.03
+    grid = OccupancyGrid(occ, 0.1, (0.5, -1.0))
+    field = grid.distance
+    caps = (0.4, 1.4, 3.3, math.inf)
+    for cap in caps:
+        field.certificate(cap)
+    for _ in range(8):
+        free = np.argwhere(~grid.occupied)
+        cells = free[rng.choice(len(free), int(rng.integers(1, 10)), replace=False)][:, ::-1]
+        new = grid.with_cells_occupied(cells, exact_within_m=2.0)
+        h, w = field.values.shape
+        k = int(math.ceil(2.0 / 0.1)) + 1
+        x0, x1 = max(int(cells[:, 0].min()) - k, 0), min(int(cells[:, 0].max()) + k + 1, w)
+        y0, y1 = max(int(cells[:, 1].min()) - k, 0), min(int(cells[:, 1].max()) + k + 1, h)
+        for cap in caps:
+            step, mag = field.certificate(cap)
+            s2, m2 = _clamped_step(new.distance.values, cap, max(y0 - 1, 0), min(y1 + 1, h),
+                                   max(x0 - 1, 0), min(x1 + 1, w))
+            assert new.distance.certificate(cap) == (max(step, s2), max(mag, m2))
+        grid, field = new, new.distance

@@ -318,9 +318,13 @@ class DistanceField:
         y1 = min(int(cells[:, 1].max()) + k + 1, h)
         values = self.values.copy()
         inside = bool(cells.min() >= 0 and cells[:, 0].max() < w and cells[:, 1].max() < h)
+        changed: NDArray[np.int64] | None = None
         if inside and len(cells) <= _FEW_CELLS:
-            # what the transform below gives, from the few new cells directly
-            _lower_near_cells(values, np.ascontiguousarray(cells), y0, y1, x0, x1, res)
+            # what the transform below gives, from the few new cells directly; the cells it
+            # lowered are listed
+            changed = np.empty((y1 - y0) * (x1 - x0), dtype=np.int64)
+            n_changed = _lower_near_cells(values, np.ascontiguousarray(cells), y0, y1, x0, x1,
+                                          res, changed)
         else:
             mask = np.ones((y1 - y0, x1 - x0), dtype=bool)
             mask[cells[:, 1] - y0, cells[:, 0] - x0] = False
@@ -329,10 +333,15 @@ class DistanceField:
             values[y0:y1, x0:x1] = np.minimum(values[y0:y1, x0:x1], local)
         values.setflags(write=False)
         out = DistanceField(values, res, self.origin_xy_m)
-        # Certificates carry over: only pairs touching the window changed.
+        # Certificates carry over: only pairs touching the window changed. Where the lowered
+        # cells are listed, only the pairs touching them: every other pair has its old
+        # difference, which the old certificate bounds, so the maxima are the same.
         for cap, (step, mag) in self._steps.items():
-            s2, m2 = _clamped_step(values, cap, max(y0 - 1, 0), min(y1 + 1, h),
-                                   max(x0 - 1, 0), min(x1 + 1, w))
+            if changed is not None:
+                s2, m2 = _changed_step(values, cap, changed, n_changed)
+            else:
+                s2, m2 = _clamped_step(values, cap, max(y0 - 1, 0), min(y1 + 1, h),
+                                       max(x0 - 1, 0), min(x1 + 1, w))
             out._steps[cap] = (max(step, s2), max(mag, m2))
         return out
 
@@ -503,16 +512,19 @@ each of them instead of running the window's transform (a sensor sees 1 to 9 a c
 
 @numba.njit(cache=True)
 def _lower_near_cells(values: FloatArray, cells: NDArray[np.int64], y0: int, y1: int, x0: int,
-                      x1: int, res: float) -> None:
+                      x1: int, res: float, changed: NDArray[np.int64]) -> int:
     """``values[y0:y1, x0:x1]`` lowered, in place, to the clearance of the new ``cells``.
 
     The arithmetic of ``with_obstacles``' transform: the exact Euclidean distance (in cells) to
     the nearest new cell, the square root of an integer sum of squares, times ``res`` less half
     a cell; the new cells themselves ``-res / 2``; each value the smaller one (NumPy's
-    ``minimum``: NaN stays).
+    ``minimum``: NaN stays). The flat indices of the cells lowered go to the front of
+    ``changed``; returns how many.
     """
     half = 0.5 * res
     n = cells.shape[0]
+    w = values.shape[1]
+    count = 0
     for i in range(y0, y1):
         for j in range(x0, x1):
             best = -1
@@ -526,6 +538,36 @@ def _lower_near_cells(values: FloatArray, cells: NDArray[np.int64], y0: int, y1:
             old = values[i, j]
             if not (old <= loc or old != old):
                 values[i, j] = loc
+                changed[count] = i * w + j
+                count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _changed_step(values: FloatArray, cap: float, changed: NDArray[np.int64], n: int
+                  ) -> tuple[float, float]:
+    """:func:`_clamped_step`'s arithmetic on the pairs that touch the ``n`` cells listed.
+
+    The cells by flat index; the largest ``|value|`` is theirs.
+    """
+    h, w = values.shape
+    m = 0.0
+    mag = 0.0
+    for q in range(n):
+        i = changed[q] // w
+        j = changed[q] % w
+        v = values[i, j]
+        if not abs(v) <= mag:
+            mag = abs(v) if v == v else np.inf
+        a = min(v, cap)
+        for k in range(4):
+            ni = i + (1 if k == 0 else (-1 if k == 1 else 0))
+            nj = j + (1 if k == 2 else (-1 if k == 3 else 0))
+            if 0 <= ni < h and 0 <= nj < w:
+                d = abs(a - min(values[ni, nj], cap))
+                if not d <= m:
+                    m = d if d == d else np.inf
+    return m, mag
 
 
 @numba.njit(cache=True)
