@@ -70,6 +70,9 @@ class RouteFollower:
         self.replans = 0
         self._tracker: PathTracker | None = None
         self._sub_s: FloatArray = np.zeros(0)
+        # the same as floats, for the per-cycle advance
+        self._sub_xy: list[tuple[float, float]] = []
+        self._sub_s_list: list[float] = []
         self._index = 0
         self._s_last = 0.0
         self._map_version = -1
@@ -108,6 +111,8 @@ class RouteFollower:
         self.subgoals = key_subgoals(pts, grid, inflate_m=max(self.inflation_m, self.radius_m))
         self._tracker = PathTracker(pts)
         self._sub_s = np.array([self._tracker.project(p)[0] for p in self.subgoals])
+        self._sub_xy = [(x, y) for x, y in self.subgoals.tolist()]
+        self._sub_s_list = self._sub_s.tolist()
         self._index = 0
         self._s_last = 0.0
 
@@ -174,18 +179,18 @@ class RouteFollower:
         self.replans += 1
 
     # -- targets ----------------------------------------------------------------------------
-    def _advance(self, px: float, py: float, s_now: float) -> FloatArray:
+    def _advance(self, px: float, py: float, s_now: float) -> tuple[float, float]:
         """Move on past every sub-goal reached (within R2) or passed along the path."""
-        assert self.subgoals is not None
-        last = len(self.subgoals) - 1
+        sub, sub_s = self._sub_xy, self._sub_s_list
+        last = len(sub) - 1
         while self._index < last:
-            sg = self.subgoals[self._index]
-            near = math.hypot(sg[0] - px, sg[1] - py) <= self.config.subgoal_radius_m
-            if near or s_now >= self._sub_s[self._index]:
+            gx, gy = sub[self._index]
+            near = math.hypot(gx - px, gy - py) <= self.config.subgoal_radius_m
+            if near or s_now >= sub_s[self._index]:
                 self._index += 1
             else:
                 break
-        return self.subgoals[self._index]
+        return sub[self._index]
 
     def target(self, xy: tuple[float, float]) -> tuple[float, float]:
         """Where to aim: the current key sub-goal, or, with position adjustment, the path.
@@ -216,8 +221,8 @@ class RouteFollower:
             s_now, lateral, _ = self._tracker.project((px, py))
         self._s_last = s_now
         sg = self._advance(px, py, s_now)
-        s_target = float(self._sub_s[self._index])
-        out = (float(sg[0]), float(sg[1]))
+        s_target = self._sub_s_list[self._index]
+        out = sg
         rejoining = self.config.rejoin and lateral > self.config.rejoin_threshold_m
         final = self._index == len(self._sub_s) - 1
         if rejoining and not (final and math.hypot(sg[0] - px, sg[1] - py)
