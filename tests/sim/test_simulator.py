@@ -247,3 +247,39 @@ def test_footprint_overlap_near_the_start_is_an_error():
     with pytest.raises(ScenarioError):
         _setup(world, (0.3, 2.0, 0.0), (5.0, 2.0), 5.0)
     _setup(world, (0.45, 2.0, 0.0), (5.0, 2.0), 5.0)  # 0.35 m from the wall surface: fine
+
+
+class ChangingNames(FixedCommand):
+    """Weights and inputs under names that change from cycle to cycle."""
+
+    def plan(self, obs: Observation) -> Decision:
+        k = len(self.seen)
+        self.seen.append(obs)
+        if k % 3 == 0:
+            return Decision(self.command, PlanStatus.OK, obs.goal_xy, (0.1 * k, 2.0),
+                            weight_names=("a", "b"), info={"x": float(k)})
+        if k % 3 == 1:
+            return Decision(self.command, PlanStatus.OK, obs.goal_xy, (np.float32(0.5),),
+                            info={"y": k, "x": -1.0})
+        return Decision(self.command, PlanStatus.OK, obs.goal_xy, ())
+
+
+def test_weight_and_input_series_follow_their_names_across_cycles():
+    """Each name has its value where a cycle gave it, NaN elsewhere; state 0 the first cycle's."""
+    world = World.static(_room(6.0, 4.0))
+    ep = Simulator(_setup(world, (1.0, 2.0, 0.0), (5.0, 2.0), 1.0)).run(
+        ChangingNames((0.0, 0.0)))
+    n = len(ep.series["t"]) - 1
+    want: dict[str, list[float]] = {}
+    for k in range(n):  # what a dict per cycle recorded
+        row = ({"weight_a": 0.1 * k, "weight_b": 2.0, "input_x": float(k)} if k % 3 == 0 else
+               {"weight_w0": 0.5, "input_y": float(k), "input_x": -1.0} if k % 3 == 1 else {})
+        for name in row:
+            want.setdefault(name, [math.nan] * n)
+        for name, value in row.items():
+            want[name][k] = value
+    got = {k: v for k, v in ep.series.items() if k.startswith(("weight_", "input_"))}
+    assert list(got) == list(want)
+    for name, vals in want.items():
+        np.testing.assert_array_equal(got[name], [vals[0], *vals])
+    assert ep.weight_names == ("a", "b", "w0") and ep.input_names == ("x", "y")

@@ -347,15 +347,30 @@ class SimRun:
             arr = np.asarray([rows[0], *rows], dtype=float)
             for i, name in enumerate(term_names):
                 series[f"term_{name}"] = arr[:, i]
-        # each distinct set of names once: where each name's value is in its rows (the last
-        # of equal names, as a dict of the row would keep)
-        where = {keys: {k: i for i, k in enumerate(keys)} for keys, _ in self._named}
-        keys = list(dict.fromkeys(k for keys in dict.fromkeys(ks for ks, _ in self._named)
-                                  for k in where[keys]))
-        for k in keys:
-            vals = [float(row[at[k]]) if k in (at := where[ks]) else math.nan
-                    for ks, row in self._named]
-            series[k] = np.asarray([vals[0], *vals], dtype=float)
+        # the rows of each distinct set of names as one array; where each name's value is in
+        # them (the last of equal names, as a dict of the row would keep); NaN in the cycles
+        # of other sets
+        named = self._named
+        groups: dict[tuple[str, ...], list[int]] = {}
+        for i, (ks, _) in enumerate(named):
+            group = groups.get(ks)
+            if group is None:
+                groups[ks] = [i]
+            else:
+                group.append(i)
+        where = {ks: {k: j for j, k in enumerate(ks)} for ks in groups}
+        columns: dict[str, FloatArray] = {}
+        for ks, members in groups.items():
+            block = np.asarray([named[i][1] for i in members],
+                               dtype=float).reshape(len(members), len(ks))
+            at = np.asarray(members)
+            for k, j in where[ks].items():
+                if k not in columns:
+                    columns[k] = np.full(len(named), math.nan)
+                columns[k][at] = block[:, j]
+        for k, vals in columns.items():
+            series[k] = np.concatenate([vals[:1], vals])
+        keys = list(columns)
         reached, collisions = self.reached, self.collisions
         metrics = compute_metrics(series, reached=reached, collisions=collisions,
                                   no_admissible=self.no_admissible,
