@@ -266,3 +266,125 @@ def test_tracker_degenerate_paths() -> None:
     assert dup.point_at(0.0) == pytest.approx([0.0, 0.0])
     with pytest.raises(ValueError):
         PathTracker(np.zeros((0, 2)))
+
+
+def _segment_free_reference(occ: np.ndarray, ax: float, ay: float, bx: float, by: float
+                            ) -> bool:
+    """The rule of subgoals._segment_free, spelled out.
+
+    Every grid-line crossing sorted, the ends, and the midpoint of each two consecutive
+    parameters.
+    """
+    h, w = occ.shape
+    dx, dy = bx - ax, by - ay
+    ts = [0.0]
+    for lo_a, hi_a, a, d in ((min(ax, bx), max(ax, bx), ax, dx), (min(ay, by), max(ay, by), ay,
+                                                                    dy)):
+        lo = math.floor(lo_a)
+        for j in range(1, int(math.floor(hi_a) - lo) + 1):
+            ts.append(min(max(((lo + j) - a) / d, 0.0), 1.0))
+    ts = sorted(ts) + [1.0]
+
+    def blocked(px: float, py: float) -> bool:
+        xs = range(math.floor(px - 1e-9), math.floor(px + 1e-9) + 1)
+        ys = range(math.floor(py - 1e-9), math.floor(py + 1e-9) + 1)
+        return any(not (0 <= x < w and 0 <= y < h) or occ[y, x] for x in xs for y in ys)
+
+    prev = 0.0
+    for k, t in enumerate(ts):
+        pts = [t] if k == 0 else [0.5 * (t + prev), t]
+        if any(blocked(ax + u * dx, ay + u * dy) for u in pts):
+            return False
+        prev = t
+    return True
+
+
+def test_segment_kernel_follows_its_rule() -> None:
+    """The compiled supercover test (crossings merged, each worked out once) against the rule."""
+    from fuzzydwa.planning.subgoals import _segments_free_kernel
+
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        h, w = (int(v) for v in rng.integers(4, 30, 2))
+        occ = rng.random((h, w)) < float(rng.choice([0.0, 0.03, 0.15]))
+        a = rng.uniform(-1.0, max(h, w) + 1.0, (200, 2))
+        b = rng.uniform(-1.0, max(h, w) + 1.0, (200, 2))
+        a[:50] = np.round(a[:50])  # on grid lines and corners
+        b[:25] = np.round(b[:25])
+        b[100:130, 0] = a[100:130, 0]  # vertical and horizontal
+        b[130:160, 1] = a[130:160, 1]
+        got = np.empty(len(a), dtype=bool)
+        _segments_free_kernel(occ, np.ascontiguousarray(a), np.ascontiguousarray(b), got)
+        want = [_segment_free_reference(occ, *a[i], *b[i]) for i in range(len(a))]
+        assert got.tolist() == want
+
+
+def _fill_reference(a, b, originals, grid, clearance, max_spacing_m, clearance_tol_m):
+    """The intermediate key points of a long run, as NumPy computed them before the kernel."""
+    out = []
+    prev = a
+    step = 0.5 * grid.resolution_m
+    slack = 1e-12 * max_spacing_m
+    max_steps = math.ceil(float(math.hypot(*(b - a))) / max_spacing_m) + 1
+    for _ in range(max_steps):
+        rem = float(math.hypot(*(b - prev)))
+        if rem <= max_spacing_m:
+            break
+        pieces = math.ceil(rem / max_spacing_m - 1e-9)
+        ideal = rem / pieces
+        t = np.linspace(0.0, max_spacing_m, max(2, math.ceil(max_spacing_m / step) + 1))
+        t = np.unique(np.concatenate([t, [ideal]]))
+        t = t[(t > 0) & (t < rem)]
+        cand_seg = prev + t[:, None] * ((b - prev) / rem)
+        cand = np.concatenate([cand_seg, originals], axis=0)
+        d_prev = np.hypot(*(cand - prev).T)
+        d_goal = np.hypot(*(b - cand).T)
+        ok = ((d_prev <= max_spacing_m + slack) & (d_prev >= 0.5 * ideal - slack)
+              & (d_goal <= (pieces - 1) * max_spacing_m + slack))
+        n_seg = len(cand_seg)
+        off = np.flatnonzero(ok[n_seg:]) + n_seg
+        if len(off):
+            vis = (segments_collision_free(grid, np.repeat(prev[None], len(off), axis=0),
+                                           cand[off])
+                   & segments_collision_free(grid, cand[off],
+                                             np.repeat(b[None], len(off), axis=0)))
+            ok[off[~vis]] = False
+        if not ok.any():
+            ok[np.argmin(np.abs(d_prev[:n_seg] - ideal))] = True
+        idx = np.flatnonzero(ok)
+        c = clearance.lookup(cand[idx])
+        near_best = idx[c >= c.max() - clearance_tol_m]
+        best = near_best[np.argmin(np.abs(d_prev[near_best] - ideal))]
+        prev = cand[best].copy()
+        out.append(prev)
+    return out
+
+
+def test_long_runs_are_filled_as_numpy_filled_them() -> None:
+    """The compiled candidate search of a long run gives the NumPy version's points, bit for bit."""
+    from fuzzydwa.planning.subgoals import _fill_long_segment
+
+    rng = np.random.default_rng(9)
+    checked = 0
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(30, 90, 2))
+        res = float(rng.choice([0.05, 0.1, 0.2]))
+        occ = rng.random((h, w)) < float(rng.choice([0.0, 0.02, 0.08]))
+        grid = OccupancyGrid(occ, res, (float(rng.normal()), float(rng.normal())))
+        free = np.argwhere(~occ)
+        i, j = rng.choice(len(free), 2, replace=False)
+        start = tuple(np.asarray(grid.origin_xy_m) + (free[i][::-1] + 0.5) * res)
+        goal = tuple(np.asarray(grid.origin_xy_m) + (free[j][::-1] + 0.5) * res)
+        route = plan_path(grid, start, goal, inflate_m=0.0)
+        if not route.found or len(route.points) < 3:
+            continue
+        pts = np.asarray(route.points, dtype=float)
+        for spacing in (0.5, 1.0, 4.0):
+            k1 = len(pts) - 1
+            args = (pts[0], pts[k1], pts[1:k1], grid, grid.distance, spacing, 0.05 * res)
+            got, want = _fill_long_segment(*args), _fill_reference(*args)
+            assert len(got) == len(want)
+            for p, q in zip(got, want, strict=True):
+                np.testing.assert_array_equal(p.view(np.int64), q.view(np.int64))
+            checked += len(want)
+    assert checked > 50
