@@ -133,7 +133,7 @@ def test_the_patience_fades_the_penalty_after_waiting_and_restores_it_on_way_mad
             np.testing.assert_allclose(got, [1 - 0.5 * scale])
     lanes.observe(12.1, _empty(), (5.0, 0.29))  # under PROGRESS_M: still waiting
     assert lanes.scale == 0.0
-    lanes.observe(12.2, _empty(), (5.0, 0.31))  # way made: the penalty is back in full
+    lanes.observe(12.2, _empty(), (5.0, 0.31))  # moved on: the penalty is back in full
     assert lanes.scale == 1.0
     np.testing.assert_allclose(lanes.factor(*end, 0.3), [0.5])
 

@@ -178,9 +178,10 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
             come back along the ways they used (:mod:`fuzzydwa.planning.lanes`).
         lane_gap_m: the penalty starts once the end point comes this close to such a place
             (m).
-        lane_patience_s: once the robot has made no 0.3 m of way for this long with no sensed
-            moving obstacle within ``lane_clear_m``, the lane penalty fades out over as long
-            again, so the robot crosses a lane it has been held at (s; ``inf``: never).
+        lane_patience_s: once the robot has stayed within 0.3 m of one place this long, with
+            no sensed moving obstacle within ``lane_clear_m``, the lane penalty fades out over
+            as long again, so the robot crosses a lane it has been held at (s; ``inf``:
+            never).
         lane_clear_m: the patience waits while a sensed moving obstacle's surface is this
             close to the robot's centre (m).
     """

@@ -20,8 +20,8 @@ because no library keeps a per-obstacle trail of this kind; the distance loop is
 *Patience.* A robot this sluggish cannot get through a lane within one 3 s rollout: from a
 standstill every way forward ends on it, so the factor holds it at the lane's edge for as long
 as the lane is remembered (most of fuzzy-dwa's timeouts among moving obstacles). So the memory
-is patient only for a while: once the robot has made no ``PROGRESS_M`` of way for
-``patience_s`` while no sensed moving obstacle is within ``clear_m`` of it (centre to the
+is patient only for a while: once the robot has stayed within ``PROGRESS_M`` of one place
+for ``patience_s`` while no sensed moving obstacle is within ``clear_m`` of it (centre to the
 obstacle's surface), the penalty fades out linearly over the next ``patience_s`` and the
 robot crosses; it is back in full as soon as the robot has moved on or an obstacle comes that
 near. Crossing then is guarded by the planner's own prediction of the obstacles in sight.
@@ -42,7 +42,8 @@ from fuzzydwa.world.world import ObstacleState
 __all__ = ["PROGRESS_M", "LaneMemory", "lane_memory"]
 
 PROGRESS_M = 0.3
-"""Way (m) the robot must make for its patience with the lanes to start afresh."""
+"""How far (m) the robot must move from where it was for its patience with the lanes to
+start afresh (a displacement, so turning on the spot or edging to and fro does not)."""
 
 FloatArray = NDArray[np.float64]
 
@@ -57,7 +58,7 @@ class LaneMemory:
             obstacle surface is under this (m).
         spacing_s: a point of an obstacle's trail is kept every this many seconds.
         memory_s: points older than this are forgotten (s).
-        patience_s: after this long without ``PROGRESS_M`` of way, and with no sensed moving
+        patience_s: after this long within ``PROGRESS_M`` of one place, with no sensed moving
             obstacle within ``clear_m``, the penalty fades out over as long again (s; ``inf``:
             never, the memory's behaviour before patience).
         clear_m: the patience waits while a sensed moving obstacle's surface is this close
@@ -90,7 +91,8 @@ class LaneMemory:
         self._last: dict[int, float] = {}
         self._t = np.empty(0)
         self._xys = np.empty((0, 3))  # x, y, size per kept point
-        self._anchor: tuple[float, float, float] | None = None  # x, y, t of the last way made
+        # where and when the robot last moved on (x, y, t)
+        self._anchor: tuple[float, float, float] | None = None
         self._scale = 1.0  # the share of the penalty that applies this cycle
 
     @property

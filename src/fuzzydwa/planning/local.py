@@ -361,8 +361,9 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
             where a moving obstacle has been (:mod:`fuzzydwa.planning.lanes`; 0, off).
         lane_gap_m: the penalty starts once the end point comes this close to such a place
             (m).
-        lane_patience_s: how long the robot may wait at a lane without way made before the
-            penalty fades (s; :class:`LaneMemory`; ``inf``, never: off here by default).
+        lane_patience_s: how long the robot may stay within 0.3 m of one place at a lane
+            before the penalty fades (s; :class:`LaneMemory`; ``inf``, never: off here by
+            default).
         lane_clear_m: the patience waits while a sensed moving obstacle is this close (m).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
