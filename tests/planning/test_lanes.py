@@ -52,7 +52,7 @@ def test_no_penalty_keeps_nothing_and_bad_settings_are_config_errors():
     off.observe(0.0, _one(0.0, 0.0))
     assert off.points.shape == (0, 3) and off.factor(np.zeros(1), np.zeros(1), 0.3) is None
     for bad in ({"penalty": 1.5}, {"penalty": -0.1}, {"gap_m": 0.0}, {"penalty": math.nan},
-                {"spacing_s": -1.0}):
+                {"spacing_s": -1.0}, {"penalty": "0.5"}, {"gap_m": None}):
         with pytest.raises(ConfigError):
             LaneMemory(**bad)
     for bad in ({"lane_penalty": 2.0}, {"lane_penalty": math.nan}, {"lane_gap_m": -1.0}):

@@ -68,16 +68,19 @@ class LaneMemory:
     def __init__(self, *, penalty: float = 0.5, gap_m: float = 0.5, spacing_s: float = 0.5,
                  memory_s: float = 300.0, patience_s: float = math.inf, clear_m: float = 0.0,
                  where: str = "lanes") -> None:
-        validate_values({"penalty": penalty, "gap_m": gap_m, "spacing_s": spacing_s,
-                         "memory_s": memory_s, "clear_m": clear_m}, where,
-                        positive=("gap_m", "spacing_s", "memory_s"),
+        settings = {"penalty": penalty, "gap_m": gap_m, "spacing_s": spacing_s,
+                    "memory_s": memory_s, "patience_s": patience_s, "clear_m": clear_m}
+        for name, value in settings.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(f"{name} must be a number, got {value!r}", where, name)
+        del settings["patience_s"]  # inf is allowed: never runs out
+        validate_values(settings, where, positive=("gap_m", "spacing_s", "memory_s"),
                         non_negative=("penalty", "clear_m"))
         if penalty > 1:
             raise ConfigError(f"penalty must be in [0, 1], got {penalty}", where, "penalty")
-        if isinstance(patience_s, bool) or not isinstance(patience_s, int | float) \
-                or not patience_s > 0:  # NaN fails too; inf is allowed
-            raise ConfigError(f"patience_s must be a positive number or inf, got "
-                              f"{patience_s!r}", where, "patience_s")
+        if not patience_s > 0:  # NaN fails too
+            raise ConfigError(f"patience_s must be > 0 or inf, got {patience_s}", where,
+                              "patience_s")
         self.penalty = float(penalty)
         self.gap_m = float(gap_m)
         self.spacing_s = float(spacing_s)
@@ -199,25 +202,14 @@ def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float,
 
 def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf,
                 clear_m: float = 0.0) -> LaneMemory:
-    """A planner's lane memory from its ``lane_*`` parameters.
+    """A planner's lane memory from its ``lane_*`` parameters (the settings, prefixed).
 
     Raises:
-        PlannerError: a penalty outside [0, 1], a gap that is not a positive number, a
-            patience that is neither a positive number nor ``inf``, or a negative or
-            non-finite clear distance.
+        PlannerError: :class:`LaneMemory`'s check of a setting failed; the message names the
+            planner's parameter (``lane_`` and the setting).
     """
-    ok = isinstance(penalty, int | float) and not isinstance(penalty, bool) and 0 <= penalty <= 1
-    if not ok:
-        raise PlannerError(f"lane_penalty must be in [0, 1], got {penalty!r}", where)
-    if isinstance(gap_m, bool) or not isinstance(gap_m, int | float) \
-            or not (0 < gap_m < math.inf):
-        raise PlannerError(f"lane_gap_m must be a positive number, got {gap_m!r}", where)
-    if isinstance(patience_s, bool) or not isinstance(patience_s, int | float) \
-            or not patience_s > 0:
-        raise PlannerError(f"lane_patience_s must be a positive number or inf, got "
-                           f"{patience_s!r}", where)
-    if isinstance(clear_m, bool) or not isinstance(clear_m, int | float) \
-            or not (0 <= clear_m < math.inf):
-        raise PlannerError(f"lane_clear_m must be a number >= 0, got {clear_m!r}", where)
-    return LaneMemory(penalty=float(penalty), gap_m=float(gap_m), patience_s=float(patience_s),
-                      clear_m=float(clear_m), where=where)
+    try:
+        return LaneMemory(penalty=penalty, gap_m=gap_m, patience_s=patience_s,
+                          clear_m=clear_m, where=where)
+    except ConfigError as exc:
+        raise PlannerError(f"lane_{exc.message}", where) from None
