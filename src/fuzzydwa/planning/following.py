@@ -69,10 +69,9 @@ class RouteFollower:
         self.subgoals: FloatArray | None = None
         self.replans = 0
         self._tracker: PathTracker | None = None
-        self._sub_s: FloatArray = np.zeros(0)
-        # the same as floats, for the per-cycle advance
+        # the sub-goals and their arc lengths along the path, as floats (the per-cycle advance)
         self._sub_xy: list[tuple[float, float]] = []
-        self._sub_s_list: list[float] = []
+        self._sub_s: list[float] = []
         self._index = 0
         self._s_last = 0.0
         self._map_version = -1
@@ -110,9 +109,8 @@ class RouteFollower:
         # least the footprint), so the local planner is not led along the walls.
         self.subgoals = key_subgoals(pts, grid, inflate_m=max(self.inflation_m, self.radius_m))
         self._tracker = PathTracker(pts)
-        self._sub_s = np.array([self._tracker.project(p)[0] for p in self.subgoals])
+        self._sub_s = [float(self._tracker.project(p)[0]) for p in self.subgoals]
         self._sub_xy = [(x, y) for x, y in self.subgoals.tolist()]
-        self._sub_s_list = self._sub_s.tolist()
         self._index = 0
         self._s_last = 0.0
 
@@ -181,7 +179,7 @@ class RouteFollower:
     # -- targets ----------------------------------------------------------------------------
     def _advance(self, px: float, py: float, s_now: float) -> tuple[float, float]:
         """Move on past every sub-goal reached (within R2) or passed along the path."""
-        sub, sub_s = self._sub_xy, self._sub_s_list
+        sub, sub_s = self._sub_xy, self._sub_s
         last = len(sub) - 1
         while self._index < last:
             gx, gy = sub[self._index]
@@ -221,7 +219,7 @@ class RouteFollower:
             s_now, lateral, _ = self._tracker.project((px, py))
         self._s_last = s_now
         sg = self._advance(px, py, s_now)
-        s_target = self._sub_s_list[self._index]
+        s_target = self._sub_s[self._index]
         out = sg
         rejoining = self.config.rejoin and lateral > self.config.rejoin_threshold_m
         final = self._index == len(self._sub_s) - 1

@@ -295,7 +295,7 @@ class SimRun:
         terms = decision.terms
         if terms:
             self._term_names = tuple([ts.name for ts in terms])
-        self._term_rows.append([ts.weight * ts.normalised for ts in terms])  # ts.weighted
+        self._term_rows.append([ts.weighted for ts in terms])
         target = decision.target_xy
         self._decisions.append([
             target[0], target[1], compute_ms, float(decision.n_admissible),
