@@ -19,8 +19,7 @@ planners:
   - {name: fuzzy-dwa, label: patience-3, params: {lane_patience_s: 3}}
   - {name: fuzzy-dwa, label: patience-5}
   - {name: fuzzy-dwa, label: patience-8, params: {lane_patience_s: 8}}
-  - {name: fuzzy-dwa, label: patience-5-clear-0, params: {lane_clear_m: 0}}
-  - {name: fuzzy-dwa, label: patience-5-clear-2.5, params: {lane_clear_m: 2.5}}
+  - {name: fuzzy-dwa, label: patience-10, params: {lane_patience_s: 10}}
 sources:
   - type: random
     worlds: 50

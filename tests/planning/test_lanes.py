@@ -120,11 +120,13 @@ def _empty() -> ObstacleState:
 
 
 def test_the_patience_fades_the_penalty_after_waiting_and_restores_it_on_way_made():
-    lanes = LaneMemory(penalty=0.5, gap_m=0.5, patience_s=5.0, clear_m=1.5)
+    lanes = LaneMemory(penalty=0.5, gap_m=0.5, patience_s=5.0)
     lanes.observe(0.0, _one(0.0, 0.0, size=0.2), (5.0, 0.0))  # the obstacle passes, far off
     end = (np.array([0.5]), np.zeros(1))  # an end point touching the remembered surface
     for t, scale in ((0.1, 1.0), (5.0, 1.0), (7.5, 0.5), (10.0, 0.0), (12.0, 0.0)):
-        lanes.observe(t, _empty(), (5.0, 0.0))  # standing still with the way clear
+        # standing still; an obstacle in sight does not hold the patience back
+        lanes.observe(t, _one(5.5, 0.0, size=0.2, index=1) if t == 7.5 else _empty(),
+                      (5.0, 0.0))
         assert lanes.scale == pytest.approx(scale)
         got = lanes.factor(*end, 0.3)
         if scale == 0.0:
@@ -136,15 +138,10 @@ def test_the_patience_fades_the_penalty_after_waiting_and_restores_it_on_way_mad
     lanes.observe(12.2, _empty(), (5.0, 0.31))  # moved on: the penalty is back in full
     assert lanes.scale == 1.0
     np.testing.assert_allclose(lanes.factor(*end, 0.3), [0.5])
-
-
-def test_the_patience_waits_while_a_moving_obstacle_is_near():
-    lanes = LaneMemory(penalty=0.5, patience_s=2.0, clear_m=1.5)
-    for c in range(100):  # 10 s standing still; an obstacle's surface 1.4 m away all along
-        lanes.observe(0.1 * c, _one(1.6, 0.0, size=0.2), (0.0, 0.0))
-    assert lanes.scale == 1.0
-    lanes.observe(10.0, _one(1.8, 0.0, size=0.2), (0.0, 0.0))  # 1.6 m: it runs again
-    assert lanes.scale == 0.0  # the robot has been waiting 10 s: past twice the patience
+    # turning on the spot or edging to and fro within PROGRESS_M does not start it afresh
+    for c in range(1, 101):
+        lanes.observe(12.2 + 0.1 * c, _empty(), (5.0 + (0.2 if c % 2 else -0.05), 0.31))
+    assert lanes.scale == 0.0
     never = LaneMemory(penalty=0.5)  # the default: no patience, the memory as before
     for c in range(300):
         never.observe(0.1 * c, _empty() if c else _one(1.0, 0.0), (0.0, 0.0))
@@ -153,11 +150,11 @@ def test_the_patience_waits_while_a_moving_obstacle_is_near():
 
 def test_bad_patience_settings_are_one_line_errors():
     for bad in ({"patience_s": 0.0}, {"patience_s": -1.0}, {"patience_s": math.nan},
-                {"clear_m": -0.5}, {"clear_m": math.nan}, {"clear_m": math.inf}):
+                {"patience_s": "soon"}):
         with pytest.raises(ConfigError):
             LaneMemory(**bad)
     for bad in ({"lane_patience_s": 0}, {"lane_patience_s": math.nan},
-                {"lane_patience_s": "soon"}, {"lane_clear_m": -1.0}, {"lane_clear_m": math.inf}):
+                {"lane_patience_s": "soon"}, {"lane_patience_s": None}):
         with pytest.raises(PlannerError, match=f"^fuzzy-dwa: {next(iter(bad))} must be"):
             make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)
 

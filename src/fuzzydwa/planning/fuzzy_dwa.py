@@ -57,12 +57,11 @@ obstacle has been (:mod:`fuzzydwa.planning.lanes`). Chosen on the development wo
 acceptance campaign (docs/performance.md, Safety): 0.3 changed little, 0.8 froze the robot."""
 
 LANE_PATIENCE_S = 5.0
-LANE_CLEAR_M = 1.5
-"""The lanes' patience (:class:`~fuzzydwa.planning.lanes.LaneMemory`): after 5 s without way
-made and no sensed moving obstacle within 1.5 m, the lane penalty fades out over 5 s. Chosen
-on ``examples/campaigns/dynamic-dev.yaml`` (docs/performance.md, Safety): 122 -> 127 of 156
-successes, runs with a collision 13 -> 12, timeouts 22 -> 18; 3, 4 and 8 s and 1.0, 2.0 and
-2.5 m were at most as good."""
+"""The lanes' patience (:class:`~fuzzydwa.planning.lanes.LaneMemory`): after 5 s within 0.3 m
+of one place the lane penalty fades out over 5 s. Chosen on
+``examples/campaigns/dynamic-dev.yaml`` (docs/performance.md, Safety): 122 -> 128 of 156
+successes, timeouts 21 -> 15, runs with a collision 15 both; 3 s had more collisions (18), 8
+and 10 s fewer successes (127, 121)."""
 
 PLANNER_SETTINGS: tuple[str, ...] = ("max_gamma", "terms")
 """Keys a controller file's optional ``planner:`` section may hold (see :func:`load_controller`)."""
@@ -143,8 +142,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       prediction: str | Mapping[str, Any] = "history",
                       rest_horizon_s: float = REST_HORIZON_S,
                       lane_penalty: float = LANE_PENALTY, lane_gap_m: float = 0.5,
-                      lane_patience_s: float = LANE_PATIENCE_S,
-                      lane_clear_m: float = LANE_CLEAR_M) -> SampledLocalPlanner:
+                      lane_patience_s: float = LANE_PATIENCE_S) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
     Args:
@@ -178,12 +176,9 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
             come back along the ways they used (:mod:`fuzzydwa.planning.lanes`).
         lane_gap_m: the penalty starts once the end point comes this close to such a place
             (m).
-        lane_patience_s: once the robot has stayed within 0.3 m of one place this long, with
-            no sensed moving obstacle within ``lane_clear_m``, the lane penalty fades out over
-            as long again, so the robot crosses a lane it has been held at (s; ``inf``:
-            never).
-        lane_clear_m: the patience waits while a sensed moving obstacle's surface is this
-            close to the robot's centre (m).
+        lane_patience_s: once the robot has stayed within 0.3 m of one place this long, the
+            lane penalty fades out over as long again, so the robot crosses a lane it has been
+            held at (s; ``inf``: never).
     """
     name = "fuzzy-dwa"
     settings: dict[str, Any] = {}
@@ -226,7 +221,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                               lookahead_m=lookahead_m, replan=replan),
         predict_obstacles=predict_obstacles, prediction=prediction,
         rest_horizon_s=rest_horizon_s,
-        lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s, lane_clear_m),
+        lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s),
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

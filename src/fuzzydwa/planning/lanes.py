@@ -21,10 +21,9 @@ because no library keeps a per-obstacle trail of this kind; the distance loop is
 standstill every way forward ends on it, so the factor holds it at the lane's edge for as long
 as the lane is remembered (most of fuzzy-dwa's timeouts among moving obstacles). So the memory
 is patient only for a while: once the robot has stayed within ``PROGRESS_M`` of one place
-for ``patience_s`` while no sensed moving obstacle is within ``clear_m`` of it (centre to the
-obstacle's surface), the penalty fades out linearly over the next ``patience_s`` and the
-robot crosses; it is back in full as soon as the robot has moved on or an obstacle comes that
-near. Crossing then is guarded by the planner's own prediction of the obstacles in sight.
+for ``patience_s``, the penalty fades out linearly over the next ``patience_s`` and the robot
+crosses; it is back in full as soon as the robot has moved on. Crossing then is guarded by the
+planner's own prediction of the obstacles in sight.
 """
 
 from __future__ import annotations
@@ -58,24 +57,21 @@ class LaneMemory:
             obstacle surface is under this (m).
         spacing_s: a point of an obstacle's trail is kept every this many seconds.
         memory_s: points older than this are forgotten (s).
-        patience_s: after this long within ``PROGRESS_M`` of one place, with no sensed moving
-            obstacle within ``clear_m``, the penalty fades out over as long again (s; ``inf``:
-            never, the memory's behaviour before patience).
-        clear_m: the patience waits while a sensed moving obstacle's surface is this close
-            to the robot's centre (m; 0: it never waits for one).
+        patience_s: after this long within ``PROGRESS_M`` of one place the penalty fades out
+            over as long again (s; ``inf``: never, the memory's behaviour before patience).
     """
 
     def __init__(self, *, penalty: float = 0.5, gap_m: float = 0.5, spacing_s: float = 0.5,
-                 memory_s: float = 300.0, patience_s: float = math.inf, clear_m: float = 0.0,
+                 memory_s: float = 300.0, patience_s: float = math.inf,
                  where: str = "lanes") -> None:
         settings = {"penalty": penalty, "gap_m": gap_m, "spacing_s": spacing_s,
-                    "memory_s": memory_s, "patience_s": patience_s, "clear_m": clear_m}
+                    "memory_s": memory_s, "patience_s": patience_s}
         for name, value in settings.items():
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"{name} must be a number, got {value!r}", where, name)
         del settings["patience_s"]  # inf is allowed: never runs out
         validate_values(settings, where, positive=("gap_m", "spacing_s", "memory_s"),
-                        non_negative=("penalty", "clear_m"))
+                        non_negative=("penalty",))
         if penalty > 1:
             raise ConfigError(f"penalty must be in [0, 1], got {penalty}", where, "penalty")
         if not patience_s > 0:  # NaN fails too
@@ -86,7 +82,6 @@ class LaneMemory:
         self.spacing_s = float(spacing_s)
         self.memory_s = float(memory_s)
         self.patience_s = float(patience_s)
-        self.clear_m = float(clear_m)
         self.reset()
 
     def reset(self) -> None:
@@ -117,7 +112,7 @@ class LaneMemory:
         if self.penalty <= 0:
             return
         if xy is not None and math.isfinite(self.patience_s):
-            self._scale = self._patience(float(t), obstacles, float(xy[0]), float(xy[1]))
+            self._scale = self._patience(float(t), float(xy[0]), float(xy[1]))
         rows = []
         for j, k in enumerate(obstacles.index):
             last = self._last.get(int(k))
@@ -132,18 +127,12 @@ class LaneMemory:
             keep = self._t >= t - self.memory_s
             self._t, self._xys = self._t[keep], self._xys[keep]
 
-    def _patience(self, t: float, obstacles: ObstacleState, x: float, y: float) -> float:
+    def _patience(self, t: float, x: float, y: float) -> float:
         """The share of the penalty that applies at ``t`` (see the module docstring)."""
         a = self._anchor
         if a is None or math.hypot(x - a[0], y - a[1]) > PROGRESS_M:
             self._anchor = a = (x, y, t)
-        if self.clear_m > 0 and len(obstacles):
-            surface = np.hypot(obstacles.position[:, 0] - x, obstacles.position[:, 1] - y) \
-                - obstacles.size
-            if float(surface.min()) < self.clear_m:
-                return 1.0
-        waited = t - a[2]
-        return min(max(2.0 - waited / self.patience_s, 0.0), 1.0)
+        return min(max(2.0 - (t - a[2]) / self.patience_s, 0.0), 1.0)
 
     def factor(self, ex: FloatArray, ey: FloatArray, radius_m: float) -> FloatArray | None:
         """Each end point's factor in ``[1 - penalty * scale, 1]``; None when every one is 1."""
@@ -200,8 +189,8 @@ def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float,
     return touched
 
 
-def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf,
-                clear_m: float = 0.0) -> LaneMemory:
+def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf
+                ) -> LaneMemory:
     """A planner's lane memory from its ``lane_*`` parameters (the settings, prefixed).
 
     Raises:
@@ -209,7 +198,6 @@ def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = ma
             planner's parameter (``lane_`` and the setting).
     """
     try:
-        return LaneMemory(penalty=penalty, gap_m=gap_m, patience_s=patience_s,
-                          clear_m=clear_m, where=where)
+        return LaneMemory(penalty=penalty, gap_m=gap_m, patience_s=patience_s, where=where)
     except ConfigError as exc:
         raise PlannerError(f"lane_{exc.message}", where) from None

@@ -336,8 +336,8 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
                     dynamic_margin_m: float = 0.0, name: str = "sampled",
                     prediction: str | Mapping[str, Any] = "constant-velocity",
                     rest_horizon_s: float = 0.0, lane_penalty: float = 0.0,
-                    lane_gap_m: float = 0.5, lane_patience_s: float = math.inf,
-                    lane_clear_m: float = 0.0) -> SampledLocalPlanner:
+                    lane_gap_m: float = 0.5, lane_patience_s: float = math.inf
+                    ) -> SampledLocalPlanner:
     """A planner assembled from registered parts.
 
     The defaults are classic DWA's parts (Fox et al.'s three critics and weights, aiming at
@@ -364,7 +364,6 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         lane_patience_s: how long the robot may stay within 0.3 m of one place at a lane
             before the penalty fades (s; :class:`LaneMemory`; ``inf``, never: off here by
             default).
-        lane_clear_m: the patience waits while a sensed moving obstacle is this close (m).
     """
     if isinstance(critics, str | Mapping) or not isinstance(critics, Sequence):
         raise PlannerError("critics must be a list of critic names or {type: ...} entries",
@@ -382,4 +381,4 @@ def sampled_planner(*, robot: RobotConfig, window: WindowConfig,
         targeting=build_part(TARGETS, target, "target", robot=robot, window=window),
         predict_obstacles=predict_obstacles, dynamic_margin_m=dynamic_margin_m,
         prediction=prediction, rest_horizon_s=rest_horizon_s,
-        lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s, lane_clear_m))
+        lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s))
