@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import hashlib
+import functools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -142,7 +142,6 @@ def _dynamic(d: DynamicSpec, i: int, phase_shift: float) -> DynamicObstacle:
     return DynamicObstacle(d.shape, d.size_m, motion, d.name or f"dynamic-{i}")
 
 
-_GRIDS: dict[tuple[Any, ...], OccupancyGrid] = {}
 _GRID_CACHE_CELLS = 4_000_000
 """Grids of at most this many cells are shared between setups (8 of them at most)."""
 
@@ -157,14 +156,16 @@ def _shared_grid(base: OccupancyGrid, occupied: np.ndarray) -> OccupancyGrid:
     if occupied.size > _GRID_CACHE_CELLS:
         return base.with_occupied(occupied)
     occ = np.ascontiguousarray(occupied, dtype=bool)
-    key = (base.source, base.resolution_m, base.origin_xy_m, occ.shape,
-           hashlib.sha1(occ.tobytes()).hexdigest())
-    grid = _GRIDS.get(key)
-    if grid is None:
-        if len(_GRIDS) >= 8:
-            _GRIDS.pop(next(iter(_GRIDS)))
-        grid = _GRIDS[key] = base.with_occupied(occ)
-    return grid
+    return _grid_of(base.source, base.resolution_m, tuple(base.origin_xy_m), occ.shape,
+                    occ.tobytes())
+
+
+@functools.lru_cache(maxsize=8)
+def _grid_of(source: str, resolution_m: float, origin_xy_m: tuple[float, float],
+             shape: tuple[int, ...], cells: bytes) -> OccupancyGrid:
+    """The grid of these cells: a pure memo (the grid and its distance field are immutable)."""
+    occupied = np.frombuffer(cells, dtype=bool).reshape(shape)
+    return OccupancyGrid(occupied, resolution_m, (origin_xy_m[0], origin_xy_m[1]), source)
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,8 @@ key path and, where the YAML has one, the line.
 from __future__ import annotations
 
 import copy
+import functools
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -361,11 +363,32 @@ def read_yaml(path: str | Path, error: type[FuzzyDWAError], what: str
     if not p.is_file():
         raise error(f"{what} file not found", str(p))
     st = p.stat()
-    key = (str(p.resolve()), st.st_mtime_ns, st.st_size)
-    hit = _YAML_CACHE.get(key)
-    if hit is not None:  # the same file, unchanged: its parse again (a copy of the data)
-        return copy.deepcopy(hit[0]), hit[1]
-    text = p.read_text()
+    text = _parse_yaml(str(p.resolve()), st.st_mtime_ns, st.st_size)
+    if isinstance(text, _YamlProblem):
+        where = f"{p}:{text.line}" if text.line is not None else str(p)
+        raise error(f"malformed YAML: {text.message}", where)
+    data, root = text
+    return copy.deepcopy(data), root  # the memo's data stays as parsed; callers may change theirs
+
+
+@dataclass(frozen=True)
+class _YamlProblem:
+    """Why a file did not parse (memoised like a parse: the same file gives the same error)."""
+
+    message: str
+    line: int | None
+
+
+@functools.lru_cache(maxsize=64)
+def _parse_yaml(resolved: str, mtime_ns: int, size: int
+                ) -> tuple[Any, yaml.Node | None] | _YamlProblem:
+    """The data and node tree of the file at ``resolved``, as it is at (``mtime_ns``, ``size``).
+
+    A pure memo: a campaign or a comparison reads the same scenario file once per run, and the
+    key changes whenever the file does. :func:`read_yaml` hands out copies of the data.
+    """
+    del mtime_ns, size  # the key only: a changed file is another entry
+    text = Path(resolved).read_text()
     try:
         if _FAST_LOADER is not None:
             try:  # libyaml's parser; the same nodes and data as PyYAML's own
@@ -379,20 +402,13 @@ def read_yaml(path: str | Path, error: type[FuzzyDWAError], what: str
             data = yaml.safe_load(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
-        where = f"{p}:{mark.line + 1}" if mark is not None else str(p)
-        raise error(f"malformed YAML: {exc.problem}", where) from None
+        return _YamlProblem(str(exc.problem), mark.line + 1 if mark is not None else None)
     except yaml.YAMLError as exc:
-        raise error(f"malformed YAML: {exc}", str(p)) from None
-    if len(_YAML_CACHE) >= 64:
-        _YAML_CACHE.pop(next(iter(_YAML_CACHE)))
-    _YAML_CACHE[key] = (copy.deepcopy(data), root)
+        return _YamlProblem(str(exc), None)
     return data, root
 
 
 _FAST_LOADER: Any = getattr(yaml, "CSafeLoader", None)
-_YAML_CACHE: dict[tuple[str, int, int], tuple[Any, yaml.Node | None]] = {}
-"""Parsed files by (path, modification time, size): a campaign or a comparison reads the same
-scenario file once per run; the data is copied out, so callers may change theirs."""
 
 
 def read_scenario_file(path: str | Path) -> tuple[ScenarioSpec, yaml.Node | None]:

@@ -268,7 +268,7 @@ def map_legend_handles(world: World, *, planners: Sequence[tuple[str, str]] = ()
     return handles
 
 
-_HALO = [patheffects.withStroke(linewidth=4.0, foreground="white")]
+_HALO = (patheffects.withStroke(linewidth=4.0, foreground="white"),)
 
 
 def _collision_points(episodes: Sequence[Episode]) -> list[tuple[float, float]]:
