@@ -127,7 +127,7 @@ def test_the_disc_fast_paths_equal_the_general_kernels(seed):
                                 square, 0.3, 0.2, -0.01, -0.01)
     general = _continuation_kernel(*args, np.zeros_like(cmds), 1, 0.0, 1.0, 0.35, 0.1, 40, 0.2,
                                    0.8, f.values, 0.0, 0.0, 0.1, obs, size, square, 0.3, 0.2,
-                                   -0.01, -0.01, 0, 0.3, empty, empty, empty)
+                                   -0.01, -0.01, 0, 0.3, empty, empty, empty, np.inf, np.inf)
     for a, b in zip(fast, general, strict=True):
         np.testing.assert_array_equal(a, b)
     rolls = win.rollout((4.0, 4.0, 0.3), cmds, 0.1, 30)
@@ -136,6 +136,7 @@ def test_the_disc_fast_paths_equal_the_general_kernels(seed):
     fast = win._clearance_disc_kernel(xs, ys, f.values, 0.0, 0.0, 0.1, obs[:, :30], size, square,
                                       0.3, 0.2)
     general = win._clearance_kernel(xs, ys, ths, f.values, 0.0, 0.0, 0.1, obs[:, :30], size,
-                                    square, 0.3, 0.2, 0, 0.3, empty, empty, empty)
+                                    square, 0.3, 0.2, 0, 0.3, empty, empty, empty, np.inf,
+                                    np.inf)
     for a, b in zip(fast, general, strict=True):
         np.testing.assert_array_equal(a, b)

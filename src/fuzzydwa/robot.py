@@ -32,6 +32,7 @@ from fuzzydwa.registry import Registry
 from fuzzydwa.world.footprint import (
     Footprint,
     footprint_of,
+    lookup_certificate,
     nearest_moving_reach,
     nearest_surface,
     static_reach,
@@ -168,7 +169,8 @@ class DiffDrive:
             float(r.v_max_mps), float(r.w_max_radps), dt, n, r.a_v_mps2, r.a_w_radps2,
             field.values, field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m,
             obs_xy, obs_size, obs_square, float(r.radius_m), float(dynamic_margin_m), thr_s,
-            thr_d, fp.kind, fp.inradius_m, fp.outline, fp.interior, fp.vertices)
+            thr_d, fp.kind, fp.inradius_m, fp.outline_groups, fp.interior_groups, fp.vertices,
+            *lookup_certificate(field, fp))
 
 
 def robot_model(config: RobotConfig) -> Any:
@@ -221,7 +223,8 @@ def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
                          oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                          obs_square: NDArray[np.bool_], radius: float, dyn_margin: float,
                          thr_s: float, thr_d: float, kind: int, inradius: float,
-                         outline: FloatArray, interior: FloatArray, vertices: FloatArray
+                         outline: FloatArray, interior: FloatArray, vertices: FloatArray,
+                         lip: float, clamp: float
                          ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     # Per sample: ``hold`` steps starting at its command and changing it by ``accel`` per step
     # (clipped to the speed limits), then the arc-keeping brake from the speeds reached, then
@@ -259,7 +262,7 @@ def _continuation_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
                 y += v * math.sin(th) * dt
                 th += wb * s * dt
                 ds = static_reach(field, ox, oy, res, x, y, th, kind, radius, inradius,
-                                  outline, interior) - radius
+                                  outline, interior, lip, clamp) - radius
                 if ds < ms:
                     ms = ds
             elif k == 0 or tk == 1:

@@ -13,13 +13,16 @@ from fuzzydwa.errors import ConfigError, ScenarioError
 from fuzzydwa.planning.window import current_clearance, evaluate_window
 from fuzzydwa.sim import SimSetup
 from fuzzydwa.world.footprint import (
+    INTERIOR_GROUP,
+    OUTLINE_GROUP,
     footprint_of,
+    lookup_certificate,
     moving_clearance,
     polygon_footprint,
     rectangle_footprint,
     static_clearance,
 )
-from fuzzydwa.world.grid import OccupancyGrid
+from fuzzydwa.world.grid import OccupancyGrid, bilinear_at
 from fuzzydwa.world.obstacles import Rect, rasterise
 from fuzzydwa.world.world import ObstacleState, World
 
@@ -103,7 +106,67 @@ def _block_world(cells):
 def _static(grid, pose, fp=RECT):
     f = grid.distance
     return static_clearance(f.values, f.origin_xy_m[0], f.origin_xy_m[1], f.resolution_m,
-                            *pose, fp.kind, fp.radius_m, fp.inradius_m, fp.outline, fp.interior)
+                            *pose, fp.kind, fp.radius_m, fp.inradius_m, fp.outline_groups,
+                            fp.interior_groups, *lookup_certificate(f, fp))
+
+
+def _every_lookup(f, pose, fp):
+    """The polygon's clearance with every outline and interior point looked up, in the order
+    of ``fp.outline`` and ``fp.interior``: the definition the grouped lookups must equal."""
+    x, y, th = pose
+    c, s = math.cos(th), math.sin(th)
+
+    def at(b):
+        return bilinear_at(f.values, f.origin_xy_m[0], f.origin_xy_m[1], f.resolution_m,
+                           x + c * b[0] - s * b[1], y + s * b[0] + c * b[1])
+
+    m = min(at(b) for b in fp.outline)
+    if m < fp.inradius_m:
+        for b in fp.interior:
+            d = at(b)
+            if d < 0.0 and d < m:
+                m = d
+    return m
+
+
+@pytest.mark.parametrize("fp", [RECT, rectangle_footprint(0.508, 0.430),
+                                polygon_footprint([(0.3, 0.0), (-0.2, 0.25), (-0.2, -0.25)])],
+                         ids=["rect", "jackal", "triangle"])
+def test_grouped_lookups_give_the_same_float_as_every_lookup(fp):
+    # Random clutter, poses from deep inside an obstacle to far from any, some off the map:
+    # skipping a group by the field's certificate must never change the value, to the bit.
+    rng = np.random.default_rng(7)
+    grid = _block_world([(int(a), int(b)) for a, b in rng.integers(0, 60, (40, 2))])
+    f = grid.distance
+    lip, clamp = lookup_certificate(f, fp)
+    assert math.isfinite(lip) and lip > 0
+    for _ in range(600):
+        pose = (rng.uniform(-0.3, 3.3), rng.uniform(-0.3, 3.3), rng.uniform(-math.pi, math.pi))
+        got = static_clearance(f.values, f.origin_xy_m[0], f.origin_xy_m[1], f.resolution_m,
+                               *pose, fp.kind, fp.radius_m, fp.inradius_m, fp.outline_groups,
+                               fp.interior_groups, lip, clamp)
+        assert got == _every_lookup(f, pose, fp)
+        plain = static_clearance(f.values, f.origin_xy_m[0], f.origin_xy_m[1], f.resolution_m,
+                                 *pose, fp.kind, fp.radius_m, fp.inradius_m,
+                                 fp.outline_groups, fp.interior_groups, math.inf, math.inf)
+        assert plain == got
+
+
+def test_groups_hold_every_point_once_with_their_reach():
+    for fp in (RECT, rectangle_footprint(0.508, 0.430)):
+        for points, rows, size in ((fp.outline, fp.outline_groups, OUTLINE_GROUP),
+                                   (fp.interior, fp.interior_groups, INTERIOR_GROUP)):
+            assert len(rows) % size == 0
+            assert {tuple(p) for p in rows[:, :2]} == {tuple(p) for p in points}
+            for r in range(0, len(rows), size):
+                group = rows[r:r + size, :2]
+                away = np.hypot(*(group - group[0]).T)
+                assert rows[r, 2] == pytest.approx(away.max())
+                # the members: their distance from the representative, farthest first
+                np.testing.assert_allclose(rows[r + 1:r + size, 2], away[1:])
+                assert (np.diff(rows[r + 1:r + size, 2]) <= 0).all()
+            # each group is small: its reach is what lets a lookup stand for the others
+            assert rows[::size, 2].max() <= (size / 2 + 1) * fp.spacing_m * 1.5
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -605,7 +605,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             else:
                 pth = th0 + w * dt * (j + 1)
                 d = static_reach(field, ox, oy, res, x, y, pth, kind, radius, inradius,
-                                 outline, interior)
+                                 outline, interior, 1.0 / inv_lip_r, clamp_r)
                 d -= radius
                 if d < ms:
                     ms = d
@@ -817,7 +817,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
         one_t = np.full((1, 1), th0)
         r_s, r_d, _ = _footprint_now(one_x, one_y, one_t, field, ox, oy, res, held, now_size,
                                      now_square, radius, dyn, kind, inradius, outline,
-                                     interior, vertices)
+                                     interior, vertices, lip, clamp)
         now_s = r_s[0]
         now_d = r_d[0]
     thr_s = min(0.0, now_s - CONTACT_TOLERANCE_M)
@@ -866,7 +866,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
         e_ms, e_md, _ = _continuation_kernel(
             x0, y0, th0, cmds, np.zeros((nc, 2)), 1, v_min, v_max, w_max, dt, n, a_v, a_w,
             field, ox, oy, res, _prefix(obs_xy, n), obs_size, obs_square, radius, dyn, thr_s,
-            thr_d, kind, inradius, outline, interior, vertices)
+            thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
         for i in range(nc):
             ws[_CMS, i] = e_ms[i]
             ws[_CMD, i] = e_md[i]
@@ -895,7 +895,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
             e_ms, e_md, _ = _continuation_kernel(
                 x0, y0, th0, sub, acc, hold, v_min, v_max, w_max, dt, n_e, a_v, a_w, field,
                 ox, oy, res, _prefix(obs_xy, n_e), obs_size, obs_square, radius, dyn, thr_s,
-                thr_d, kind, inradius, outline, interior, vertices)
+                thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
             # _with_evasion: the evasive values where they keep clear of both
             for r in range(n_need):
                 i = need[r]
@@ -1002,10 +1002,12 @@ def _footprint_now(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: Float
                    ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                    obs_square: NDArray[np.bool_], radius: float, dyn: float, kind: int,
                    inradius: float, outline: FloatArray, interior: FloatArray,
-                   vertices: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+                   vertices: FloatArray, lip: float, clamp: float
+                   ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     # window._clearance_kernel on one pose (its _footprint_clearance_now).
     return _clearance_kernel(xs, ys, ths, field, ox, oy, res, obs_xy, obs_size, obs_square,
-                             radius, dyn, kind, inradius, outline, interior, vertices)
+                             radius, dyn, kind, inradius, outline, interior, vertices, lip,
+                             clamp)
 
 
 @numba.njit(cache=True, inline="always")
@@ -1264,8 +1266,8 @@ class FusedCycle:
         self._fp = fp
         self._kind = int(fp.kind)
         self._inradius = float(fp.inradius_m)
-        self._outline = np.ascontiguousarray(fp.outline, dtype=np.float64)
-        self._interior = np.ascontiguousarray(fp.interior, dtype=np.float64)
+        self._outline = np.ascontiguousarray(fp.outline_groups, dtype=np.float64)
+        self._interior = np.ascontiguousarray(fp.interior_groups, dtype=np.float64)
         self._vertices = np.ascontiguousarray(fp.vertices, dtype=np.float64)
         p = np.zeros(_NP)
         p[_P_VMIN] = robot.v_min_mps

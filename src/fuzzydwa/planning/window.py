@@ -29,6 +29,7 @@ from fuzzydwa.world.footprint import (
     Footprint,
     disc_footprint,
     footprint_of,
+    lookup_certificate,
     nearest_moving_reach,
     nearest_surface,
     static_reach,
@@ -127,7 +128,7 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: Fl
                       ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                       obs_square: NDArray[np.bool_], radius: float, dyn_margin: float,
                       kind: int, inradius: float, outline: FloatArray, interior: FloatArray,
-                      vertices: FloatArray
+                      vertices: FloatArray, lip: float, clamp: float
                       ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     b, t = xs.shape
     tk = obs_xy.shape[1]
@@ -143,7 +144,7 @@ def _clearance_kernel(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: Fl
             py = ys[i, j]
             pth = ths[i, j]
             d = static_reach(field, ox, oy, res, px, py, pth, kind, radius, inradius, outline,
-                             interior)
+                             interior, lip, clamp)
             d -= radius
             if d < ms:
                 ms = d
@@ -262,7 +263,8 @@ def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: Obsta
                              field.origin_xy_m[1], field.resolution_m, obs_xy,
                              obstacles.size.astype(np.float64), obstacles.is_square,
                              float(fp.radius_m), float(dynamic_margin_m), fp.kind,
-                             fp.inradius_m, fp.outline, fp.interior, fp.vertices)
+                             fp.inradius_m, fp.outline_groups, fp.interior_groups, fp.vertices,
+                             *lookup_certificate(field, fp))
 
 
 def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, float],
@@ -435,7 +437,8 @@ def _footprint_clearance_now(pose: tuple[float, float, float], field: DistanceFi
                                   np.ascontiguousarray(held, dtype=np.float64),
                                   obstacles.size.astype(np.float64), obstacles.is_square,
                                   float(fp.radius_m), float(dynamic_margin_m), fp.kind,
-                                  fp.inradius_m, fp.outline, fp.interior, fp.vertices)
+                                  fp.inradius_m, fp.outline_groups, fp.interior_groups,
+                                  fp.vertices, *lookup_certificate(field, fp))
     return float(ms[0]), float(md[0])
 
 

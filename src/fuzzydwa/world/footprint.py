@@ -35,12 +35,13 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError
-from fuzzydwa.world.grid import bilinear_at
+from fuzzydwa.world.grid import DistanceField, bilinear_at, bilinear_low_at, edge_distance
 from fuzzydwa.world.obstacles import surface_distance
 
 __all__ = ["Footprint", "disc_footprint", "polygon_footprint", "rectangle_footprint",
            "static_clearance", "moving_clearance", "static_reach", "moving_reach",
-           "footprint_of", "nearest_moving_reach", "nearest_surface"]
+           "footprint_of", "nearest_moving_reach", "nearest_surface", "lookup_certificate",
+           "grouped"]
 
 FloatArray = NDArray[np.float64]
 
@@ -61,6 +62,11 @@ class Footprint:
         outline: ``(M, 2)`` body-frame points along the outline, ``spacing_m`` apart.
         interior: ``(K, 2)`` body-frame interior points on a ``spacing_m`` grid.
         spacing_m: sample spacing of ``outline`` and ``interior``.
+        outline_groups, interior_groups: the same points as the compiled kernels take them
+            (:func:`grouped`): ``(N, 3)`` rows ``(x, y, distance)`` in groups of
+            :data:`OUTLINE_GROUP` and :data:`INTERIOR_GROUP` points, each group's first row its
+            representative (its ``distance``: the farthest member's from it), then the members,
+            farthest first (their distance from the representative).
     """
 
     kind: int
@@ -70,6 +76,8 @@ class Footprint:
     outline: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     interior: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
     spacing_m: float = 0.0
+    outline_groups: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
+    interior_groups: FloatArray = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def is_disc(self) -> bool:
@@ -142,9 +150,73 @@ def polygon_footprint(vertices: NDArray[np.floating] | Sequence[tuple[float, flo
     for i in range(n):
         inner &= (edges[i, 0] * (pts[:, 1] - v[i, 1]) - edges[i, 1] * (pts[:, 0] - v[i, 0])) \
             >= 0
+    ring = np.vstack(outline)
+    body = pts[inner]
     return Footprint(POLYGON, float(np.hypot(v[:, 0], v[:, 1]).max()), float(inside.min()),
-                     np.ascontiguousarray(v), np.ascontiguousarray(np.vstack(outline)),
-                     np.ascontiguousarray(pts[inner]), float(spacing_m))
+                     np.ascontiguousarray(v), np.ascontiguousarray(ring),
+                     np.ascontiguousarray(body), float(spacing_m),
+                     grouped(_runs(ring, OUTLINE_GROUP), OUTLINE_GROUP),
+                     grouped(_tiles(body, spacing_m), INTERIOR_GROUP))
+
+
+OUTLINE_GROUP = 12
+"""Outline points per group of :func:`static_clearance`'s lookups (consecutive: 24 cm at the
+default spacing; of 6, 8, 12 and 16, 12 gave the fastest Jackal-rectangle BARN cycle)."""
+
+INTERIOR_GROUP = 16
+"""Interior points per group (a 4 x 4 tile of the interior grid, where whole)."""
+
+SKIP_TOLERANCE_M = 1e-9
+"""What a group's bound must clear by before its lookups are skipped (m): far above the
+rounding of a bilinear lookup (about 1e-14 m here), far below any clearance that matters."""
+
+
+def _runs(ring: FloatArray, size: int) -> list[FloatArray]:
+    """The outline's consecutive runs of ``size`` points."""
+    return [ring[i:i + size] for i in range(0, len(ring), size)]
+
+
+def _tiles(body: FloatArray, spacing_m: float) -> list[FloatArray]:
+    """The interior grid's points by 4 x 4 tiles of its cells."""
+    if not len(body):
+        return []
+    key = np.floor((body - body.min(axis=0)) / (4.0 * spacing_m) + 1e-6).astype(np.int64)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    out: list[FloatArray] = []
+    start = 0
+    for i in range(1, len(order) + 1):
+        if i == len(order) or (key[order[i]] != key[order[start]]).any():
+            out.append(body[order[start:i]])
+            start = i
+    return out
+
+
+def grouped(groups: Sequence[FloatArray], size: int) -> FloatArray:
+    """Groups of points as :func:`static_clearance` takes them: ``(N, 3)`` rows.
+
+    Each group becomes ``size`` rows ``(x, y, distance)``: first its point nearest the group's
+    centroid (the representative; ``distance`` the largest from it to a member), then the
+    others, farthest from it first (``distance`` theirs), a short group padded with copies of
+    its last point (a point looked up twice cannot change a minimum). A larger group is split.
+    """
+    rows: list[FloatArray] = []
+    for g in groups:
+        for k in range(0, len(g), size):
+            part = np.asarray(g[k:k + size], dtype=np.float64)
+            rep = int(np.argmin(np.hypot(*(part - part.mean(axis=0)).T)))
+            part = np.vstack([part[rep], np.delete(part, rep, axis=0)])
+            if len(part) < size:
+                part = np.vstack([part, np.repeat(part[-1:], size - len(part), axis=0)])
+            dist = np.hypot(*(part - part[0]).T)
+            order = np.concatenate([[0], 1 + np.argsort(-dist[1:], kind="stable")])
+            block = np.zeros((size, 3))
+            block[:, :2] = part[order]
+            block[:, 2] = dist[order]
+            block[0, 2] = float(dist.max())
+            rows.append(block)
+    if not rows:
+        return np.zeros((0, 3))
+    return np.ascontiguousarray(np.vstack(rows))
 
 
 def rectangle_footprint(length_m: float, width_m: float, *, offset_m: float = 0.0,
@@ -164,33 +236,89 @@ def rectangle_footprint(length_m: float, width_m: float, *, offset_m: float = 0.
 @numba.njit(cache=True, inline="always")
 def static_clearance(field: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
                      th: float, kind: int, radius: float, inradius: float, outline: FloatArray,
-                     interior: FloatArray) -> float:
-    """Footprint clearance to the map of ``field`` at pose ``(x, y, th)`` (m, signed)."""
+                     interior: FloatArray, lip: float, clamp: float) -> float:
+    """Footprint clearance to the map of ``field`` at pose ``(x, y, th)`` (m, signed).
+
+    A polygon's value is the smallest lookup over its outline points and, when that is below
+    the inradius, the smallest negative one over its interior points. ``outline`` and
+    ``interior`` are :attr:`Footprint.outline_groups` and :attr:`Footprint.interior_groups`.
+    With a Lipschitz certificate of the field (``lip`` per metre for its interpolant clamped
+    at ``clamp``, :meth:`~fuzzydwa.world.grid.DistanceField.certificate`; ``inf``: none) a
+    group's other points are not looked up when its representative shows that none of them
+    can lower the result: the value is the same float either way, only found with fewer
+    lookups (a group near no obstacle costs one lookup instead of 8 or 16).
+    """
     if kind == DISC:
         return bilinear_at(field, ox, oy, res, x, y) - radius
     c = math.cos(th)
     s = math.sin(th)
+    skip = lip < np.inf
     m = np.inf
-    for i in range(outline.shape[0]):
-        bx = outline[i, 0]
-        by = outline[i, 1]
+    n_out = outline.shape[0]
+    for r in range(0, n_out, OUTLINE_GROUP):  # the representatives first: a low bar early
+        bx = outline[r, 0]
+        by = outline[r, 1]
         d = bilinear_at(field, ox, oy, res, x + c * bx - s * by, y + s * bx + c * by)
         if d < m:
             m = d
-    if m < inradius:
-        for i in range(interior.shape[0]):
-            bx = interior[i, 0]
-            by = interior[i, 1]
+    for r in range(0, n_out, OUTLINE_GROUP):
+        # A member at distance e from the representative is looked up unless lip * e < bar:
+        # then its value is above the smallest so far.
+        bar = -np.inf
+        low = 0.0
+        bounded = False
+        if skip:
+            bx = outline[r, 0]
+            by = outline[r, 1]
+            px = x + c * bx - s * by
+            py = y + s * bx + c * by
+            if edge_distance(field, ox, oy, res, px, py) > outline[r, 2]:
+                _, low = bilinear_low_at(field, ox, oy, res, px, py, clamp)
+                low -= SKIP_TOLERANCE_M
+                bounded = True
+                bar = low - m
+        for i in range(r + 1, r + OUTLINE_GROUP):
+            if lip * outline[i, 2] < bar:
+                break  # the members left are nearer the representative: all above too
+            bx = outline[i, 0]
+            by = outline[i, 1]
             d = bilinear_at(field, ox, oy, res, x + c * bx - s * by, y + s * bx + c * by)
+            if d < m:
+                m = d
+                if bounded:
+                    bar = low - m
+    if m < inradius:
+        for r in range(0, interior.shape[0], INTERIOR_GROUP):
+            bx = interior[r, 0]
+            by = interior[r, 1]
+            px = x + c * bx - s * by
+            py = y + s * bx + c * by
+            d, low = bilinear_low_at(field, ox, oy, res, px, py, clamp)
             if d < 0.0 and d < m:
                 m = d
+            bar = -np.inf  # as for the outline, against the smaller of the result and 0
+            bounded = False
+            if skip and edge_distance(field, ox, oy, res, px, py) > interior[r, 2]:
+                low -= SKIP_TOLERANCE_M
+                bounded = True
+                bar = low - min(m, 0.0)
+            for i in range(r + 1, r + INTERIOR_GROUP):
+                if lip * interior[i, 2] < bar:
+                    break
+                bx = interior[i, 0]
+                by = interior[i, 1]
+                d = bilinear_at(field, ox, oy, res, x + c * bx - s * by, y + s * bx + c * by)
+                if d < 0.0 and d < m:
+                    m = d
+                    if bounded:
+                        bar = low - m
     return m
 
 
 @numba.njit(cache=True, inline="always")
 def static_reach(field: FloatArray, ox: float, oy: float, res: float, x: float, y: float,
                  th: float, kind: int, radius: float, inradius: float, outline: FloatArray,
-                 interior: FloatArray) -> float:
+                 interior: FloatArray, lip: float, clamp: float) -> float:
     """:func:`static_clearance` plus the radius.
 
     For a disc exactly the field value at the centre, so kernels that subtract the radius
@@ -199,7 +327,7 @@ def static_reach(field: FloatArray, ox: float, oy: float, res: float, x: float, 
     if kind == DISC:
         return bilinear_at(field, ox, oy, res, x, y)
     return static_clearance(field, ox, oy, res, x, y, th, kind, radius, inradius, outline,
-                            interior) + radius
+                            interior, lip, clamp) + radius
 
 
 @numba.njit(cache=True, inline="always")
@@ -341,6 +469,19 @@ def nearest_moving_reach(x: float, y: float, th: float, obs_xy: FloatArray, j: i
             d = e
     return d
 
+
+
+def lookup_certificate(field: DistanceField, fp: Footprint) -> tuple[float, float]:
+    """``(lip, clamp)`` for :func:`static_clearance` of ``fp`` on ``field``.
+
+    The field's interpolant clamped at the footprint's circumradius plus 1 m changes by at
+    most ``lip`` per metre (:meth:`DistanceField.certificate`); a disc takes none (``inf``).
+    """
+    if fp.is_disc:
+        return math.inf, math.inf
+    clamp = float(fp.radius_m) + 1.0
+    step, _ = field.certificate(clamp)
+    return max(math.sqrt(2.0) * step / field.resolution_m * (1.0 + 1e-9), 1e-300), clamp
 
 
 def footprint_of(robot: RobotConfig) -> Footprint:
