@@ -118,13 +118,13 @@ class _Count:
 
 
 def _pair(planner_name: str, robot: RobotConfig, params: dict, rng: np.random.Generator,
-          win_a: WindowConfig, win_b: WindowConfig, *, fuse_b: bool, worlds: int, states: int
-          ) -> tuple[int, int]:
+          win_a: WindowConfig, win_b: WindowConfig, *, fuse_b: bool, worlds: int, states: int,
+          world=_world) -> tuple[int, int]:
     """Two planners on the same random states, every decision field equal; returns the
     decisions compared and how many of them had more samples than one thread's block."""
     checked = split = 0
     for _ in range(worlds):
-        grid = _world(rng)
+        grid = world(rng)
         a = make_planner(planner_name, robot, win_a, dict(params, recovery={"enabled": False}))
         b = make_planner(planner_name, robot, win_b, dict(params, recovery={"enabled": False}))
         assert isinstance(b, SampledLocalPlanner)
@@ -328,3 +328,110 @@ def test_critics_without_a_kernel_run_the_parts() -> None:
         d = planner.plan(Observation(0.0, pose, (0.3, 0.0), grid, 0, ObstacleState.empty(),
                                      goal))
         assert d.n_samples > 0
+
+
+# PythonRobotics-like setting: a wide robot, low accelerations (long braking), fine turn
+# resolution (long rows of samples of one speed: the rollouts' bounds carried along a row), no
+# margin (every continuation decided by floors or bounds) and with one.
+_FINE_ROBOT = RobotConfig(v_min_mps=-0.5, v_max_mps=1.0, w_max_radps=math.radians(40.0),
+                          a_v_mps2=0.2, a_w_radps2=math.radians(40.0), radius_m=1.0,
+                          safety_margin_m=0.0)
+_FINE_WINDOW = WindowConfig(dt_s=0.1, horizon_s=3.0, v_resolution_mps=0.01,
+                            w_resolution_radps=math.radians(0.1))
+
+
+def _point_world(rng: np.random.Generator) -> OccupancyGrid:
+    # point obstacles (one cell each) and a few boxes on a 0.05 m grid, 20 m wide
+    res, n = 0.05, 400
+    base = OccupancyGrid(np.zeros((n, n), dtype=bool), res)
+    shapes: list[Rect | Disc] = [Disc(float(x), float(y), 1e-3)
+                                 for x, y in rng.uniform(0.5, 19.5, (int(rng.integers(5, 30)), 2))]
+    for _ in range(int(rng.integers(0, 4))):
+        x, y = rng.uniform(1, 18, 2)
+        w, h = rng.uniform(0.2, 1.5, 2)
+        shapes.append(Rect(x, y, x + w, y + h))
+    return base.with_occupied(rasterise(base, shapes))
+
+
+def _capture_phase(monkeypatch: pytest.MonkeyPatch) -> list[tuple]:
+    calls: list[tuple] = []
+    phase = fused._window_phase
+
+    def capture(*a):
+        phase(*a)
+        calls.append(a)
+
+    monkeypatch.setattr(fused, "_window_phase", capture)
+    return calls
+
+
+@pytest.mark.parametrize("margin,predict", [(0.0, False), (0.2, False), (0.0, True)])
+def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict,
+                                                                 monkeypatch) -> None:
+    """Every sample's clipped rollout clearance is the reference kernels' float (the bounds
+    carried along a row skip only lookups that cannot lower it), and every floor a rollout
+    gives its braking continuation is at most the exact continuation's values."""
+    rng = np.random.default_rng(int(margin * 10) + 2 * predict)
+    robot = dataclasses.replace(_FINE_ROBOT, safety_margin_m=margin)
+    calls = _capture_phase(monkeypatch)
+    floors = chained_rows = 0
+    for _ in range(3):
+        grid = _point_world(rng)
+        planner = make_planner("dwa", robot, _FINE_WINDOW,
+                               {"predict_obstacles": predict, "recovery": {"enabled": False}})
+        for _ in range(6):
+            # some starts beside the grid's edge (where no certificate reaches across)
+            x, y = rng.uniform(0.3, 19.7, 2) if rng.random() < 0.3 else rng.uniform(2, 18, 2)
+            if float(grid.distance.lookup(np.array([x, y]))) < robot.radius_m * 1.05:
+                continue
+            k = int(rng.integers(0, 6))
+            pos = np.column_stack([x + rng.uniform(-4, 4, k), y + rng.uniform(-4, 4, k)])
+            obstacles = ObstacleState(position=pos, velocity=rng.uniform(-0.5, 0.5, (k, 2)),
+                                      size=rng.uniform(0.0, 0.3, k),
+                                      is_square=rng.random(k) < 0.3, index=np.arange(k))
+            pose = (float(x), float(y), float(rng.uniform(-4, 4)))
+            vel = (float(rng.uniform(-0.3, 1.0)), float(rng.uniform(-0.6, 0.6)))
+            goal = (float(rng.uniform(1, 19)), float(rng.uniform(1, 19)))
+            calls.clear()
+            try:
+                planner.reset(Problem(pose, goal, grid, robot, _FINE_WINDOW))
+                planner.plan(Observation(0.0, pose, vel, grid, 0, obstacles, goal))
+            except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
+                continue
+            for a in calls:
+                (x0, y0, th0, _, _, p, steps, _, _, field, ox, oy, res, obs_xy, size, square) \
+                    = a[:16]
+                ws, out = a[-4], a[-2]
+                b = int(out[fused._R_B])
+                if b <= 0:
+                    continue
+                cmds = np.column_stack([ws[fused._V, :b], ws[fused._W, :b]])
+                roll = _rollout_kernel(x0, y0, th0, cmds, p[fused._P_DT], steps)
+                r_s, r_d, _ = window_mod._clearance_kernel(
+                    roll[..., 0], roll[..., 1], roll[..., 2], field, ox, oy, res,
+                    fused._prefix(obs_xy, steps), size, square, p[fused._P_RADIUS],
+                    p[fused._P_DYN], 0, 0.0, np.zeros((0, 2)), np.zeros((0, 2)),
+                    np.zeros((0, 2)))
+                cap = p[fused._P_CAP]
+                assert np.array_equal(np.clip(ws[fused._MC, :b], 0.0, cap),
+                                      np.clip(np.minimum(r_s, r_d), 0.0, cap))
+                chained_rows += int(np.sum(np.diff(ws[fused._V, :b]) == 0.0))
+                n = int(out[fused._R_N])
+                e_s, e_d, _ = _braking_disc_kernel(
+                    x0, y0, th0, cmds, p[fused._P_DT], n, p[fused._P_AV], p[fused._P_AW],
+                    field, ox, oy, res, fused._prefix(obs_xy, n), size, square,
+                    p[fused._P_RADIUS], p[fused._P_DYN], -np.inf, -np.inf)
+                low_s, low_d = ws[fused._RLS, :b], ws[fused._RLD, :b]
+                assert np.all(low_s <= e_s) and np.all(low_d <= e_d)
+                floors += int(np.sum(np.isfinite(low_s)))
+    assert chained_rows > 1000 and floors > 1000
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.2])
+@pytest.mark.parametrize("predict", [False, True])
+def test_fused_cycle_decides_as_the_parts_do_on_long_rows(margin, predict) -> None:
+    robot = dataclasses.replace(_FINE_ROBOT, safety_margin_m=margin)
+    rng = np.random.default_rng(zlib.crc32(f"long/{margin}/{predict}".encode()) % 1000)
+    checked, _ = _pair("dwa", robot, {"predict_obstacles": predict}, rng, _FINE_WINDOW,
+                       _FINE_WINDOW, fuse_b=False, worlds=2, states=5, world=_point_world)
+    assert checked > 15

@@ -96,7 +96,6 @@ from fuzzydwa.world.footprint import footprint_of, moving_reach, static_reach
 from fuzzydwa.world.grid import (
     bilinear_at,
     bilinear_cell,
-    bilinear_flat_at,
     bilinear_flat_low_at,
     edge_distance,
 )
@@ -142,8 +141,10 @@ def fused_terms(critics: Sequence[object]) -> tuple[FusedTerm, ...] | None:
 
 # Rows of the float workspace ``ws`` (columns: candidates, the brake command last).
 (_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID, _FHI, _BAND,
- _DYT, _DYM, _DXT, _DXM) = range(19)
-_ROWS = 19
+ _DYT, _DYM, _DXT, _DXM, _RLS, _RLD, _CERT) = range(22)
+_ROWS = 22
+# _RLS, _RLD: lower bounds the rollout gives on its braking continuation's values (see
+# _continuation_floor); _CERT: 1 where they decide its tests (no bounds run).
 # (_DYT, _DYM) and (_DXT, _DXM): the arguments of NumPy's arctan2 for the bearings of the target
 # from each end point and of each end point from the robot; _score_phase gets the two results.
 # Indices of the parameter vector ``p``.
@@ -260,7 +261,7 @@ def _continuation_bounds(x0: float, y0: float, th0: float, v0: float, w0: float,
     _bounds_block(0, 1, x0, y0, math.cos(th0), math.sin(th0), vw, dt, n, a_v, a_w, field,
                   ox, oy, res, obs_xy, obs_size, obs_square, obs_size, obs_size, 0.0, idx, m,
                   track_step, eps, eps_d, lip, clamp, cut_s, cut_d, field_round, budget_d,
-                  used_d, out)
+                  used_d, out, np.zeros(1))
     return out[0, 0], out[1, 0], out[2, 0], out[3, 0]
 
 
@@ -272,8 +273,11 @@ def _bounds_block(i_lo: int, i_hi: int, x0: float, y0: float, c0: float, s0: flo
                   spr_c: FloatArray, near: float, idx: NDArray[np.int64], m_all: int,
                   track_step: FloatArray, eps: float, eps_d: float, lip: float,
                   clamp: float, cut_s: float, cut_d: float, field_round: float,
-                  budget_d: FloatArray, used_d: FloatArray, out: FloatArray) -> None:
+                  budget_d: FloatArray, used_d: FloatArray, out: FloatArray,
+                  skip: FloatArray) -> None:
     """:func:`_continuation_bounds` of candidates ``i_lo .. i_hi - 1``, into ``out[:, i]``.
+
+    Candidates with ``skip[i] != 0`` are passed over (``out[:, i]`` left as it is).
 
     Commands ``vw[:, i]``; ``c0``, ``s0`` the start heading's cosine and sine. The tracks
     looked at: ``idx[:m_all]`` where ``m_all >= 0``, else per candidate those whose surface
@@ -284,6 +288,8 @@ def _bounds_block(i_lo: int, i_hi: int, x0: float, y0: float, c0: float, s0: flo
     """
     k = obs_xy.shape[0]
     for i in range(i_lo, i_hi):
+        if skip[i] != 0.0:
+            continue
         v0 = vw[0, i]
         w0 = vw[1, i]
         if m_all >= 0:
@@ -431,8 +437,7 @@ def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: floa
     """The rollout positions of samples ``i0 .. i0 + nl - 1`` into ``px[j, q]``, ``py[j, q]``.
 
     :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
-    sine advanced by rotation), the samples side by side: lanes past ``nl`` roll out a
-    standing command and are ignored.
+    sine advanced by rotation), the samples side by side (``nl <= _LANES``).
     """
     lv = lanes[0]
     lcw = lanes[1]
@@ -441,18 +446,19 @@ def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: floa
     ly = lanes[4]
     lc = lanes[5]
     ls = lanes[6]
-    for q in range(_LANES):
-        v = ws[_V, i0 + q] if q < nl else 0.0
-        w = ws[_W, i0 + q] if q < nl else 0.0
-        lv[q] = v
+    for q in range(nl):
+        w = ws[_W, i0 + q]
+        lv[q] = ws[_V, i0 + q]
         lcw[q] = math.cos(w * dt)
         lsw[q] = math.sin(w * dt)
         lx[q] = x0
         ly[q] = y0
         lc[q] = c0
         ls[q] = s0
+    # (a lane count known only at run time: LLVM vectorises this loop; with the constant
+    # _LANES it unrolled it into scalar code)
     for j in range(steps):
-        for q in range(_LANES):
+        for q in range(nl):
             v = lv[q]
             c = lc[q]
             sn = ls[q]
@@ -477,6 +483,55 @@ def _steps_within(budget: float, inv_step: float, limit: int) -> int:
     return int(kf)
 
 
+@numba.njit(cache=True, inline="always")
+def _continuation_floor(v: float, w: float, dt: float, steps: int, a_v: float, a_w: float,
+                        radius: float, rdm: float, field_round: float, edge: float, x0: float,
+                        y0: float, floor_s: float, floor_d: float, held: bool, lip_r: float,
+                        clamp_r: float, eps_c: float, slack_d: float) -> tuple[float, float]:
+    """Lower bounds on a sample's braking continuation from its rollout (``_RLS``, ``_RLD``).
+
+    ``floor_s`` bounds the field clamped at ``clamp_r`` from below at every step of the
+    rollout and at the start, ``floor_d`` the nearest track's surface distance (tracks held
+    still: ``held``). Both the rollout and the arc-keeping braking continuation of ``(v, w)``
+    turn by ``w / |v|`` per metre of path: they are explicit Euler polygons of one curve ``C``
+    (a circle, or a line), whose vertices lie within ``|kappa| / 2`` times the sum of their
+    squared step lengths of ``C`` at the same arc length. With steps of ``|v| dt`` (rollout)
+    and ``|v| s_j dt`` (braking, ``s_j <= 1`` falling linearly over ``t_stop``) every vertex of
+    the continuation, of path at most ``|v| (dt + t_stop / 2)``, is then within
+
+        ``|w| |v| dt^2 / 2 (1 + t_stop / (3 dt) + K) + |v| dt / 2`` (+ any path beyond the
+        rollout's)
+
+    of a vertex ``K <= steps`` of the rollout (or the start), and the field (slope ``lip_r``,
+    clamped) and each surface distance (slope 1) can be at most that much lower there.
+    ``edge``: how far the box of the rollout's vertices (the start's included) is from the
+    grid's edge.
+    Rounding (the continuation's cosines of the accumulated heading, the rollout's rotations,
+    the lookups) is covered by ``eps_c`` and generous absolute terms. Written as lower bounds
+    of the continuation kernel's values: the field less the radius, the nearest surface less
+    the radius and dynamic margin (``-inf`` where no bound holds: moving tracks, the grid's
+    edge within reach).
+    """
+    av = abs(v)
+    aw = abs(w)
+    t_stop = max(av / a_v, aw / a_w)
+    travel_c = av * (dt + 0.5 * t_stop) * (1.0 + 1e-9)  # the continuation's path, at most
+    travel_r = av * dt * steps
+    slack = 4.0 * eps_c + 1e-9 * (1.0 + abs(x0) + abs(y0) + travel_r + travel_c)
+    delta = (0.5 * aw * dt * dt * (av * (1.0 + t_stop / (3.0 * dt))
+                                   + min(steps * av, travel_c / dt + av))
+             + 0.5 * av * dt + max(0.0, travel_c - travel_r)) * (1.0 + 1e-9) + slack
+    # every point in question, and the segments between them, lie within delta of the box of
+    # the rollout's vertices (``edge``: its distance to the grid's edge): inside the grid
+    if not edge > delta + 1e-6 * (1.0 + abs(x0) + abs(y0)):
+        return -np.inf, -np.inf
+    floor_s = floor_s - lip_r * delta - field_round - radius \
+        - 16.0 * _U * (abs(floor_s) + clamp_r + radius + 1.0)
+    if held:
+        return floor_s, floor_d - delta - 2.0 * slack_d - rdm - 16.0 * _U * (rdm + 1.0)
+    return floor_s, -np.inf
+
+
 @numba.njit(cache=True)
 def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: float,
                    s0: float, dt: float, steps: int, p: FloatArray, field: FloatArray,
@@ -487,25 +542,66 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                    gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
                    clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
                    idx: NDArray[np.int64], budget_d: FloatArray, used_d: FloatArray,
-                   lanes: FloatArray, px: FloatArray, py: FloatArray) -> None:
+                   lanes: FloatArray, px: FloatArray, py: FloatArray, eps_c: float) -> None:
     """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
-    Samples are independent: a range writes only its own columns of ``ws`` and uses only its
-    own scratch (``idx`` ... ``py``), so ranges may run on different threads. ``flat`` is
-    ``field.ravel()`` (C order), for the disc footprint's lookups.
+    Ranges are independent: a range writes only its own columns of ``ws`` and uses only its
+    own scratch (``idx`` ... ``py``), so ranges may run on different threads (within a range
+    a sample uses bounds of the samples before it). ``flat`` is
+    ``field.ravel()`` (C order), for the disc footprint's lookups. Each sample's rows
+    ``_RLS``, ``_RLD`` get the floors of its braking continuation (:func:`_continuation_floor`;
+    ``eps_c`` bounds the continuation's rounding, see :func:`_continuation_error`).
     """
     fh, fw = field.shape
     radius = p[_P_RADIUS]
     rdm = radius + p[_P_DYN]
     cap = p[_P_CAP]
     field_round = p[_P_FIELD_ROUND]
+    a_v = p[_P_AV]
+    a_w = p[_P_AW]
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
+    # Bounds carried from sample to sample along a row of the window (same v, neighbouring w;
+    # see below): per step, a lower bound on the clamped field at that step of the
+    # sample ``lbw`` (its w), and the step where the last sample had its minimum.
+    lip_r = (1.0 / inv_lip_r) * (1.0 + 1e-9)  # at least the certificate's slope
+    rnd_r = field_round + 16.0 * _U * (clamp_r + 1.0)  # rounding of a clamped lookup
+    lbv = np.empty(max(steps, 1))
+    lbw = np.empty(max(steps, 1))
+    chain_v = np.nan
+    prev_arg = -1
+    box_edge = -np.inf
+    edge0 = edge_distance(field, ox, oy, res, x0, y0)
+    v_top = 0.0  # the fastest sample's speed
+    for i in range(i_lo, i_hi):
+        v_top = max(v_top, abs(ws[_V, i]))
+    # the start: the clamped field and the nearest surface there (the continuations' floors)
+    low0 = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x0, y0, clamp_r)[1] - rnd_r
+    e0 = np.inf
+    for q in range(k):
+        e0 = min(e0, surface_distance(x0, y0, obs_xy[q, 0, 0], obs_xy[q, 0, 1], obs_size[q],
+                                      obs_square[q]))
     for i in range(i_lo, i_hi):
         lane = (i - i_lo) % _LANES
         if lane == 0:
-            _roll_lanes(ws, i, min(_LANES, i_hi - i), x0, y0, c0, s0, dt, steps, lanes, px,
-                        py)
+            nl = min(_LANES, i_hi - i)
+            _roll_lanes(ws, i, nl, x0, y0, c0, s0, dt, steps, lanes, px, py)
+            # How far these rollouts' vertices (and the start) keep from the grid's edge, where
+            # the field jumps (no certificate reaches across it): at least the start's edge
+            # distance less the longest path, else the box of the vertices decides.
+            box_edge = edge0 - v_top * dt * steps * (1.0 + 1e-9) \
+                - 1e-9 * (1.0 + abs(x0) + abs(y0))
+            if not box_edge > 1e-6 * (1.0 + abs(x0) + abs(y0)):
+                bx0 = bx1 = x0
+                by0 = by1 = y0
+                for j in range(steps):
+                    for q in range(nl):
+                        bx0 = min(bx0, px[j, q])
+                        bx1 = max(bx1, px[j, q])
+                        by0 = min(by0, py[j, q])
+                        by1 = max(by1, py[j, q])
+                box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
+                               min(by0 - oy, oy + fh * res - by1))
         v = ws[_V, i]
         w = ws[_W, i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
@@ -518,15 +614,17 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
         y = y0
         ms = np.inf
         md = np.inf
+        lowest = np.inf
+        arg = -1
         # Lookups that cannot lower the clipped minimum are skipped (as in
         # _continuation_bounds): the map by its certificate, each track by distance.
         step = abs(v) * dt * (1.0 + 1e-9)
         since = 0.0
         budget = -1.0
+        cut_b = -np.inf
         misses = 0  # lookups in a row after which not even the next step could be skipped
         # can the rollout come near the grid's edge (where the field jumps)?
-        near_edge = not (edge_distance(field, ox, oy, res, x0, y0)
-                         > 2.0 * reach + 1e-6 * (1.0 + abs(x0) + abs(y0)))
+        near_edge = not (box_edge > 1e-6 * (1.0 + abs(x0) + abs(y0)))
         # Per track in reach: the step at which it is next due for a lookup (budget_d) and
         # one over the most a step changes its distance (used_d), see below.
         for r in range(m):
@@ -534,6 +632,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             span = step + track_step[idx[r]]
             used_d[r] = 1.0 / span if span > 0.0 else np.inf  # inf: neither moves
         next_due = 0
+        # The static clearance through bounds carried from earlier samples of the row?
+        chained = kind == 0 and steps > 0 and not near_edge and v == chain_v
         if kind == 0 and steps > 0:
             # The end point first: a rollout that closes in on an obstacle has its smallest
             # clearance there, and with it as the running minimum most of the steps before it
@@ -541,7 +641,61 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             # steps is the same whatever their order (below the cap, where it matters).
             x = px[steps - 1, lane]
             y = py[steps - 1, lane]
-            ms = bilinear_flat_at(flat, fh, fw, ox, oy, res, x, y) - radius
+            d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y, clamp_r)
+            ms = d - radius
+            arg = steps - 1
+            lowest = low - rnd_r
+            if not near_edge:
+                if not chained:
+                    for j in range(steps):
+                        lbv[j] = -np.inf
+                lbv[steps - 1] = low - rnd_r
+                lbw[steps - 1] = w
+            if chained:
+                # The static clearance from the bounds of earlier samples of the row. Two
+                # rollouts of the same v from the same pose, with turns w and w', differ after
+                # j + 1 steps by at most |v| dt^2 |w - w'| j (j + 1) / 2 (the headings of step
+                # k differ by k |w - w'| dt, each step moves |v| dt); the recurrence's rounding
+                # is far below pos_slack. lbv[j] bounds the clamped field from below at step j
+                # of the rollout whose turn is lbw[j], so at this rollout's step j it is at least
+                # lbv[j] less the certificate's slope times that distance: a step whose bound
+                # is at least the running clipped minimum cannot lower it and is not looked up.
+                # Looked-up steps renew their bound (the clamped value less its rounding). The
+                # step of the previous sample's minimum first (likely this one's too). Written
+                # out here, not as a function: numba counts the references of the arrays a
+                # function is handed, inlined or not, two atomic operations each per call,
+                # and that cost as much as the loop.
+                hv = 0.5 * abs(v) * dt * dt * (1.0 + 1e-9) * lip_r
+                pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
+                if prev_arg >= 0 and prev_arg != arg:
+                    j = prev_arg
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
+                                                  py[j, lane], clamp_r)
+                    lbv[j] = low - rnd_r
+                    lbw[j] = w
+                    lowest = min(lowest, low - rnd_r)
+                    d -= radius
+                    if d < ms:
+                        ms = d
+                        arg = j
+                cut = min(ms, cap) + radius
+                cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                for j in range(steps - 1):
+                    if lbv[j] - (hv * float(j * (j + 1)) * abs(w - lbw[j]) + pos_slack) >= cut \
+                            or j == prev_arg:
+                        continue
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
+                                                  py[j, lane], clamp_r)
+                    lbv[j] = low - rnd_r
+                    lbw[j] = w
+                    lowest = min(lowest, low - rnd_r)
+                    d -= radius
+                    if d < ms:
+                        ms = d
+                        arg = j
+                        cut = min(ms, cap) + radius
+                        cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                prev_arg = arg
             if m > 0:
                 jj = steps - 1 if tk > 1 else 0
                 dd = np.inf
@@ -552,33 +706,46 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                     if e < dd:
                         dd = e
                 md = dd - rdm
-        for j in range(steps):
+        for j in range(steps if not (chained and m == 0) else 0):
             x = px[j, lane]
             y = py[j, lane]
             jj = j if tk > 1 else 0
             if kind == 0:
-                if misses >= 4:  # near obstacles all along: no step to skip, plain lookups
-                    d = bilinear_flat_at(flat, fh, fw, ox, oy, res, x, y)
+                if chained:
+                    pass  # the static clearance is done (_chained_static)
+                elif misses >= 4:  # near obstacles all along: no step to skip, plain lookups
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y, clamp_r)
+                    lbv[j] = max(lbv[j], low - rnd_r)
+                    lbw[j] = w
+                    lowest = min(lowest, low - rnd_r)
                     d -= radius
                     if d < ms:
                         ms = d
+                        arg = j
                 else:
                     since += step
                     if since > budget:
                         d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y,
                                                        clamp_r)
+                        lbv[j] = max(lbv[j], low - rnd_r)
+                        lowest = min(lowest, low - rnd_r)
                         d -= radius
                         if d < ms:
                             ms = d
+                            arg = j
                         since = 0.0
                         cut = min(ms, cap) + radius
                         cut += 8.0 * _U * (abs(cut) + radius + 1.0)
-                        budget = (low - field_round - 16.0 * _U * (clamp_r + 1.0) - cut) \
-                            * inv_lip_r
+                        cut_b = cut
+                        budget = (low - rnd_r - cut) * inv_lip_r
                         if near_edge:
                             budget = min(budget, edge_distance(field, ox, oy, res, x, y)
                                          - 1e-9 * (1.0 + abs(x) + abs(y)))
                         misses = misses + 1 if budget < step else 0
+                    else:
+                        # skipped: the clamped field here is at least the cut its budget kept
+                        lbv[j] = max(lbv[j], cut_b)
+                    lbw[j] = w
                 if m > 0 and j >= next_due:
                     # A track is looked up only where its distance (1 per metre of path, plus
                     # its own motion per step) could fall below the running clipped minimum:
@@ -620,7 +787,32 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                     dd -= rdm
                     if dd < md:
                         md = dd
+        if kind == 0 and steps > 0 and not chained:
+            # this sample's bounds start a chain for the next one of its row (none beside the
+            # grid's edge, where the field jumps)
+            chain_v = np.nan if near_edge else v
+            prev_arg = arg
         ws[_MC, i] = min(ms, md)
+        if kind == 0 and steps > 0:
+            # Every step of the rollout has its clamped field at least the cut its lookups
+            # kept, or was looked up; and every track in reach at least its cut, or was
+            # measured (tracks out of reach are farther than the cap).
+            cut = min(ms, cap) + radius
+            cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+            cut_d = min(md, cap) + rdm
+            cut_d += 8.0 * _U * (abs(cut_d) + rdm + 1.0)
+            floor_s = min(min(lowest, cut), low0)
+            floor_d = np.inf
+            if k > 0:
+                floor_d = min(cut_d, e0)
+                if md < np.inf:  # (none measured: every track out of reach, beyond its cut)
+                    floor_d = min(floor_d, md + rdm - 8.0 * _U * (abs(md) + rdm + 1.0))
+            ws[_RLS, i], ws[_RLD, i] = _continuation_floor(
+                v, w, dt, steps, a_v, a_w, radius, rdm, field_round, box_edge, x0, y0, floor_s,
+                floor_d, tk == 1 or k == 0, lip_r, clamp_r, eps_c, slack_d)
+        else:
+            ws[_RLS, i] = -np.inf
+            ws[_RLD, i] = -np.inf
         ws[_EX, i] = x
         ws[_EY, i] = y
         ws[_ETH, i] = th0 + w * dt * steps
@@ -653,14 +845,26 @@ def _continuation_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, 
     field_round = p[_P_FIELD_ROUND]
     hi_cut = max(margin, thr_s)
     hi_cut_d = max(margin, thr_d)
-    # every candidate's bounds first, into rows _LOS ... _HID (one call for the block, see
-    # _bounds_block), then the tests
+    # Candidates whose rollout's floors (_continuation_floor) already keep every step of the
+    # continuation at least at the cuts: clear, outside the margin, for certain; no bounds.
+    for i in range(i_lo, i_hi):
+        ws[_CERT, i] = 1.0 if ws[_RLS, i] >= hi_cut and ws[_RLD, i] >= hi_cut_d else 0.0
+    # every other candidate's bounds first, into rows _LOS ... _HID (one call for the block,
+    # see _bounds_block), then the tests
     _bounds_block(i_lo, i_hi, x0, y0, math.cos(th0), math.sin(th0), ws[_V:_W + 1], dt, n,
                   a_v, a_w, field, ox, oy, res, obs_xy, obs_size, obs_square, gap, spr_c,
                   margin, idx, -1, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
-                  rdm + hi_cut_d, field_round, budget_d, used_d, ws[_LOS:_HID + 1])
+                  rdm + hi_cut_d, field_round, budget_d, used_d, ws[_LOS:_HID + 1],
+                  ws[_CERT])
     for i in range(i_lo, i_hi):
         need[i] = False
+        if ws[_CERT, i] != 0.0:
+            ws[_LOS, i] = ws[_CMS, i] = ws[_RLS, i]
+            ws[_LOD, i] = ws[_CMD, i] = ws[_RLD, i]
+            ws[_HIS, i] = np.inf
+            ws[_HID, i] = np.inf
+            ws[_BAND, i] = 0.0
+            continue
         lo_s = ws[_LOS, i] - radius
         hi_s = ws[_HIS, i] - radius
         lo_d = ws[_LOD, i] - (radius + dyn)
@@ -776,6 +980,8 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     # rounding of a surface distance anywhere a rollout or continuation reaches
     slack_d = 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + _largest(obs_xy)
                            + _largest_size(obs_size) + 1.0)
+    # rounding of the continuations' positions (bounds and floors)
+    eps = _continuation_error(x0, y0, th0, v_abs, w_max, dt, n)
     # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
     inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
     flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
@@ -800,7 +1006,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
                            steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
                            inradius, outline, interior, vertices, gap, spr_r, track_step,
                            slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
-                           use_t[t], lanes_t[t], px_t[t], py_t[t])
+                           use_t[t], lanes_t[t], px_t[t], py_t[t], eps)
     # -- the clearance now, as current_clearance computes it -----------------------------------
     if kind == 0:
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
@@ -826,7 +1032,8 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     n_exact = 0
     exact_rows = np.empty(nc, dtype=np.int64)
     if kind == 0:
-        eps = _continuation_error(x0, y0, th0, v_abs, w_max, dt, n)
+        ws[_RLS, b] = -np.inf  # the brake has no rollout
+        ws[_RLD, b] = -np.inf
         eps_d = 2.0 * eps + 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + 1.0
                                          + _largest(obs_xy))
         need = np.empty(nc, dtype=np.bool_)
