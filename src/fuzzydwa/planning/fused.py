@@ -634,6 +634,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
         next_due = 0
         # The static clearance through bounds carried from earlier samples of the row?
         chained = kind == 0 and steps > 0 and not near_edge and v == chain_v
+        whole = False  # the end point's lookup alone decides the static clearance
         if kind == 0 and steps > 0:
             # The end point first: a rollout that closes in on an obstacle has its smallest
             # clearance there, and with it as the running minimum most of the steps before it
@@ -646,12 +647,23 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
             arg = steps - 1
             lowest = low - rnd_r
             if not near_edge:
-                if not chained:
+                cut = min(ms, cap) + radius
+                cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                if (low - rnd_r - cut) * inv_lip_r >= reach:
+                    # Every step is within the path length of the end point, and the field is
+                    # far enough there that none can lower the clipped minimum: nothing else is
+                    # looked up (each step's bound is the cut).
+                    for j in range(steps - 1):
+                        lbv[j] = cut
+                        lbw[j] = w
+                    lowest = min(lowest, cut)
+                    chained = whole = True
+                elif not chained:
                     for j in range(steps):
                         lbv[j] = -np.inf
                 lbv[steps - 1] = low - rnd_r
                 lbw[steps - 1] = w
-            if chained:
+            if chained and not whole:
                 # The static clearance from the bounds of earlier samples of the row. Two
                 # rollouts of the same v from the same pose, with turns w and w', differ after
                 # j + 1 steps by at most |v| dt^2 |w - w'| j (j + 1) / 2 (the headings of step
@@ -787,7 +799,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                     dd -= rdm
                     if dd < md:
                         md = dd
-        if kind == 0 and steps > 0 and not chained:
+        if kind == 0 and steps > 0 and (whole or not chained):
             # this sample's bounds start a chain for the next one of its row (none beside the
             # grid's edge, where the field jumps)
             chain_v = np.nan if near_edge else v
