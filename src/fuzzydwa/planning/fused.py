@@ -43,6 +43,12 @@ only where they provably change nothing:
   every track. A continuation whose later steps all lie within every budget stops there (its
   bounds are final). A rollout looks up its end point first: the minimum over the looked-up
   steps does not depend on their order, and a low running minimum lets more steps go.
+* **Bounds shared along a row, floors for continuations.** Samples of one ``v`` and
+  neighbouring ``w`` roll out within millimetres of each other: each step keeps a lower bound
+  from the last sample that looked it up, less the certificate's slope times the largest
+  distance between the two rollouts there. A rollout's lower bounds also bound its braking
+  continuation (the same curve, :func:`_continuation_floor`): where they clear its tests, it
+  is not run at all.
 
 A cycle with no admissible sample whose brake is not clear either (the fallback compares exact
 continuation values of every candidate) is handed back to the generic path, which recomputes
