@@ -410,8 +410,8 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
                 r_s, r_d, _ = window_mod._clearance_kernel(
                     roll[..., 0], roll[..., 1], roll[..., 2], field, ox, oy, res,
                     fused._prefix(obs_xy, steps), size, square, p[fused._P_RADIUS],
-                    p[fused._P_DYN], 0, 0.0, np.zeros((0, 2)), np.zeros((0, 2)),
-                    np.zeros((0, 2)))
+                    p[fused._P_DYN], 0, 0.0, np.zeros((0, 3)), np.zeros((0, 3)),
+                    np.zeros((0, 2)), np.inf, np.inf)
                 cap = p[fused._P_CAP]
                 assert np.array_equal(np.clip(ws[fused._MC, :b], 0.0, cap),
                                       np.clip(np.minimum(r_s, r_d), 0.0, cap))
