@@ -1017,10 +1017,14 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     lanes_t = np.empty((nt, 7, _LANES))
     px_t = np.empty((nt, max(steps, 1), _LANES))
     py_t = np.empty((nt, max(steps, 1), _LANES))
-    blocks = (b + _DEAL - 1) // _DEAL
+    # On one thread the whole window is one range: each call of a range kernel counts the
+    # references of its arrays (two atomic operations each, some twenty arrays) and allocates
+    # its scratch, which cost more than the blocks saved.
+    deal = _DEAL if nt > 1 else max(b, 1)
+    blocks = (b + deal - 1) // deal
     for t in numba.prange(nt):
         for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
-            _rollout_range(blk * _DEAL, min(b, (blk + 1) * _DEAL), x0, y0, th0, c0, s0, dt,
+            _rollout_range(blk * deal, min(b, (blk + 1) * deal), x0, y0, th0, c0, s0, dt,
                            steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
                            inradius, outline, interior, vertices, gap, spr_r, track_step,
                            slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
@@ -1060,10 +1064,11 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
         idx_t = np.empty((nt, kp), dtype=np.int64)
         bud_t = np.empty((nt, kp))
         use_t = np.empty((nt, kp))
-        blocks = (nc + _DEAL - 1) // _DEAL
+        deal = _DEAL if nt > 1 else nc  # (one range on one thread, as the rollouts)
+        blocks = (nc + deal - 1) // deal
         for t in numba.prange(nt):
             for blk in range(t, blocks, nt):
-                _continuation_range(blk * _DEAL, min(nc, (blk + 1) * _DEAL), x0, y0, th0,
+                _continuation_range(blk * deal, min(nc, (blk + 1) * deal), x0, y0, th0,
                                     dt, n, p, field, ox, oy, res, obs_xy, obs_size,
                                     obs_square, gap, spr_c, track_step, eps, eps_d, lip,
                                     clamp, thr_s, thr_d, ws, need, idx_t[t], bud_t[t],
