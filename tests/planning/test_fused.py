@@ -244,28 +244,30 @@ def test_continuation_bounds_bracket_the_exact_kernel() -> None:
 
 
 def test_rollout_lanes_are_the_rollout_kernels_positions() -> None:
-    # the rollouts advanced side by side keep each sample's own arithmetic: the same bits
+    # the rollouts advanced side by side, their headings from the table shared by the rows of
+    # the window, keep each sample's own arithmetic: the same bits
     rng = np.random.default_rng(11)
-    lanes = np.empty((7, fused._LANES))
     for _ in range(30):
         x0, y0 = rng.uniform(-50, 50, 2)
         th0 = float(rng.uniform(-20, 20))
         dt = float(rng.choice([0.05, 0.1, 0.25]))
         steps = int(rng.integers(1, 60))
-        b = int(rng.integers(1, 3 * fused._LANES))
-        ws = np.zeros((fused._ROWS, b + 1))
-        ws[fused._V, :b] = rng.uniform(-1.0, 2.0, b)
-        ws[fused._W, :b] = rng.uniform(-2.0, 2.0, b)
-        want = _rollout_kernel(x0, y0, th0, np.column_stack([ws[fused._V, :b],
-                                                             ws[fused._W, :b]]), dt, steps)
+        nv = int(rng.integers(1, 4))
+        nw = int(rng.integers(1, 3 * fused._LANES))
+        axis_v = rng.uniform(-1.0, 2.0, nv)
+        axis_w = rng.uniform(-2.0, 2.0, nw)
+        rot = np.empty((2, steps, nw))
+        fused._heading_table(axis_w, nw, math.cos(th0), math.sin(th0), dt, steps, rot)
         px = np.empty((steps, fused._LANES))
         py = np.empty((steps, fused._LANES))
-        for i0 in range(0, b, fused._LANES):
-            nl = min(fused._LANES, b - i0)
-            fused._roll_lanes(ws, i0, nl, x0, y0, math.cos(th0), math.sin(th0), dt, steps,
-                              lanes, px, py)
-            assert np.array_equal(px[:, :nl].T, want[i0:i0 + nl, :, 0])
-            assert np.array_equal(py[:, :nl].T, want[i0:i0 + nl, :, 1])
+        for v in axis_v:
+            want = _rollout_kernel(x0, y0, th0, np.column_stack([np.full(nw, v), axis_w]),
+                                   dt, steps)
+            for c0 in range(0, nw, fused._LANES):
+                nl = min(fused._LANES, nw - c0)
+                fused._roll_lanes(float(v), c0, nl, x0, y0, dt, steps, rot, px, py)
+                assert np.array_equal(px[:, :nl].T, want[c0:c0 + nl, :, 0])
+                assert np.array_equal(py[:, :nl].T, want[c0:c0 + nl, :, 1])
 
 
 def test_pairwise_sum_and_window_axes_are_numpys() -> None:

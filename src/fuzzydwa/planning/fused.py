@@ -436,46 +436,48 @@ _DEAL = 64
 long enough that two threads seldom write the same cache line of a row of the workspace."""
 
 
-@numba.njit(cache=True, inline="always")
-def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: float, s0: float,
-                dt: float, steps: int, lanes: FloatArray, px: FloatArray, py: FloatArray
-                ) -> None:
-    """The rollout positions of samples ``i0 .. i0 + nl - 1`` into ``px[j, q]``, ``py[j, q]``.
+@numba.njit(cache=True)
+def _heading_table(axis_w: FloatArray, nw: int, c0: float, s0: float, dt: float, steps: int,
+                   rot: FloatArray) -> None:
+    """The heading's cosine and sine at each step of a rollout of each ``w`` of the window.
 
-    :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
-    sine advanced by rotation), the samples side by side (``nl <= _LANES``).
+    ``rot[0, j, c]``, ``rot[1, j, c]``: those a rollout of ``w = axis_w[c]`` moves by at step
+    ``j`` (:func:`fuzzydwa.robot._rollout_kernel`'s rotation from ``(c0, s0)`` by the cosine
+    and sine of ``w dt``, the same bits). They do not depend on ``v``: every row of the window
+    shares them (the window holds each ``w`` once per ``v``).
     """
-    lv = lanes[0]
-    lcw = lanes[1]
-    lsw = lanes[2]
-    lx = lanes[3]
-    ly = lanes[4]
-    lc = lanes[5]
-    ls = lanes[6]
-    for q in range(nl):
-        w = ws[_W, i0 + q]
-        lv[q] = ws[_V, i0 + q]
-        lcw[q] = math.cos(w * dt)
-        lsw[q] = math.sin(w * dt)
-        lx[q] = x0
-        ly[q] = y0
-        lc[q] = c0
-        ls[q] = s0
-    # (a lane count known only at run time: LLVM vectorises this loop; with the constant
-    # _LANES it unrolled it into scalar code)
-    for j in range(steps):
+    for c in range(nw):
+        w = axis_w[c]
+        cw = math.cos(w * dt)
+        sw = math.sin(w * dt)
+        ci = c0
+        si = s0
+        for j in range(steps):
+            rot[0, j, c] = ci
+            rot[1, j, c] = si
+            cn = ci * cw - si * sw
+            si = si * cw + ci * sw
+            ci = cn
+
+
+@numba.njit(cache=True, inline="always")
+def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, steps: int,
+                rot: FloatArray, px: FloatArray, py: FloatArray) -> None:
+    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j, q]``, ``py[j, q]``.
+
+    The turn of lane ``q`` is that of column ``col0 + q`` of the heading table ``rot``
+    (:func:`_heading_table`).
+    :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
+    sine advanced by rotation, from the table), the samples side by side (``nl <= _LANES``).
+    """
+    if steps > 0:
         for q in range(nl):
-            v = lv[q]
-            c = lc[q]
-            sn = ls[q]
-            x = lx[q] + v * c * dt
-            y = ly[q] + v * sn * dt
-            lx[q] = x
-            ly[q] = y
-            px[j, q] = x
-            py[j, q] = y
-            lc[q] = c * lcw[q] - sn * lsw[q]
-            ls[q] = sn * lcw[q] + c * lsw[q]
+            px[0, q] = x0 + v * rot[0, 0, col0 + q] * dt
+            py[0, q] = y0 + v * rot[1, 0, col0 + q] * dt
+    for j in range(1, steps):
+        for q in range(nl):
+            px[j, q] = px[j - 1, q] + v * rot[0, j, col0 + q] * dt
+            py[j, q] = py[j - 1, q] + v * rot[1, j, col0 + q] * dt
 
 
 @numba.njit(cache=True, inline="always")
@@ -539,8 +541,8 @@ def _continuation_floor(v: float, w: float, dt: float, steps: int, a_v: float, a
 
 
 @numba.njit(cache=True)
-def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: float,
-                   s0: float, dt: float, steps: int, p: FloatArray, field: FloatArray,
+def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: float,
+                   steps: int, p: FloatArray, field: FloatArray,
                    flat: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
                    obs_size: FloatArray, obs_square: NDArray[np.bool_], kind: int,
                    inradius: float,
@@ -548,7 +550,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                    gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
                    clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
                    idx: NDArray[np.int64], budget_d: FloatArray, used_d: FloatArray,
-                   lanes: FloatArray, px: FloatArray, py: FloatArray, eps_c: float) -> None:
+                   nw: int, rot: FloatArray, px: FloatArray, py: FloatArray, eps_c: float
+                   ) -> None:
     """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
     Ranges are independent: a range writes only its own columns of ``ws`` and uses only its
@@ -587,11 +590,16 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
     for q in range(k):
         e0 = min(e0, surface_distance(x0, y0, obs_xy[q, 0, 0], obs_xy[q, 0, 1], obs_size[q],
                                       obs_square[q]))
+    blk_lo = blk_hi = i_lo
     for i in range(i_lo, i_hi):
-        lane = (i - i_lo) % _LANES
-        if lane == 0:
-            nl = min(_LANES, i_hi - i)
-            _roll_lanes(ws, i, nl, x0, y0, c0, s0, dt, steps, lanes, px, py)
+        if i == blk_hi:
+            # a block of lanes: the next samples of one row of the window (one v,
+            # consecutive columns of the heading table)
+            col0 = i % nw
+            nl = min(_LANES, i_hi - i, nw - col0)
+            blk_lo = i
+            blk_hi = i + nl
+            _roll_lanes(ws[_V, i], col0, nl, x0, y0, dt, steps, rot, px, py)
             # How far these rollouts' vertices (and the start) keep from the grid's edge, where
             # the field jumps (no certificate reaches across it): at least the start's edge
             # distance less the longest path, else the box of the vertices decides.
@@ -608,6 +616,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                         by1 = max(by1, py[j, q])
                 box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
                                min(by0 - oy, oy + fh * res - by1))
+        lane = i - blk_lo
         v = ws[_V, i]
         w = ws[_W, i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
@@ -1005,16 +1014,19 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
     c0 = math.cos(th0)
     s0 = math.sin(th0)
-    # The rollouts' positions, a block of _LANES samples at a time, step by step (the
-    # samples' recurrences are independent: the CPU overlaps them); then each sample's
-    # lookups over its stored positions. With threads, blocks of samples are dealt round the
+    # The rollouts' positions, a block of up to _LANES samples of one row at a time, step by
+    # step (the samples' recurrences are independent: the CPU overlaps them), their headings'
+    # cosines and sines from one table for every row (_heading_table: one sincos per w, not
+    # per sample, and no rotation per sample-step); then each sample's lookups over its
+    # stored positions. With threads, blocks of samples are dealt round the
     # threads, each with its own scratch.
     nt = max(1, min(threads, b))
     kp = _padded(k)  # each thread's scratch rows in cache lines of their own
     idx_t = np.empty((nt, kp), dtype=np.int64)
     bud_t = np.empty((nt, kp))
     use_t = np.empty((nt, kp))
-    lanes_t = np.empty((nt, 7, _LANES))
+    rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
+    _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
     px_t = np.empty((nt, max(steps, 1), _LANES))
     py_t = np.empty((nt, max(steps, 1), _LANES))
     # On one thread the whole window is one range: each call of a range kernel counts the
@@ -1024,11 +1036,11 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     blocks = (b + deal - 1) // deal
     for t in numba.prange(nt):
         for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
-            _rollout_range(blk * deal, min(b, (blk + 1) * deal), x0, y0, th0, c0, s0, dt,
+            _rollout_range(blk * deal, min(b, (blk + 1) * deal), x0, y0, th0, dt,
                            steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
                            inradius, outline, interior, vertices, gap, spr_r, track_step,
                            slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
-                           use_t[t], lanes_t[t], px_t[t], py_t[t], eps)
+                           use_t[t], nw, rot, px_t[t], py_t[t], eps)
     # -- the clearance now, as current_clearance computes it -----------------------------------
     if kind == 0:
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
