@@ -419,7 +419,7 @@ def _bounds_block(i_lo: int, i_hi: int, x0: float, y0: float, c0: float, s0: flo
         out[3, i] = hi_d
 
 
-_LANES = 8
+_LANES = 32
 """Samples whose rollouts (continuations) are advanced together, step by step."""
 @numba.njit(cache=True, inline="always")
 def _padded(k: int) -> int:
@@ -470,14 +470,17 @@ def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, s
     :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
     sine advanced by rotation, from the table), the samples side by side (``nl <= _LANES``).
     """
+    c0 = np.uint64(col0)  # (unsigned: no index wrapping in the loops)
     if steps > 0:
         for q in range(nl):
-            px[0, q] = x0 + v * rot[0, 0, col0 + q] * dt
-            py[0, q] = y0 + v * rot[1, 0, col0 + q] * dt
+            uq = np.uint64(q)
+            px[0, uq] = x0 + v * rot[0, 0, c0 + uq] * dt
+            py[0, uq] = y0 + v * rot[1, 0, c0 + uq] * dt
     for j in range(1, steps):
         for q in range(nl):
-            px[j, q] = px[j - 1, q] + v * rot[0, j, col0 + q] * dt
-            py[j, q] = py[j - 1, q] + v * rot[1, j, col0 + q] * dt
+            uq = np.uint64(q)
+            px[j, uq] = px[j - 1, uq] + v * rot[0, j, c0 + uq] * dt
+            py[j, uq] = py[j - 1, uq] + v * rot[1, j, c0 + uq] * dt
 
 
 @numba.njit(cache=True, inline="always")
@@ -596,7 +599,11 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             # a block of lanes: the next samples of one row of the window (one v,
             # consecutive columns of the heading table)
             col0 = i % nw
-            nl = min(_LANES, i_hi - i, nw - col0)
+            rest = min(i_hi - i, nw - col0)
+            # the rest of the row in blocks of even length (LLVM's vector path wants at
+            # least about 20 lanes; 81 -> 27, 27, 27 rather than 32, 32, 17)
+            parts = (rest + _LANES - 1) // _LANES
+            nl = (rest + parts - 1) // parts
             blk_lo = i
             blk_hi = i + nl
             _roll_lanes(ws[_V, i], col0, nl, x0, y0, dt, steps, rot, px, py)
