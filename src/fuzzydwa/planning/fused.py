@@ -1594,6 +1594,9 @@ class FusedCycle:
         self._total = np.zeros(columns)
         self._need = np.zeros(columns, dtype=np.int64)
         self._bear = np.zeros((2, columns))
+        # NumPy's arctan2 operands by sample count (views of the arrays above; slicing them
+        # anew every cycle cost about as much as the call)
+        self._atan_views: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...], *,
@@ -1656,19 +1659,21 @@ class FusedCycle:
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))
-        b = int(out[_R_B])
+        counts = out.tolist()  # (one conversion, not a NumPy scalar per count)
+        b = counts[_R_B]
         ws = self._ws
         rejected: dict[str, int] = {}
-        if out[_R_NONE]:
+        if counts[_R_NONE]:
             if b:
                 rejected["collision"] = b
         else:
-            if out[_R_NCONTACT]:
-                rejected["collision"] = int(out[_R_NCONTACT])
-            if out[_R_NMARGIN]:
-                rejected["margin"] = int(out[_R_NMARGIN])
-        if out[_R_NADM] == 0:
-            if not out[_R_BRAKE_OK]:
+            if counts[_R_NCONTACT]:
+                rejected["collision"] = counts[_R_NCONTACT]
+            if counts[_R_NMARGIN]:
+                rejected["margin"] = counts[_R_NMARGIN]
+        n_adm = counts[_R_NADM]
+        if n_adm == 0:
+            if not counts[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
             brake = (float(ws[_V, b]), float(ws[_W, b]))
             return nominal_decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
@@ -1676,7 +1681,11 @@ class FusedCycle:
         bear = self._bear
         nb = self._bearings
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
-            np.arctan2(ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b], out=bear[:nb, :b])
+            views = self._atan_views.get(b)
+            if views is None:
+                views = self._atan_views[b] = (ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b],
+                                               bear[:nb, :b])
+            np.arctan2(views[0], views[1], out=views[2])
         lane = None if lanes is None else lanes.factor(ws[_EX, :b], ws[_EY, :b],
                                                         self.robot.radius_m)
         if lane is not None:
@@ -1698,7 +1707,7 @@ class FusedCycle:
                 break
             # exact margin factors of the samples that can still win, then again
             rows = self._need[:-2 - best].copy()
-            _exact_band(x0, y0, th0, self._p, int(out[_R_N]), values, ox, oy, res, obs_xy,
+            _exact_band(x0, y0, th0, self._p, counts[_R_N], values, ox, oy, res, obs_xy,
                         size, square, rows, ws)
             if lane is not None:  # the exact margin factors, times the lanes' again
                 ws[_FACTOR, rows] *= lane[rows]
@@ -1708,5 +1717,5 @@ class FusedCycle:
         raw, nrm = self._best_terms.tolist()
         breakdown = term_scores(names, raw, nrm, weights)
         return nominal_decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK,
-                                target, weights, breakdown, b, int(out[_R_NADM]), rejected,
+                                target, weights, breakdown, b, n_adm, rejected,
                                 best, info, names)
