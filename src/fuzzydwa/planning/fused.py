@@ -580,6 +580,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     rnd_r = field_round + 16.0 * _U * (clamp_r + 1.0)  # rounding of a clamped lookup
     lbv = np.empty(max(steps, 1))
     lbw = np.empty(max(steps, 1))
+    # hv * j (j + 1) of the row of speed coef_v, per step (the bound's growth along a rollout;
+    # the products the check below took per step, the same bits)
+    coef = np.empty(max(steps, 1))
+    coef_v = np.nan
     chain_v = np.nan
     prev_arg = -1
     box_edge = -np.inf
@@ -699,7 +703,11 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 # out here, not as a function: numba counts the references of the arrays a
                 # function is handed, inlined or not, two atomic operations each per call,
                 # and that cost as much as the loop.
-                hv = 0.5 * abs(v) * dt * dt * (1.0 + 1e-9) * lip_r
+                if v != coef_v:
+                    hv = 0.5 * abs(v) * dt * dt * (1.0 + 1e-9) * lip_r
+                    for j in range(steps):
+                        coef[j] = hv * float(j * (j + 1))
+                    coef_v = v
                 pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
                 if prev_arg >= 0 and prev_arg != arg:
                     j = prev_arg
@@ -715,7 +723,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 cut = min(ms, cap) + radius
                 cut += 8.0 * _U * (abs(cut) + radius + 1.0)
                 for j in range(steps - 1):
-                    if lbv[j] - (hv * float(j * (j + 1)) * abs(w - lbw[j]) + pos_slack) >= cut \
+                    if lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut \
                             or j == prev_arg:
                         continue
                     d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
