@@ -419,7 +419,7 @@ def _bounds_block(i_lo: int, i_hi: int, x0: float, y0: float, c0: float, s0: flo
         out[3, i] = hi_d
 
 
-_LANES = 8
+_LANES = 32
 """Samples whose rollouts (continuations) are advanced together, step by step."""
 @numba.njit(cache=True, inline="always")
 def _padded(k: int) -> int:
@@ -436,46 +436,51 @@ _DEAL = 64
 long enough that two threads seldom write the same cache line of a row of the workspace."""
 
 
-@numba.njit(cache=True, inline="always")
-def _roll_lanes(ws: FloatArray, i0: int, nl: int, x0: float, y0: float, c0: float, s0: float,
-                dt: float, steps: int, lanes: FloatArray, px: FloatArray, py: FloatArray
-                ) -> None:
-    """The rollout positions of samples ``i0 .. i0 + nl - 1`` into ``px[j, q]``, ``py[j, q]``.
+@numba.njit(cache=True)
+def _heading_table(axis_w: FloatArray, nw: int, c0: float, s0: float, dt: float, steps: int,
+                   rot: FloatArray) -> None:
+    """The heading's cosine and sine at each step of a rollout of each ``w`` of the window.
 
-    :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
-    sine advanced by rotation), the samples side by side (``nl <= _LANES``).
+    ``rot[0, j, c]``, ``rot[1, j, c]``: those a rollout of ``w = axis_w[c]`` moves by at step
+    ``j`` (:func:`fuzzydwa.robot._rollout_kernel`'s rotation from ``(c0, s0)`` by the cosine
+    and sine of ``w dt``, the same bits). They do not depend on ``v``: every row of the window
+    shares them (the window holds each ``w`` once per ``v``).
     """
-    lv = lanes[0]
-    lcw = lanes[1]
-    lsw = lanes[2]
-    lx = lanes[3]
-    ly = lanes[4]
-    lc = lanes[5]
-    ls = lanes[6]
-    for q in range(nl):
-        w = ws[_W, i0 + q]
-        lv[q] = ws[_V, i0 + q]
-        lcw[q] = math.cos(w * dt)
-        lsw[q] = math.sin(w * dt)
-        lx[q] = x0
-        ly[q] = y0
-        lc[q] = c0
-        ls[q] = s0
-    # (a lane count known only at run time: LLVM vectorises this loop; with the constant
-    # _LANES it unrolled it into scalar code)
-    for j in range(steps):
+    for c in range(nw):
+        w = axis_w[c]
+        cw = math.cos(w * dt)
+        sw = math.sin(w * dt)
+        ci = c0
+        si = s0
+        for j in range(steps):
+            rot[0, j, c] = ci
+            rot[1, j, c] = si
+            cn = ci * cw - si * sw
+            si = si * cw + ci * sw
+            ci = cn
+
+
+@numba.njit(cache=True, inline="always")
+def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, steps: int,
+                rot: FloatArray, px: FloatArray, py: FloatArray) -> None:
+    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j, q]``, ``py[j, q]``.
+
+    The turn of lane ``q`` is that of column ``col0 + q`` of the heading table ``rot``
+    (:func:`_heading_table`).
+    :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
+    sine advanced by rotation, from the table), the samples side by side (``nl <= _LANES``).
+    """
+    c0 = np.uint64(col0)  # (unsigned: no index wrapping in the loops)
+    if steps > 0:
         for q in range(nl):
-            v = lv[q]
-            c = lc[q]
-            sn = ls[q]
-            x = lx[q] + v * c * dt
-            y = ly[q] + v * sn * dt
-            lx[q] = x
-            ly[q] = y
-            px[j, q] = x
-            py[j, q] = y
-            lc[q] = c * lcw[q] - sn * lsw[q]
-            ls[q] = sn * lcw[q] + c * lsw[q]
+            uq = np.uint64(q)
+            px[0, uq] = x0 + v * rot[0, 0, c0 + uq] * dt
+            py[0, uq] = y0 + v * rot[1, 0, c0 + uq] * dt
+    for j in range(1, steps):
+        for q in range(nl):
+            uq = np.uint64(q)
+            px[j, uq] = px[j - 1, uq] + v * rot[0, j, c0 + uq] * dt
+            py[j, uq] = py[j - 1, uq] + v * rot[1, j, c0 + uq] * dt
 
 
 @numba.njit(cache=True, inline="always")
@@ -539,8 +544,8 @@ def _continuation_floor(v: float, w: float, dt: float, steps: int, a_v: float, a
 
 
 @numba.njit(cache=True)
-def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: float,
-                   s0: float, dt: float, steps: int, p: FloatArray, field: FloatArray,
+def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: float,
+                   steps: int, p: FloatArray, field: FloatArray,
                    flat: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
                    obs_size: FloatArray, obs_square: NDArray[np.bool_], kind: int,
                    inradius: float,
@@ -548,7 +553,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                    gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
                    clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
                    idx: NDArray[np.int64], budget_d: FloatArray, used_d: FloatArray,
-                   lanes: FloatArray, px: FloatArray, py: FloatArray, eps_c: float) -> None:
+                   nw: int, rot: FloatArray, px: FloatArray, py: FloatArray, eps_c: float
+                   ) -> None:
     """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
     Ranges are independent: a range writes only its own columns of ``ws`` and uses only its
@@ -574,6 +580,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
     rnd_r = field_round + 16.0 * _U * (clamp_r + 1.0)  # rounding of a clamped lookup
     lbv = np.empty(max(steps, 1))
     lbw = np.empty(max(steps, 1))
+    # hv * j (j + 1) of the row of speed coef_v, per step (the bound's growth along a rollout;
+    # the products the check below took per step, the same bits)
+    coef = np.empty(max(steps, 1))
+    coef_v = np.nan
     chain_v = np.nan
     prev_arg = -1
     box_edge = -np.inf
@@ -587,11 +597,20 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
     for q in range(k):
         e0 = min(e0, surface_distance(x0, y0, obs_xy[q, 0, 0], obs_xy[q, 0, 1], obs_size[q],
                                       obs_square[q]))
+    blk_lo = blk_hi = i_lo
     for i in range(i_lo, i_hi):
-        lane = (i - i_lo) % _LANES
-        if lane == 0:
-            nl = min(_LANES, i_hi - i)
-            _roll_lanes(ws, i, nl, x0, y0, c0, s0, dt, steps, lanes, px, py)
+        if i == blk_hi:
+            # a block of lanes: the next samples of one row of the window (one v,
+            # consecutive columns of the heading table)
+            col0 = i % nw
+            rest = min(i_hi - i, nw - col0)
+            # the rest of the row in blocks of even length (LLVM's vector path wants at
+            # least about 20 lanes; 81 -> 27, 27, 27 rather than 32, 32, 17)
+            parts = (rest + _LANES - 1) // _LANES
+            nl = (rest + parts - 1) // parts
+            blk_lo = i
+            blk_hi = i + nl
+            _roll_lanes(ws[_V, i], col0, nl, x0, y0, dt, steps, rot, px, py)
             # How far these rollouts' vertices (and the start) keep from the grid's edge, where
             # the field jumps (no certificate reaches across it): at least the start's edge
             # distance less the longest path, else the box of the vertices decides.
@@ -608,6 +627,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                         by1 = max(by1, py[j, q])
                 box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
                                min(by0 - oy, oy + fh * res - by1))
+        lane = i - blk_lo
         v = ws[_V, i]
         w = ws[_W, i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
@@ -683,7 +703,11 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                 # out here, not as a function: numba counts the references of the arrays a
                 # function is handed, inlined or not, two atomic operations each per call,
                 # and that cost as much as the loop.
-                hv = 0.5 * abs(v) * dt * dt * (1.0 + 1e-9) * lip_r
+                if v != coef_v:
+                    hv = 0.5 * abs(v) * dt * dt * (1.0 + 1e-9) * lip_r
+                    for j in range(steps):
+                        coef[j] = hv * float(j * (j + 1))
+                    coef_v = v
                 pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
                 if prev_arg >= 0 and prev_arg != arg:
                     j = prev_arg
@@ -699,7 +723,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, c0: f
                 cut = min(ms, cap) + radius
                 cut += 8.0 * _U * (abs(cut) + radius + 1.0)
                 for j in range(steps - 1):
-                    if lbv[j] - (hv * float(j * (j + 1)) * abs(w - lbw[j]) + pos_slack) >= cut \
+                    if lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut \
                             or j == prev_arg:
                         continue
                     d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
@@ -1005,26 +1029,33 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
     c0 = math.cos(th0)
     s0 = math.sin(th0)
-    # The rollouts' positions, a block of _LANES samples at a time, step by step (the
-    # samples' recurrences are independent: the CPU overlaps them); then each sample's
-    # lookups over its stored positions. With threads, blocks of samples are dealt round the
+    # The rollouts' positions, a block of up to _LANES samples of one row at a time, step by
+    # step (the samples' recurrences are independent: the CPU overlaps them), their headings'
+    # cosines and sines from one table for every row (_heading_table: one sincos per w, not
+    # per sample, and no rotation per sample-step); then each sample's lookups over its
+    # stored positions. With threads, blocks of samples are dealt round the
     # threads, each with its own scratch.
     nt = max(1, min(threads, b))
     kp = _padded(k)  # each thread's scratch rows in cache lines of their own
     idx_t = np.empty((nt, kp), dtype=np.int64)
     bud_t = np.empty((nt, kp))
     use_t = np.empty((nt, kp))
-    lanes_t = np.empty((nt, 7, _LANES))
+    rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
+    _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
     px_t = np.empty((nt, max(steps, 1), _LANES))
     py_t = np.empty((nt, max(steps, 1), _LANES))
-    blocks = (b + _DEAL - 1) // _DEAL
+    # On one thread the whole window is one range: each call of a range kernel counts the
+    # references of its arrays (two atomic operations each, some twenty arrays) and allocates
+    # its scratch, which cost more than the blocks saved.
+    deal = _DEAL if nt > 1 else max(b, 1)
+    blocks = (b + deal - 1) // deal
     for t in numba.prange(nt):
         for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
-            _rollout_range(blk * _DEAL, min(b, (blk + 1) * _DEAL), x0, y0, th0, c0, s0, dt,
+            _rollout_range(blk * deal, min(b, (blk + 1) * deal), x0, y0, th0, dt,
                            steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
                            inradius, outline, interior, vertices, gap, spr_r, track_step,
                            slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
-                           use_t[t], lanes_t[t], px_t[t], py_t[t], eps)
+                           use_t[t], nw, rot, px_t[t], py_t[t], eps)
     # -- the clearance now, as current_clearance computes it -----------------------------------
     if kind == 0:
         now_s = bilinear_at(field, ox, oy, res, x0, y0) - radius
@@ -1060,10 +1091,11 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
         idx_t = np.empty((nt, kp), dtype=np.int64)
         bud_t = np.empty((nt, kp))
         use_t = np.empty((nt, kp))
-        blocks = (nc + _DEAL - 1) // _DEAL
+        deal = _DEAL if nt > 1 else nc  # (one range on one thread, as the rollouts)
+        blocks = (nc + deal - 1) // deal
         for t in numba.prange(nt):
             for blk in range(t, blocks, nt):
-                _continuation_range(blk * _DEAL, min(nc, (blk + 1) * _DEAL), x0, y0, th0,
+                _continuation_range(blk * deal, min(nc, (blk + 1) * deal), x0, y0, th0,
                                     dt, n, p, field, ox, oy, res, obs_xy, obs_size,
                                     obs_square, gap, spr_c, track_step, eps, eps_d, lip,
                                     clamp, thr_s, thr_d, ws, need, idx_t[t], bud_t[t],
@@ -1570,6 +1602,9 @@ class FusedCycle:
         self._total = np.zeros(columns)
         self._need = np.zeros(columns, dtype=np.int64)
         self._bear = np.zeros((2, columns))
+        # NumPy's arctan2 operands by sample count (views of the arrays above; slicing them
+        # anew every cycle cost about as much as the call)
+        self._atan_views: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...], *,
@@ -1632,19 +1667,21 @@ class FusedCycle:
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))
-        b = int(out[_R_B])
+        counts = out.tolist()  # (one conversion, not a NumPy scalar per count)
+        b = counts[_R_B]
         ws = self._ws
         rejected: dict[str, int] = {}
-        if out[_R_NONE]:
+        if counts[_R_NONE]:
             if b:
                 rejected["collision"] = b
         else:
-            if out[_R_NCONTACT]:
-                rejected["collision"] = int(out[_R_NCONTACT])
-            if out[_R_NMARGIN]:
-                rejected["margin"] = int(out[_R_NMARGIN])
-        if out[_R_NADM] == 0:
-            if not out[_R_BRAKE_OK]:
+            if counts[_R_NCONTACT]:
+                rejected["collision"] = counts[_R_NCONTACT]
+            if counts[_R_NMARGIN]:
+                rejected["margin"] = counts[_R_NMARGIN]
+        n_adm = counts[_R_NADM]
+        if n_adm == 0:
+            if not counts[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
             brake = (float(ws[_V, b]), float(ws[_W, b]))
             return nominal_decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
@@ -1652,7 +1689,11 @@ class FusedCycle:
         bear = self._bear
         nb = self._bearings
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
-            np.arctan2(ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b], out=bear[:nb, :b])
+            views = self._atan_views.get(b)
+            if views is None:
+                views = self._atan_views[b] = (ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b],
+                                               bear[:nb, :b])
+            np.arctan2(views[0], views[1], out=views[2])
         lane = None if lanes is None else lanes.factor(ws[_EX, :b], ws[_EY, :b],
                                                         self.robot.radius_m)
         if lane is not None:
@@ -1674,7 +1715,7 @@ class FusedCycle:
                 break
             # exact margin factors of the samples that can still win, then again
             rows = self._need[:-2 - best].copy()
-            _exact_band(x0, y0, th0, self._p, int(out[_R_N]), values, ox, oy, res, obs_xy,
+            _exact_band(x0, y0, th0, self._p, counts[_R_N], values, ox, oy, res, obs_xy,
                         size, square, rows, ws)
             if lane is not None:  # the exact margin factors, times the lanes' again
                 ws[_FACTOR, rows] *= lane[rows]
@@ -1684,5 +1725,5 @@ class FusedCycle:
         raw, nrm = self._best_terms.tolist()
         breakdown = term_scores(names, raw, nrm, weights)
         return nominal_decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK,
-                                target, weights, breakdown, b, int(out[_R_NADM]), rejected,
+                                target, weights, breakdown, b, n_adm, rejected,
                                 best, info, names)
