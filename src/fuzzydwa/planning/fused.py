@@ -484,6 +484,18 @@ def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, s
 
 
 @numba.njit(cache=True, inline="always")
+def _cut(m: float, cap: float, r: float) -> float:
+    """The bar a lookup must go below to lower the running clipped minimum ``m``.
+
+    ``min(m, cap) + r`` (``r``: what the lookups' values hold beyond the clearance, the radius
+    or the radius and dynamic margin), raised by its rounding: a value at or above it cannot
+    lower ``min(m, cap)``.
+    """
+    cut = min(m, cap) + r
+    return cut + 8.0 * _U * (abs(cut) + r + 1.0)
+
+
+@numba.njit(cache=True, inline="always")
 def _steps_within(budget: float, inv_step: float, limit: int) -> int:
     """The most steps ``k <= limit`` of length ``1 / inv_step`` whose path fits ``budget``."""
     kf = budget * inv_step * (1.0 - 1e-9)  # k * step <= budget for every k <= kf
@@ -673,8 +685,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             arg = steps - 1
             lowest = low - rnd_r
             if not near_edge:
-                cut = min(ms, cap) + radius
-                cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                cut = _cut(ms, cap, radius)
                 if (low - rnd_r - cut) * inv_lip_r >= reach:
                     # Every step is within the path length of the end point, and the field is
                     # far enough there that none can lower the clipped minimum: nothing else is
@@ -709,8 +720,18 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         coef[j] = hv * float(j * (j + 1))
                     coef_v = v
                 pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
-                if prev_arg >= 0 and prev_arg != arg:
-                    j = prev_arg
+                cut = _cut(ms, cap, radius)
+                first = prev_arg if prev_arg >= 0 and prev_arg != arg else -1
+                for q in range(-1, steps - 1):
+                    if q < 0:  # the previous sample's step first, looked up in any case
+                        if first < 0:
+                            continue
+                        j = first
+                    else:
+                        j = q
+                        if j == first or \
+                                lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut:
+                            continue
                     d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
                                                   py[j, lane], clamp_r)
                     lbv[j] = low - rnd_r
@@ -720,23 +741,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                     if d < ms:
                         ms = d
                         arg = j
-                cut = min(ms, cap) + radius
-                cut += 8.0 * _U * (abs(cut) + radius + 1.0)
-                for j in range(steps - 1):
-                    if lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut \
-                            or j == prev_arg:
-                        continue
-                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
-                                                  py[j, lane], clamp_r)
-                    lbv[j] = low - rnd_r
-                    lbw[j] = w
-                    lowest = min(lowest, low - rnd_r)
-                    d -= radius
-                    if d < ms:
-                        ms = d
-                        arg = j
-                        cut = min(ms, cap) + radius
-                        cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                        cut = _cut(ms, cap, radius)
                 prev_arg = arg
             if m > 0:
                 jj = steps - 1 if tk > 1 else 0
@@ -776,8 +781,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                             ms = d
                             arg = j
                         since = 0.0
-                        cut = min(ms, cap) + radius
-                        cut += 8.0 * _U * (abs(cut) + radius + 1.0)
+                        cut = _cut(ms, cap, radius)
                         cut_b = cut
                         budget = (low - rnd_r - cut) * inv_lip_r
                         if near_edge:
@@ -795,8 +799,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                     # where no track is due are passed at once, not track by track (most
                     # track-steps of a wide window were such steps).
                     dd = np.inf  # nearest_surface over the tracks due
-                    cut = min(md, cap) + rdm
-                    cut += 8.0 * _U * (abs(cut) + rdm + 1.0)
+                    cut = _cut(md, cap, rdm)
                     next_due = steps
                     for r in range(m):
                         if budget_d[r] <= j:
@@ -839,10 +842,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             # Every step of the rollout has its clamped field at least the cut its lookups
             # kept, or was looked up; and every track in reach at least its cut, or was
             # measured (tracks out of reach are farther than the cap).
-            cut = min(ms, cap) + radius
-            cut += 8.0 * _U * (abs(cut) + radius + 1.0)
-            cut_d = min(md, cap) + rdm
-            cut_d += 8.0 * _U * (abs(cut_d) + rdm + 1.0)
+            cut = _cut(ms, cap, radius)
+            cut_d = _cut(md, cap, rdm)
             floor_s = min(min(lowest, cut), low0)
             floor_d = np.inf
             if k > 0:
