@@ -13,6 +13,7 @@ from fuzzydwa.config import (
     RobotConfig,
     SensorConfig,
     WindowConfig,
+    read_yaml,
     robot_preset,
 )
 from fuzzydwa.errors import ConfigError
@@ -104,3 +105,13 @@ def test_unknown_robot_preset_suggests_and_names_the_place():
     assert "did you mean 'jackal'" in err.message and "paper" in err.message
     with pytest.raises(ConfigError, match="known: jackal, jackal-rect, paper"):
         robot_preset("zzz")
+
+
+def test_read_yaml_refuses_a_repeated_key_and_names_it(tmp_path):
+    p = tmp_path / "controller.yaml"
+    p.write_text("rules:\n  - a\nterms: {x: 1}\nrules: []\n")
+    with pytest.raises(ConfigError, match=r"duplicate key 'rules' \(line 4\)") as info:
+        read_yaml(p)
+    assert info.value.where == str(p)
+    p.write_text("a: {x: 1}\nb: {x: 2}\nbase: &b {k: 1}\nc:\n  <<: *b\n  k: 2\n")
+    assert read_yaml(p) == {"a": {"x": 1}, "b": {"x": 2}, "base": {"k": 1}, "c": {"k": 2}}

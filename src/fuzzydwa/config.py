@@ -20,7 +20,8 @@ import yaml
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import suggest
 
-__all__ = ["read_yaml", "RobotConfig", "WindowConfig", "SensorConfig", "validate_finite",
+__all__ = ["read_yaml", "duplicate_key", "RobotConfig", "WindowConfig", "SensorConfig",
+           "validate_finite",
            "ROBOT_PRESETS",
            "JACKAL_RADIUS_M", "JACKAL_FOOTPRINT", "robot_preset", "validate_values"]
 
@@ -33,11 +34,38 @@ def read_yaml(path: str | Path) -> Any:
     """
     p = Path(path)
     try:
-        return yaml.safe_load(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
+        dup = duplicate_key(yaml.compose(text))
+        if dup is not None:
+            raise ConfigError(f"invalid YAML: duplicate key {dup[0]!r} (line {dup[1]})", str(p))
+        return yaml.safe_load(text)
     except OSError as exc:
         raise ConfigError(f"cannot read file: {exc.strerror or exc}", str(p)) from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"invalid YAML: {exc}", str(p)) from None
+
+
+def duplicate_key(root: yaml.Node | None) -> tuple[str, int] | None:
+    """The first key that a mapping of the node tree ``root`` repeats, and its line (1-based).
+
+    YAML forbids repeated keys, but PyYAML keeps the last value silently: a file with two
+    ``planners:`` or two ``name:`` lines would run something other than what its author read.
+    None when no mapping repeats a key (merge keys ``<<`` are not keys of the mapping).
+    """
+    stack = [root] if root is not None else []
+    while stack:
+        node = stack.pop()
+        if isinstance(node, yaml.MappingNode):
+            seen: set[str] = set()
+            for key, value in node.value:
+                if isinstance(key, yaml.ScalarNode) and key.tag != "tag:yaml.org,2002:merge":
+                    if key.value in seen:
+                        return key.value, key.start_mark.line + 1
+                    seen.add(key.value)
+                stack.extend((key, value))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
+    return None
 
 
 def validate_finite(obj: object, where: str, *, positive: tuple[str, ...] = (),

@@ -85,6 +85,10 @@ def test_missing_files_fail_before_any_run(tmp_path):
     bad_yaml = write(tmp_path, "name: [unclosed\n")
     with pytest.raises(CampaignError, match="malformed YAML"):
         load_campaign_file(bad_yaml)
+    twice = write(tmp_path, GOOD.replace("seeds: \"0-2\"", "seeds: \"0-2\"\nplanners: [dwa]"))
+    with pytest.raises(CampaignError, match="duplicate key 'planners'") as info:
+        load_campaign_file(twice)
+    assert info.value.where == f"{twice}:4"
     barn = write(tmp_path, GOOD.replace("type: scenario, refs: [open-field]",
                                         "type: barn, dir: no/such/dir, worlds: [0]"))
     with pytest.raises(MapError, match="BARN folder not found"):

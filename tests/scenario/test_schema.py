@@ -181,6 +181,27 @@ def test_malformed_yaml(tmp_path):
     assert "YAML" in str(err)
 
 
+def test_a_repeated_key_is_an_error_at_its_second_line(tmp_path):
+    # PyYAML keeps the last of two equal keys without a word: the run would use a goal its
+    # author did not read. The loader refuses the file and names the repeated key's line.
+    text = """\
+        name: t
+        map: {size_m: [10, 10]}
+        start: {x: 1, y: 1}
+        goal: {x: 8, y: 8}
+        robot:
+          v_max_mps: 1.0
+          v_max_mps: 2.0
+        """
+    p = _write(tmp_path, text)
+    err = _error(p, build=False)
+    _assert_names_file_and_line(err, p, 7)
+    assert "duplicate key 'v_max_mps'" in str(err)
+    # the same keys in different mappings are no repetition
+    p.write_text(textwrap.dedent(text).replace("  v_max_mps: 2.0\n", "  v_min_mps: 0.0\n"))
+    assert load_scenario(p).spec.robot == {"v_max_mps": 1.0, "v_min_mps": 0.0}
+
+
 def test_unknown_top_level_key_suggests(tmp_path):
     text = """\
         name: t

@@ -44,7 +44,7 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
 
-from fuzzydwa.config import ROBOT_PRESETS, robot_preset
+from fuzzydwa.config import ROBOT_PRESETS, duplicate_key, robot_preset
 from fuzzydwa.errors import ConfigError, FuzzyDWAError, PlannerError, ScenarioError
 from fuzzydwa.registry import suggest
 
@@ -405,6 +405,9 @@ def _parse_yaml(resolved: str, mtime_ns: int, size: int
         return _YamlProblem(str(exc.problem), mark.line + 1 if mark is not None else None)
     except yaml.YAMLError as exc:
         return _YamlProblem(str(exc), None)
+    dup = duplicate_key(root)
+    if dup is not None:
+        return _YamlProblem(f"duplicate key {dup[0]!r}", dup[1])
     return data, root
 
 
