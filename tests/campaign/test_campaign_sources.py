@@ -273,3 +273,54 @@ def test_source_kinds_are_a_registry_that_refuses_duplicates_and_suggests():
         SOURCE_KINDS.add("barn", SOURCE_KINDS.get("barn"))
     with pytest.raises(ScenarioError, match="did you mean 'random'"):
         SOURCE_KINDS.get("randon")
+
+
+def _tiny_barn(folder):
+    """A BARN folder of one lopsided world (walls at rows 0 and 29, a block left of centre)."""
+    (folder / "paths").mkdir(parents=True)
+    field = np.zeros((30, 30), dtype=np.uint8)
+    field[0, :] = field[29, :] = 1
+    field[3:12, 8:14] = 1      # rows 3-11: x < -2.25, the start-goal line's left
+    field[20:23, 20:22] = 1
+    np.save(folder / "world_007.npy", field)
+    path = np.column_stack([np.full(30, 15), np.arange(30)]).astype(np.int64)
+    path[10:20, 0] = 16
+    np.save(folder / "paths" / "path_007.npy", path)
+    return field
+
+
+def test_barn_mirror_reflects_the_world_across_the_start_goal_line(tmp_path):
+    from fuzzydwa.campaign.sources import build_source
+    from fuzzydwa.campaign.spec import BarnSourceSpec
+
+    _tiny_barn(tmp_path)
+    made = {}
+    for mirror in (False, True):
+        spec = BarnSourceSpec.model_validate({"type": "barn", "dir": str(tmp_path),
+                                              "mirror": mirror})
+        src = build_source(spec, tmp_path)
+        assert src.worlds() == ["world_007"]
+        sc = src.scenario("world_007")
+        made[mirror] = (sc, sc.setup(0))
+    (plain, a), (mirrored, b) = made[False], made[True]
+    assert (plain.name, mirrored.name) == ("barn-007", "barn-007-mirrored")
+    # the same start, goal and reference length: the line x = -2.25 m is the field's axis
+    assert a.start_pose == b.start_pose and a.goal_xy == b.goal_xy
+    assert mirrored.barn.t_opt_s == pytest.approx(plain.barn.t_opt_s)
+    # every point's clearance equals its reflection's in the other world
+    rng = np.random.default_rng(3)
+    pts = np.column_stack([rng.uniform(-4.4, -0.1, 400), rng.uniform(5.2, 9.5, 400)])
+    mirror_pts = np.column_stack([-4.5 - pts[:, 0], pts[:, 1]])
+    da = a.world.true.distance.lookup(pts)
+    db = b.world.true.distance.lookup(mirror_pts)
+    np.testing.assert_allclose(db, da, atol=0.02)
+    assert not np.allclose(a.world.true.distance.lookup(mirror_pts), da, atol=0.02)
+    # the block lies left of the line in the file and right of it in the mirror
+    assert bool(a.world.true.is_occupied_at((-3.0, 6.5))) and \
+        not bool(a.world.true.is_occupied_at((-1.5, 6.5)))
+    assert bool(b.world.true.is_occupied_at((-1.5, 6.5))) and \
+        not bool(b.world.true.is_occupied_at((-3.0, 6.5)))
+    # the reference path is reflected with it, and twice is the file's world again
+    assert (mirrored.barn.path_cells[:, 0] == 29 - plain.barn.path_cells[:, 0]).all()
+    again = mirrored.barn.mirror()
+    assert not again.mirrored and (again.field == plain.barn.field).all()

@@ -1,6 +1,7 @@
 import textwrap
 
 import pytest
+from campaign_testkit import REPO, SHARED_DATA
 
 from fuzzydwa.campaign.runner import plan_runs
 from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
@@ -165,3 +166,17 @@ def test_a_source_may_have_its_own_seeds(tmp_path):
     with pytest.raises(CampaignError, match="seeds"):
         load_campaign_file(write(tmp_path, GOOD.replace("open-field]}", "open-field], seeds: "
                                                         "'5-2'}"), "bad.yaml"))
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "examples" / "campaigns").glob("*.yaml")),
+                         ids=lambda p: p.name)
+def test_every_bundled_campaign_file_is_valid(path):
+    # The files the docs tell users to run: each validates; where the external data it reads
+    # is beside the checkout, each also lists its runs (every map and world file checked).
+    campaign = load_campaign_file(path)
+    assert campaign.spec.planners and campaign.spec.sources
+    if SHARED_DATA.is_dir():
+        runs = plan_runs(campaign)
+        named = tuple(p.label or p.name for p in campaign.spec.planners)
+        assert runs and all(r.planner.startswith(named) for r in runs)
+        assert {r.source for r in runs} == {s.name or s.type for s in campaign.spec.sources}

@@ -90,17 +90,33 @@ class BarnWorld:
         field: ``(30, 30)`` bool, ``[row, col]`` as in the file, True = obstacle.
         path_cells: ``(n, 2)`` int ``(row, col)`` cells of the reference path.
         source: the world file, for messages.
+        mirrored: the file's world reflected across its start-goal line (:meth:`mirrored`).
     """
 
     number: int
     field: NDArray[np.bool_]
     path_cells: NDArray[np.int64]
     source: str
+    mirrored: bool = False
 
     @property
     def t_opt_s(self) -> float:
         """BARN's optimal time: reference polyline length over 2 m/s (s)."""
         return reference_time_s(self.path_cells)
+
+    def mirror(self) -> BarnWorld:
+        """This world reflected across the line from start to goal (rows ``r -> 29 - r``).
+
+        BARN's start and goal lie on the field's centre line (x = -2.25 m, between rows 14
+        and 15), so the reflection is another world of the same kind with the same start,
+        goal, reference length and difficulty, and an obstacle layout no planner was tuned
+        on: ``mirror: true`` in a BARN source gives a held-out set of the shared worlds.
+        """
+        rows = self.field.shape[0]
+        cells = self.path_cells.copy()
+        cells[:, 0] = rows - 1 - cells[:, 0]
+        return BarnWorld(self.number, np.ascontiguousarray(self.field[::-1, :]), cells,
+                         self.source, not self.mirrored)
 
     def grid(self, *, side_margin_m: float = 0.0) -> OccupancyGrid:
         """The field embedded in open space (see :func:`barn_grid`)."""

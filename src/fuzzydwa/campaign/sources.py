@@ -251,7 +251,8 @@ class BarnScenario(SourceScenario):
     def __init__(self, world: barn_data.BarnWorld, robot: RobotConfig, window: WindowConfig,
                  sensor: SensorConfig, time_limit_s: float, dynamic: DynamicFields, *,
                  map_known: bool = True) -> None:
-        super().__init__(f"barn-{world.number:03d}", robot, window, sensor, time_limit_s)
+        name = f"barn-{world.number:03d}" + ("-mirrored" if world.mirrored else "")
+        super().__init__(name, robot, window, sensor, time_limit_s)
         self.barn = world
         self._dyn = dynamic
         self.map_known = map_known
@@ -508,8 +509,11 @@ class BarnSource:
             raise ScenarioError(f"not a BARN world id: '{world}'", self.label) from None
         s = self.spec
         robot, window, sensor = _configs(s, self.label, goal_tolerance_m=s.goal_tolerance_m)
-        return BarnScenario(barn_data.load_barn_world(self.dir, number), robot, window, sensor,
-                            self.time_limit_s, s, map_known=s.map_known)
+        barn_world = barn_data.load_barn_world(self.dir, number)
+        if s.mirror:
+            barn_world = barn_world.mirror()
+        return BarnScenario(barn_world, robot, window, sensor, self.time_limit_s, s,
+                            map_known=s.map_known)
 
 
 @register_source("ros", "movingai")

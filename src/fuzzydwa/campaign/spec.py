@@ -273,6 +273,9 @@ class BarnSourceSpec(_ConfigFields, DynamicFields):
         goal_tolerance_m: success radius around the goal (m); BARN: 1 m.
         map_known: the robot knows the field from the start (False: it sees the obstacles with
             its range sensor only).
+        mirror: each world reflected across its start-goal line
+            (:meth:`fuzzydwa.campaign.barn.BarnWorld.mirror`): the same problems' mirror
+            images, a held-out set for results chosen on the worlds themselves.
     """
 
     type: Literal["barn"]
@@ -281,6 +284,7 @@ class BarnSourceSpec(_ConfigFields, DynamicFields):
     radius_m: Positive = 0.25
     goal_tolerance_m: Positive = 1.0
     map_known: bool = True
+    mirror: bool = False
 
     @field_validator("worlds")
     @classmethod
