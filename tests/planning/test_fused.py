@@ -258,16 +258,18 @@ def test_rollout_lanes_are_the_rollout_kernels_positions() -> None:
         axis_w = rng.uniform(-2.0, 2.0, nw)
         rot = np.empty((2, steps, nw))
         fused._heading_table(axis_w, nw, math.cos(th0), math.sin(th0), dt, steps, rot)
-        px = np.empty((steps, fused._LANES))
-        py = np.empty((steps, fused._LANES))
+        px = np.empty(steps * fused._LANES)  # flat rows of _LANES
+        py = np.empty(steps * fused._LANES)
         for v in axis_v:
             want = _rollout_kernel(x0, y0, th0, np.column_stack([np.full(nw, v), axis_w]),
                                    dt, steps)
             for c0 in range(0, nw, fused._LANES):
                 nl = min(fused._LANES, nw - c0)
                 fused._roll_lanes(float(v), c0, nl, x0, y0, dt, steps, rot, px, py)
-                assert np.array_equal(px[:, :nl].T, want[c0:c0 + nl, :, 0])
-                assert np.array_equal(py[:, :nl].T, want[c0:c0 + nl, :, 1])
+                rows_x = px.reshape(steps, fused._LANES)
+                rows_y = py.reshape(steps, fused._LANES)
+                assert np.array_equal(rows_x[:, :nl].T, want[c0:c0 + nl, :, 0])
+                assert np.array_equal(rows_y[:, :nl].T, want[c0:c0 + nl, :, 1])
 
 
 def test_pairwise_sum_and_window_axes_are_numpys() -> None:

@@ -463,24 +463,30 @@ def _heading_table(axis_w: FloatArray, nw: int, c0: float, s0: float, dt: float,
 @numba.njit(cache=True, inline="always")
 def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, steps: int,
                 rot: FloatArray, px: FloatArray, py: FloatArray) -> None:
-    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j, q]``, ``py[j, q]``.
+    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j * _LANES + q]``, ...
 
-    The turn of lane ``q`` is that of column ``col0 + q`` of the heading table ``rot``
-    (:func:`_heading_table`).
+    (``py`` the same): flat rows of ``_LANES``. The turn of lane ``q`` is that of column
+    ``col0 + q`` of the heading table ``rot`` (:func:`_heading_table`).
     :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
     sine advanced by rotation, from the table), the samples side by side (``nl <= _LANES``).
+    The rows are flat with a constant stride so that LLVM sees step ``j`` read row ``j - 1``
+    ``_LANES`` values back: with 2-D rows (a stride it only knows at run time) its vector path
+    for the steps after the first needed run-time overlap checks, hoisted over all the steps,
+    where row ``j - 1`` and row ``j`` of one array always "overlap": the loop ran scalar.
     """
     c0 = np.uint64(col0)  # (unsigned: no index wrapping in the loops)
+    lanes = np.uint64(_LANES)
     if steps > 0:
         for q in range(nl):
             uq = np.uint64(q)
-            px[0, uq] = x0 + v * rot[0, 0, c0 + uq] * dt
-            py[0, uq] = y0 + v * rot[1, 0, c0 + uq] * dt
+            px[uq] = x0 + v * rot[0, 0, c0 + uq] * dt
+            py[uq] = y0 + v * rot[1, 0, c0 + uq] * dt
     for j in range(1, steps):
+        row = np.uint64(j) * lanes
         for q in range(nl):
             uq = np.uint64(q)
-            px[j, uq] = px[j - 1, uq] + v * rot[0, j, c0 + uq] * dt
-            py[j, uq] = py[j - 1, uq] + v * rot[1, j, c0 + uq] * dt
+            px[row + uq] = px[row - lanes + uq] + v * rot[0, j, c0 + uq] * dt
+            py[row + uq] = py[row - lanes + uq] + v * rot[1, j, c0 + uq] * dt
 
 
 @numba.njit(cache=True, inline="always")
@@ -633,10 +639,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 by0 = by1 = y0
                 for j in range(steps):
                     for q in range(nl):
-                        bx0 = min(bx0, px[j, q])
-                        bx1 = max(bx1, px[j, q])
-                        by0 = min(by0, py[j, q])
-                        by1 = max(by1, py[j, q])
+                        bx0 = min(bx0, px[j * _LANES + q])
+                        bx1 = max(bx1, px[j * _LANES + q])
+                        by0 = min(by0, py[j * _LANES + q])
+                        by1 = max(by1, py[j * _LANES + q])
                 box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
                                min(by0 - oy, oy + fh * res - by1))
         lane = i - blk_lo
@@ -678,8 +684,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             # clearance there, and with it as the running minimum most of the steps before it
             # are certainly above it and are not looked up. The minimum over the looked-up
             # steps is the same whatever their order (below the cap, where it matters).
-            x = px[steps - 1, lane]
-            y = py[steps - 1, lane]
+            x = px[(steps - 1) * _LANES + lane]
+            y = py[(steps - 1) * _LANES + lane]
             d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y, clamp_r)
             ms = d - radius
             arg = steps - 1
@@ -732,8 +738,9 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         if j == first or \
                                 lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut:
                             continue
-                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
-                                                  py[j, lane], clamp_r)
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res,
+                                                  px[j * _LANES + lane],
+                                                  py[j * _LANES + lane], clamp_r)
                     lbv[j] = low - rnd_r
                     lbw[j] = w
                     lowest = min(lowest, low - rnd_r)
@@ -754,8 +761,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         dd = e
                 md = dd - rdm
         for j in range(steps if not (chained and m == 0) else 0):
-            x = px[j, lane]
-            y = py[j, lane]
+            x = px[j * _LANES + lane]
+            y = py[j * _LANES + lane]
             jj = j if tk > 1 else 0
             if kind == 0:
                 if chained:
@@ -1043,8 +1050,8 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     use_t = np.empty((nt, kp))
     rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
     _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
-    px_t = np.empty((nt, max(steps, 1), _LANES))
-    py_t = np.empty((nt, max(steps, 1), _LANES))
+    px_t = np.empty((nt, max(steps, 1) * _LANES))  # flat rows (see _roll_lanes)
+    py_t = np.empty((nt, max(steps, 1) * _LANES))
     # On one thread the whole window is one range: each call of a range kernel counts the
     # references of its arrays (two atomic operations each, some twenty arrays) and allocates
     # its scratch, which cost more than the blocks saved.
