@@ -598,6 +598,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     rnd_r = field_round + 16.0 * _U * (clamp_r + 1.0)  # rounding of a clamped lookup
     lbv = np.empty(max(steps, 1))
     lbw = np.empty(max(steps, 1))
+    bnd = np.empty(max(steps, 1))  # this sample's bounds from them, per step
     # hv * j (j + 1) of the row of speed coef_v, per step (the bound's growth along a rollout;
     # the products the check below took per step, the same bits)
     coef = np.empty(max(steps, 1))
@@ -726,6 +727,12 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         coef[j] = hv * float(j * (j + 1))
                     coef_v = v
                 pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
+                # Every step's bound first, in a loop of its own: without the lookups in it
+                # LLVM vectorises it, and the scan below is a load and a compare a step. (The
+                # same values: a lookup renews only its own step's bound, and the first
+                # step's, looked up before the others, is not read.)
+                for j in range(steps - 1):
+                    bnd[j] = lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack)
                 cut = _cut(ms, cap, radius)
                 first = prev_arg if prev_arg >= 0 and prev_arg != arg else -1
                 for q in range(-1, steps - 1):
@@ -735,8 +742,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         j = first
                     else:
                         j = q
-                        if j == first or \
-                                lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut:
+                        if j == first or bnd[j] >= cut:
                             continue
                     d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res,
                                                   px[j * _LANES + lane],
