@@ -446,18 +446,23 @@ def _heading_table(axis_w: FloatArray, nw: int, c0: float, s0: float, dt: float,
     and sine of ``w dt``, the same bits). They do not depend on ``v``: every row of the window
     shares them (the window holds each ``w`` once per ``v``).
     """
+    # Step by step, every column side by side (each column's own recurrence, the same bits):
+    # contiguous stores a step, which LLVM vectorises, not one column's steps nw apart.
+    cw = np.empty(nw)
+    sw = np.empty(nw)
+    ci = np.full(nw, c0)
+    si = np.full(nw, s0)
     for c in range(nw):
         w = axis_w[c]
-        cw = math.cos(w * dt)
-        sw = math.sin(w * dt)
-        ci = c0
-        si = s0
-        for j in range(steps):
-            rot[0, j, c] = ci
-            rot[1, j, c] = si
-            cn = ci * cw - si * sw
-            si = si * cw + ci * sw
-            ci = cn
+        cw[c] = math.cos(w * dt)
+        sw[c] = math.sin(w * dt)
+    for j in range(steps):
+        for c in range(nw):
+            rot[0, j, c] = ci[c]
+            rot[1, j, c] = si[c]
+            cn = ci[c] * cw[c] - si[c] * sw[c]
+            si[c] = si[c] * cw[c] + ci[c] * sw[c]
+            ci[c] = cn
 
 
 @numba.njit(cache=True, inline="always")
