@@ -274,7 +274,7 @@ def test_rollout_lanes_are_the_rollout_kernels_positions() -> None:
 
 def test_pairwise_sum_and_window_axes_are_numpys() -> None:
     rng = np.random.default_rng(3)
-    for n in [1, 2, 7, 8, 9, 15, 16, 17, 127, 128, 129, 255, 256, 257, 1000, 5003]:
+    for n in [*range(1, 1001), 5003]:  # (every split written out, up to 912, and beyond)
         a = rng.normal(size=n) * 10.0 ** rng.uniform(-3, 3, n)
         assert 0.0 + fused._pairwise(a, 0, n) == np.sum(a)
     out = np.empty(101)

@@ -1369,16 +1369,56 @@ def _pairwise_leaf(a: FloatArray, lo: int, n: int) -> float:
     return res
 
 
+@numba.njit(cache=True, inline="always")
+def _pairwise_half(n: int) -> int:
+    # The first half's length where NumPy's pairwise summation splits n values.
+    n2 = n // 2
+    return n2 - n2 % 8
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_1(a: FloatArray, lo: int, n: int) -> float:
+    # One split, written out: NumPy's sum for n <= 240 (each half at most 128).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_leaf(a, lo, n2) + _pairwise_leaf(a, lo + n2, n - n2)
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_2(a: FloatArray, lo: int, n: int) -> float:
+    # Two splits: n <= 464 (each half at most 240).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_1(a, lo, n2) + _pairwise_1(a, lo + n2, n - n2)
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_3(a: FloatArray, lo: int, n: int) -> float:
+    # Three splits: n <= 912 (each half at most 464).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_2(a, lo, n2) + _pairwise_2(a, lo + n2, n - n2)
+
+
+_PAIRWISE_WRITTEN_OUT = 912
+"""Up to this many values :func:`_pairwise` splits without a stack (:func:`_pairwise_3`)."""
+
+
 @numba.njit(cache=True)
 def _pairwise(a: FloatArray, lo: int, n: int) -> float:
     """NumPy's pairwise summation of ``a[lo:lo + n]`` (what ``np.sum`` of float64 does).
 
     Above 128 values it splits in two halves (the first a multiple of 8 long) and adds their
-    sums; here the recursion runs on an explicit stack (numba's cache does not keep recursive
-    functions reliably).
+    sums. Up to three levels of splits are written out (a window of up to 912 samples: the
+    score phase's three or so sums a cycle allocated four stack arrays each); beyond, the
+    recursion runs on an explicit stack (numba's cache does not keep recursive functions
+    reliably).
     """
-    if n <= 128:
-        return _pairwise_leaf(a, lo, n)
+    if n <= _PAIRWISE_WRITTEN_OUT:
+        return _pairwise_3(a, lo, n)
     s_lo = np.empty(64, dtype=np.int64)
     s_n = np.empty(64, dtype=np.int64)
     s_state = np.zeros(64, dtype=np.int64)
