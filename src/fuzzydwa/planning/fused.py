@@ -1005,11 +1005,15 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     # -- tracks that can reach a rollout / a continuation within what matters ------------------
-    t_max = 0.0
     v_abs = 0.0
+    w_abs = 0.0
     for i in range(nc):
-        t_max = max(t_max, max(abs(ws[_V, i]) / a_v, abs(ws[_W, i]) / a_w))
         v_abs = max(v_abs, abs(ws[_V, i]))
+        w_abs = max(w_abs, abs(ws[_W, i]))
+    # the longest stop: the largest of the samples' max(|v| / a_v, |w| / a_w), two divisions
+    # in all (a correctly rounded quotient by a positive number is monotone in the dividend:
+    # the same float as the largest of the quotients)
+    t_max = max(v_abs / a_v, w_abs / a_w)
     n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
     if k > 0 and tk > 1:
         n += int(p[_P_REST])  # continuation_check's rest horizon (predicted tracks only)
