@@ -446,41 +446,52 @@ def _heading_table(axis_w: FloatArray, nw: int, c0: float, s0: float, dt: float,
     and sine of ``w dt``, the same bits). They do not depend on ``v``: every row of the window
     shares them (the window holds each ``w`` once per ``v``).
     """
+    # Step by step, every column side by side (each column's own recurrence, the same bits):
+    # contiguous stores a step, which LLVM vectorises, not one column's steps nw apart.
+    cw = np.empty(nw)
+    sw = np.empty(nw)
+    ci = np.full(nw, c0)
+    si = np.full(nw, s0)
     for c in range(nw):
         w = axis_w[c]
-        cw = math.cos(w * dt)
-        sw = math.sin(w * dt)
-        ci = c0
-        si = s0
-        for j in range(steps):
-            rot[0, j, c] = ci
-            rot[1, j, c] = si
-            cn = ci * cw - si * sw
-            si = si * cw + ci * sw
-            ci = cn
+        cw[c] = math.cos(w * dt)
+        sw[c] = math.sin(w * dt)
+    for j in range(steps):
+        for c in range(nw):
+            rot[0, j, c] = ci[c]
+            rot[1, j, c] = si[c]
+            cn = ci[c] * cw[c] - si[c] * sw[c]
+            si[c] = si[c] * cw[c] + ci[c] * sw[c]
+            ci[c] = cn
 
 
 @numba.njit(cache=True, inline="always")
 def _roll_lanes(v: float, col0: int, nl: int, x0: float, y0: float, dt: float, steps: int,
                 rot: FloatArray, px: FloatArray, py: FloatArray) -> None:
-    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j, q]``, ``py[j, q]``.
+    """The rollout positions of ``nl`` samples of one ``v`` into ``px[j * _LANES + q]``, ...
 
-    The turn of lane ``q`` is that of column ``col0 + q`` of the heading table ``rot``
-    (:func:`_heading_table`).
+    (``py`` the same): flat rows of ``_LANES``. The turn of lane ``q`` is that of column
+    ``col0 + q`` of the heading table ``rot`` (:func:`_heading_table`).
     :func:`fuzzydwa.robot._rollout_kernel`'s arithmetic per sample (the heading's cosine and
     sine advanced by rotation, from the table), the samples side by side (``nl <= _LANES``).
+    The rows are flat with a constant stride so that LLVM sees step ``j`` read row ``j - 1``
+    ``_LANES`` values back: with 2-D rows (a stride it only knows at run time) its vector path
+    for the steps after the first needed run-time overlap checks, hoisted over all the steps,
+    where row ``j - 1`` and row ``j`` of one array always "overlap": the loop ran scalar.
     """
     c0 = np.uint64(col0)  # (unsigned: no index wrapping in the loops)
+    lanes = np.uint64(_LANES)
     if steps > 0:
         for q in range(nl):
             uq = np.uint64(q)
-            px[0, uq] = x0 + v * rot[0, 0, c0 + uq] * dt
-            py[0, uq] = y0 + v * rot[1, 0, c0 + uq] * dt
+            px[uq] = x0 + v * rot[0, 0, c0 + uq] * dt
+            py[uq] = y0 + v * rot[1, 0, c0 + uq] * dt
     for j in range(1, steps):
+        row = np.uint64(j) * lanes
         for q in range(nl):
             uq = np.uint64(q)
-            px[j, uq] = px[j - 1, uq] + v * rot[0, j, c0 + uq] * dt
-            py[j, uq] = py[j - 1, uq] + v * rot[1, j, c0 + uq] * dt
+            px[row + uq] = px[row - lanes + uq] + v * rot[0, j, c0 + uq] * dt
+            py[row + uq] = py[row - lanes + uq] + v * rot[1, j, c0 + uq] * dt
 
 
 @numba.njit(cache=True, inline="always")
@@ -592,6 +603,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     rnd_r = field_round + 16.0 * _U * (clamp_r + 1.0)  # rounding of a clamped lookup
     lbv = np.empty(max(steps, 1))
     lbw = np.empty(max(steps, 1))
+    bnd = np.empty(max(steps, 1))  # this sample's bounds from them, per step
     # hv * j (j + 1) of the row of speed coef_v, per step (the bound's growth along a rollout;
     # the products the check below took per step, the same bits)
     coef = np.empty(max(steps, 1))
@@ -633,10 +645,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 by0 = by1 = y0
                 for j in range(steps):
                     for q in range(nl):
-                        bx0 = min(bx0, px[j, q])
-                        bx1 = max(bx1, px[j, q])
-                        by0 = min(by0, py[j, q])
-                        by1 = max(by1, py[j, q])
+                        bx0 = min(bx0, px[j * _LANES + q])
+                        bx1 = max(bx1, px[j * _LANES + q])
+                        by0 = min(by0, py[j * _LANES + q])
+                        by1 = max(by1, py[j * _LANES + q])
                 box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
                                min(by0 - oy, oy + fh * res - by1))
         lane = i - blk_lo
@@ -678,8 +690,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             # clearance there, and with it as the running minimum most of the steps before it
             # are certainly above it and are not looked up. The minimum over the looked-up
             # steps is the same whatever their order (below the cap, where it matters).
-            x = px[steps - 1, lane]
-            y = py[steps - 1, lane]
+            x = px[(steps - 1) * _LANES + lane]
+            y = py[(steps - 1) * _LANES + lane]
             d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y, clamp_r)
             ms = d - radius
             arg = steps - 1
@@ -720,6 +732,12 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         coef[j] = hv * float(j * (j + 1))
                     coef_v = v
                 pos_slack = lip_r * 1e-9 * (1.0 + abs(x0) + abs(y0) + reach)
+                # Every step's bound first, in a loop of its own: without the lookups in it
+                # LLVM vectorises it, and the scan below is a load and a compare a step. (The
+                # same values: a lookup renews only its own step's bound, and the first
+                # step's, looked up before the others, is not read.)
+                for j in range(steps - 1):
+                    bnd[j] = lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack)
                 cut = _cut(ms, cap, radius)
                 first = prev_arg if prev_arg >= 0 and prev_arg != arg else -1
                 for q in range(-1, steps - 1):
@@ -729,11 +747,11 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         j = first
                     else:
                         j = q
-                        if j == first or \
-                                lbv[j] - (coef[j] * abs(w - lbw[j]) + pos_slack) >= cut:
+                        if j == first or bnd[j] >= cut:
                             continue
-                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, px[j, lane],
-                                                  py[j, lane], clamp_r)
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res,
+                                                  px[j * _LANES + lane],
+                                                  py[j * _LANES + lane], clamp_r)
                     lbv[j] = low - rnd_r
                     lbw[j] = w
                     lowest = min(lowest, low - rnd_r)
@@ -754,8 +772,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         dd = e
                 md = dd - rdm
         for j in range(steps if not (chained and m == 0) else 0):
-            x = px[j, lane]
-            y = py[j, lane]
+            x = px[j * _LANES + lane]
+            y = py[j * _LANES + lane]
             jj = j if tk > 1 else 0
             if kind == 0:
                 if chained:
@@ -987,11 +1005,15 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     # -- tracks that can reach a rollout / a continuation within what matters ------------------
-    t_max = 0.0
     v_abs = 0.0
+    w_abs = 0.0
     for i in range(nc):
-        t_max = max(t_max, max(abs(ws[_V, i]) / a_v, abs(ws[_W, i]) / a_w))
         v_abs = max(v_abs, abs(ws[_V, i]))
+        w_abs = max(w_abs, abs(ws[_W, i]))
+    # the longest stop: the largest of the samples' max(|v| / a_v, |w| / a_w), two divisions
+    # in all (a correctly rounded quotient by a positive number is monotone in the dividend:
+    # the same float as the largest of the quotients)
+    t_max = max(v_abs / a_v, w_abs / a_w)
     n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
     if k > 0 and tk > 1:
         n += int(p[_P_REST])  # continuation_check's rest horizon (predicted tracks only)
@@ -1043,8 +1065,8 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     use_t = np.empty((nt, kp))
     rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
     _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
-    px_t = np.empty((nt, max(steps, 1), _LANES))
-    py_t = np.empty((nt, max(steps, 1), _LANES))
+    px_t = np.empty((nt, max(steps, 1) * _LANES))  # flat rows (see _roll_lanes)
+    py_t = np.empty((nt, max(steps, 1) * _LANES))
     # On one thread the whole window is one range: each call of a range kernel counts the
     # references of its arrays (two atomic operations each, some twenty arrays) and allocates
     # its scratch, which cost more than the blocks saved.
@@ -1351,16 +1373,56 @@ def _pairwise_leaf(a: FloatArray, lo: int, n: int) -> float:
     return res
 
 
+@numba.njit(cache=True, inline="always")
+def _pairwise_half(n: int) -> int:
+    # The first half's length where NumPy's pairwise summation splits n values.
+    n2 = n // 2
+    return n2 - n2 % 8
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_1(a: FloatArray, lo: int, n: int) -> float:
+    # One split, written out: NumPy's sum for n <= 240 (each half at most 128).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_leaf(a, lo, n2) + _pairwise_leaf(a, lo + n2, n - n2)
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_2(a: FloatArray, lo: int, n: int) -> float:
+    # Two splits: n <= 464 (each half at most 240).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_1(a, lo, n2) + _pairwise_1(a, lo + n2, n - n2)
+
+
+@numba.njit(cache=True, inline="always")
+def _pairwise_3(a: FloatArray, lo: int, n: int) -> float:
+    # Three splits: n <= 912 (each half at most 464).
+    if n <= 128:
+        return _pairwise_leaf(a, lo, n)
+    n2 = _pairwise_half(n)
+    return _pairwise_2(a, lo, n2) + _pairwise_2(a, lo + n2, n - n2)
+
+
+_PAIRWISE_WRITTEN_OUT = 912
+"""Up to this many values :func:`_pairwise` splits without a stack (:func:`_pairwise_3`)."""
+
+
 @numba.njit(cache=True)
 def _pairwise(a: FloatArray, lo: int, n: int) -> float:
     """NumPy's pairwise summation of ``a[lo:lo + n]`` (what ``np.sum`` of float64 does).
 
     Above 128 values it splits in two halves (the first a multiple of 8 long) and adds their
-    sums; here the recursion runs on an explicit stack (numba's cache does not keep recursive
-    functions reliably).
+    sums. Up to three levels of splits are written out (a window of up to 912 samples: the
+    score phase's three or so sums a cycle allocated four stack arrays each); beyond, the
+    recursion runs on an explicit stack (numba's cache does not keep recursive functions
+    reliably).
     """
-    if n <= 128:
-        return _pairwise_leaf(a, lo, n)
+    if n <= _PAIRWISE_WRITTEN_OUT:
+        return _pairwise_3(a, lo, n)
     s_lo = np.empty(64, dtype=np.int64)
     s_n = np.empty(64, dtype=np.int64)
     s_state = np.zeros(64, dtype=np.int64)
