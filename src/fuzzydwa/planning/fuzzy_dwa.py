@@ -56,6 +56,16 @@ LANE_PENALTY = 0.5
 obstacle has been (:mod:`fuzzydwa.planning.lanes`). Chosen on the development worlds, not the
 acceptance campaign (docs/performance.md, Safety): 0.3 changed little, 0.8 froze the robot."""
 
+LANE_GAP_M = 0.75
+"""How close (m) a rollout's end point comes to where a moving obstacle has been before the lane
+penalty starts (:class:`~fuzzydwa.planning.lanes.LaneMemory`'s ``gap_m``). Chosen on
+``examples/campaigns/lane-gap.yaml`` (the large development worlds, docs/performance.md,
+Safety): against 0.5 m, successes 348 -> 365 of 456 and runs with a collision 59 -> 50; 1.0 m
+gave 367 and 53, 1.25 m 370 and 58, 2.0 m 350 and 86. Over four campaigns (1,160 runs: that
+one, dynamic.yaml, dynamic-dev.yaml, and dynamic-dev-large.yaml's worlds with seeds 23-25)
+0.75 m had 31 more successes than 0.5 m and as many runs with a collision (138 against 139):
+fewer timeouts, not fewer contacts."""
+
 LANE_PATIENCE_S = 5.0
 """The lanes' patience (:class:`~fuzzydwa.planning.lanes.LaneMemory`): after 5 s within 0.3 m
 of one place the lane penalty fades out over 5 s. Chosen on
@@ -141,7 +151,7 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       replan: bool = True, inflation_margin_m: float = 0.15,
                       prediction: str | Mapping[str, Any] = "history",
                       rest_horizon_s: float = REST_HORIZON_S,
-                      lane_penalty: float = LANE_PENALTY, lane_gap_m: float = 0.5,
+                      lane_penalty: float = LANE_PENALTY, lane_gap_m: float = LANE_GAP_M,
                       lane_patience_s: float = LANE_PATIENCE_S) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
