@@ -1,7 +1,7 @@
 # fuzzy-dwa's lane gap (lane_gap_m: how close a rollout's end may come to where a moving
 # obstacle has been before the lane penalty starts) on the large development worlds of
 # dynamic-dev-large.yaml (the same sources, seeds and obstacles; not the acceptance campaign).
-# 2,736 runs, about 8 min on 2 cores:
+# 2,736 runs, about 5 min on 2 cores:
 #   fuzzydwa bench examples/campaigns/lane-gap.yaml --db lane-gap.sqlite --workers 2
 #   fuzzydwa report lane-gap.sqlite --out out/lane-gap --baseline gap-0.5
 name: lane-gap
