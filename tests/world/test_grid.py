@@ -349,6 +349,18 @@ def test_malformed_ros_yaml(tmp_path):
     assert "YAML" in str(info.value)
 
 
+def test_ros_yaml_with_a_repeated_key_names_its_line(tmp_path):
+    # two resolutions: map_server's parser would take one, PyYAML the last; neither is sure
+    Image.fromarray(np.zeros((2, 2), dtype=np.uint8)).save(tmp_path / "m.pgm")
+    p = tmp_path / "m.yaml"
+    p.write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nresolution: 0.5\n")
+    with pytest.raises(MapError, match="duplicate key 'resolution'") as info:
+        load_ros_yaml(p)
+    assert info.value.where == f"{p}:4"
+    p.write_text("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    assert load_ros_yaml(p).resolution_m == 0.05
+
+
 def test_ros_yaml_missing_key_and_missing_image(tmp_path):
     p = tmp_path / "m.yaml"
     p.write_text("image: map.pgm\norigin: [0, 0, 0]\n")
