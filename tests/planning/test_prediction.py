@@ -100,6 +100,27 @@ def test_history_stops_at_a_gap_in_the_track_and_goes_on_at_constant_velocity() 
                                atol=1e-9)
 
 
+def test_history_takes_an_earlier_lap_when_the_latest_is_cut_short_by_a_gap() -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)  # period 16 s
+    # Seen throughout the first two laps; unseen from 38.5 s to 41 s of the third, just after
+    # it passed where it is at 53 s (heading for b, as at 5, 21 and 37 s).
+    pred = HistoryPredictor()
+    _watch(pred, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    got = pred.predict(_state([m], 53.0), TIMES)[0]
+    # The latest visit (37 s) is followed for 1.5 s only; the one before (21 s) covers the
+    # whole 6 s asked for, turn at b included.
+    np.testing.assert_allclose(got, _truth(m, 53.0), atol=1e-9)
+    # With cover_s above what any lap gives, the visit covering the longest is still one of
+    # the fully seen laps: the same prediction.
+    wide = HistoryPredictor(cover_s=100.0)
+    _watch(wide, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    np.testing.assert_allclose(wide.predict(_state([m], 53.0), TIMES)[0], got, atol=1e-9)
+    # Taking the latest visit alone (the rule before) is what the gap breaks.
+    short = HistoryPredictor(cover_s=1.0)
+    _watch(short, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    assert np.abs(short.predict(_state([m], 53.0), TIMES)[0] - _truth(m, 53.0)).max() > 1.0
+
+
 def test_history_keeps_one_track_per_obstacle() -> None:
     a = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
     b = BackAndForth((0.0, 3.0), (4.0, 3.0), 0.5)  # the same motion 3 m above

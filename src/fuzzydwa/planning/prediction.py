@@ -111,18 +111,26 @@ class HistoryPredictor:
             last few cycles of the same pass.
         max_gap_s: a track with a longer gap between observations is not followed past it (s).
         memory_s: how much of each track is kept (s).
+        cover_s: how far ahead a matched visit should be followed (s). The latest visit whose
+            track covers this long after the match is taken; when none does (an obstacle
+            unseen for a while after each, e.g. behind another one or out of range), the
+            visit covering the longest. Taking the latest visit alone left a shuttle watched
+            for 76 s at constant velocity because it had been unseen for 2 s after its last
+            pass there (``dynamic.yaml``, random-011 seed 2, hit while the robot stood).
     """
 
     name = "history"
 
     def __init__(self, *, match_position_m: float = 0.1, match_velocity_mps: float = 0.05,
-                 min_lag_s: float = 2.0, max_gap_s: float = 0.35, memory_s: float = 300.0
-                 ) -> None:
+                 min_lag_s: float = 2.0, max_gap_s: float = 0.35, memory_s: float = 300.0,
+                 cover_s: float = 10.0) -> None:
         validate_values({"match_position_m": match_position_m,
                          "match_velocity_mps": match_velocity_mps, "min_lag_s": min_lag_s,
-                         "max_gap_s": max_gap_s, "memory_s": memory_s}, "prediction",
+                         "max_gap_s": max_gap_s, "memory_s": memory_s, "cover_s": cover_s},
+                        "prediction",
                         positive=("match_position_m", "match_velocity_mps", "min_lag_s",
-                                  "max_gap_s", "memory_s"))
+                                  "max_gap_s", "memory_s", "cover_s"))
+        self.cover_s = float(cover_s)
         self.match_position_m = float(match_position_m)
         self.match_velocity_mps = float(match_velocity_mps)
         self.min_lag_s = float(min_lag_s)
@@ -187,21 +195,34 @@ class HistoryPredictor:
         hits = np.flatnonzero((dp <= self.match_position_m) & (dv <= self.match_velocity_mps))
         if len(hits) == 0:
             return None
-        # The latest visit (a run of consecutive matching samples), at its closest sample,
-        # refined along the velocity to the instant it was exactly abreast of where it is now.
-        breaks = np.flatnonzero(np.diff(hits) > 1)
-        visit = hits[int(breaks[-1]) + 1:] if len(breaks) else hits
-        i = int(visit[np.argmin(dp[visit])])
-        speed2 = float(vs[i] @ vs[i])
-        lo = ts[i - 1] - ts[i] if i > 0 else 0.0
-        hi = ts[i + 1] - ts[i] if i + 1 < n else 0.0
-        shift = float(np.clip((p_now - ps[i]) @ vs[i] / speed2, lo, hi)) if speed2 > 0 else 0.0
-        t_match = ts[i] + shift
-        # Follow the track from there up to its first gap (or its end).
-        gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)
-        end = i + (int(gaps[0]) if len(gaps) else n - 1 - i)
-        if end <= i or ts[end] <= t_match:
+        # Each visit (a run of consecutive matching samples), latest first, at its closest
+        # sample, refined along the velocity to the instant it was exactly abreast of where it
+        # is now, and followed up to the track's first gap after it (or its end). The latest
+        # visit that covers cover_s is taken; failing that, the one covering the longest.
+        starts = np.concatenate(([0], np.flatnonzero(np.diff(hits) > 1) + 1))
+        stops = np.concatenate((starts[1:], [len(hits)]))
+        best: tuple[float, int, float, int] | None = None  # coverage, i, t_match, end
+        for a, b in zip(starts[::-1], stops[::-1], strict=True):
+            visit = hits[a:b]
+            i = int(visit[np.argmin(dp[visit])])
+            speed2 = float(vs[i] @ vs[i])
+            lo = ts[i - 1] - ts[i] if i > 0 else 0.0
+            hi = ts[i + 1] - ts[i] if i + 1 < n else 0.0
+            shift = float(np.clip((p_now - ps[i]) @ vs[i] / speed2, lo, hi)) \
+                if speed2 > 0 else 0.0
+            t_match = ts[i] + shift
+            gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)
+            end = i + (int(gaps[0]) if len(gaps) else n - 1 - i)
+            if end <= i or ts[end] <= t_match:
+                continue
+            cover = float(ts[end] - t_match)
+            if best is None or cover > best[0]:
+                best = (cover, i, t_match, end)
+            if cover >= self.cover_s:
+                break
+        if best is None:
             return None
+        _, i, t_match, end = best
         first = max(i - 1, 0)
         # copies: the track's arrays shift when it grows or forgets
         span_t, span_p = ts[first:end + 1].copy(), ps[first:end + 1].copy()
