@@ -141,8 +141,11 @@ def test_predictors_are_registered_and_bad_specs_are_one_line_errors() -> None:
     assert built.min_lag_s == 4.0
     with pytest.raises(FuzzyDWAError, match="histroy.*did you mean 'history'"):
         build_predictor("histroy", "here")
-    with pytest.raises(FuzzyDWAError, match="min_lag"):
+    with pytest.raises(FuzzyDWAError, match="min_lag") as info:
         build_predictor({"type": "history", "min_lag_s": -1.0}, "here")
+    assert info.value.where == "here: history"  # the place once, then the predictor
+    with pytest.raises(FuzzyDWAError, match=r"cover_s must be > 0"):
+        build_predictor({"type": "history", "cover_s": 0.0}, "here")
     with pytest.raises(FuzzyDWAError, match="lag_s"):
         build_predictor({"type": "history", "lag_s": 1.0}, "here")
 

@@ -127,7 +127,7 @@ class HistoryPredictor:
         validate_values({"match_position_m": match_position_m,
                          "match_velocity_mps": match_velocity_mps, "min_lag_s": min_lag_s,
                          "max_gap_s": max_gap_s, "memory_s": memory_s, "cover_s": cover_s},
-                        "prediction",
+                        "history",
                         positive=("match_position_m", "match_velocity_mps", "min_lag_s",
                                   "max_gap_s", "memory_s", "cover_s"))
         self.cover_s = float(cover_s)
