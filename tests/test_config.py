@@ -115,3 +115,6 @@ def test_read_yaml_refuses_a_repeated_key_and_names_it(tmp_path):
     assert info.value.where == str(p)
     p.write_text("a: {x: 1}\nb: {x: 2}\nbase: &b {k: 1}\nc:\n  <<: *b\n  k: 2\n")
     assert read_yaml(p) == {"a": {"x": 1}, "b": {"x": 2}, "base": {"k": 1}, "c": {"k": 2}}
+    p.write_text('1: int\n"1": str\nloop: &l [a, *l]\n')  # two keys; a recursive alias
+    data = read_yaml(p)
+    assert data[1] == "int" and data["1"] == "str" and data["loop"][1] is data["loop"]

@@ -53,15 +53,19 @@ def duplicate_key(root: yaml.Node | None) -> tuple[str, int] | None:
     None when no mapping repeats a key (merge keys ``<<`` are not keys of the mapping).
     """
     stack = [root] if root is not None else []
+    visited: set[int] = set()  # aliases share nodes, and may make a cycle
     while stack:
         node = stack.pop()
+        if id(node) in visited:
+            continue
+        visited.add(id(node))
         if isinstance(node, yaml.MappingNode):
-            seen: set[str] = set()
+            seen: set[tuple[str, str]] = set()  # (tag, text): 1 and "1" are two keys
             for key, value in node.value:
                 if isinstance(key, yaml.ScalarNode) and key.tag != "tag:yaml.org,2002:merge":
-                    if key.value in seen:
+                    if (key.tag, key.value) in seen:
                         return key.value, key.start_mark.line + 1
-                    seen.add(key.value)
+                    seen.add((key.tag, key.value))
                 stack.extend((key, value))
         elif isinstance(node, yaml.SequenceNode):
             stack.extend(node.value)

@@ -90,7 +90,7 @@ class BarnWorld:
         field: ``(30, 30)`` bool, ``[row, col]`` as in the file, True = obstacle.
         path_cells: ``(n, 2)`` int ``(row, col)`` cells of the reference path.
         source: the world file, for messages.
-        mirrored: the file's world reflected across its start-goal line (:meth:`mirrored`).
+        mirrored: the file's world reflected across its start-goal line (:meth:`mirror`).
     """
 
     number: int
