@@ -199,6 +199,7 @@ class HistoryPredictor:
         # sample, refined along the velocity to the instant it was exactly abreast of where it
         # is now, and followed up to the track's first gap after it (or its end). The latest
         # visit that covers cover_s is taken; failing that, the one covering the longest.
+        gap_at = np.flatnonzero(np.diff(ts) > self.max_gap_s)  # a gap after sample g
         starts = np.concatenate(([0], np.flatnonzero(np.diff(hits) > 1) + 1))
         stops = np.concatenate((starts[1:], [len(hits)]))
         best: tuple[float, int, float, int] | None = None  # coverage, i, t_match, end
@@ -211,8 +212,8 @@ class HistoryPredictor:
             shift = float(np.clip((p_now - ps[i]) @ vs[i] / speed2, lo, hi)) \
                 if speed2 > 0 else 0.0
             t_match = ts[i] + shift
-            gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)
-            end = i + (int(gaps[0]) if len(gaps) else n - 1 - i)
+            g = int(np.searchsorted(gap_at, i))  # the first gap at or after i
+            end = int(gap_at[g]) if g < len(gap_at) else n - 1
             if end <= i or ts[end] <= t_match:
                 continue
             cover = float(ts[end] - t_match)
