@@ -1,7 +1,7 @@
 # fuzzy-dwa's lane gap (lane_gap_m: how close a rollout's end may come to where a moving
 # obstacle has been before the lane penalty starts) on the large development worlds of
 # dynamic-dev-large.yaml (the same sources, seeds and obstacles; not the acceptance campaign).
-# 2,736 runs, about 5 min on 2 cores:
+# 3,192 runs, about 6 min on 2 cores:
 #   fuzzydwa bench examples/campaigns/lane-gap.yaml --db lane-gap.sqlite --workers 2
 #   fuzzydwa report lane-gap.sqlite --out out/lane-gap --baseline gap-0.5
 name: lane-gap
@@ -9,6 +9,7 @@ description: fuzzy-dwa's lane gap on 150 random worlds and two ROS maps with mov
 seeds: [20, 21, 22]
 planners:
   - {name: fuzzy-dwa, label: gap-0.5, params: {lane_gap_m: 0.5}}
+  - {name: fuzzy-dwa, label: gap-0.6, params: {lane_gap_m: 0.6}}
   - {name: fuzzy-dwa, label: gap-0.75, params: {lane_gap_m: 0.75}}
   - {name: fuzzy-dwa, label: gap-1.0, params: {lane_gap_m: 1.0}}
   - {name: fuzzy-dwa, label: gap-1.25, params: {lane_gap_m: 1.25}}

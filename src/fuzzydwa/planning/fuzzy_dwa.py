@@ -59,12 +59,11 @@ acceptance campaign (docs/performance.md, Safety): 0.3 changed little, 0.8 froze
 LANE_GAP_M = 0.75
 """How close (m) a rollout's end point comes to where a moving obstacle has been before the lane
 penalty starts (:class:`~fuzzydwa.planning.lanes.LaneMemory`'s ``gap_m``). Chosen on
-``examples/campaigns/lane-gap.yaml`` (the large development worlds, docs/performance.md,
-Safety): against 0.5 m, successes 348 -> 365 of 456 and runs with a collision 59 -> 50; 1.0 m
-gave 367 and 53, 1.25 m 370 and 58, 2.0 m 350 and 86. Over four campaigns (1,160 runs: that
-one, dynamic.yaml, dynamic-dev.yaml, and dynamic-dev-large.yaml's worlds with seeds 23-25)
-0.75 m had 31 more successes than 0.5 m and as many runs with a collision (138 against 139):
-fewer timeouts, not fewer contacts."""
+``examples/campaigns/lane-gap.yaml`` (the large development worlds, docs/design.md, Safety):
+successes / runs with a collision of 456, 0.5 m 349 / 58, 0.6 m 359 / 56, 0.75 m 365 / 51,
+1.0 m 369 / 51, 1.25 m 373 / 54, 1.5 m 371 / 59, 2.0 m 351 / 86. Not 1.0 m: on
+``dynamic-dev.yaml``'s worlds it had 28 runs with a collision of 156 where 0.5 and 0.75 m had 15
+and 13 (a copy of that file with these labels, at 487cfe2)."""
 
 LANE_PATIENCE_S = 5.0
 """The lanes' patience (:class:`~fuzzydwa.planning.lanes.LaneMemory`): after 5 s within 0.3 m
