@@ -98,3 +98,46 @@ def test_a_visible_subgoal_is_kept_as_it_is() -> None:
     f.start(_grid(), (1.0, 2.0), (18.0, 2.0))
     assert f.subgoals is not None
     assert f.target((1.0, 2.0)) == pytest.approx(tuple(f.subgoals[0]))
+
+
+def _open(w: int = 200, h: int = 100) -> OccupancyGrid:
+    occ = np.zeros((h, w), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    return OccupancyGrid(occ, 0.1)
+
+
+def test_a_detour_goes_round_the_blocked_cells_when_the_route_ahead_crosses_them() -> None:
+    g = _open()  # 20 m x 10 m
+    f = RouteFollower(FollowerConfig(), 0.3)
+    f.start(g, (1.0, 5.0), (19.0, 5.0))
+    straight = f.path.copy()
+    # a band across the way, x 5-6 m, from y 2.5 to 7.5 m: open above and below it
+    blocked = np.zeros(g.shape, dtype=bool)
+    blocked[25:75, 50:60] = True
+    assert not f.detour(g, (1.0, 5.0), blocked, max_ratio=1.0)  # round it is longer than 1x+1m
+    assert f.path.shape == straight.shape and np.array_equal(f.path, straight)
+    assert f.detour(g, (1.0, 5.0), blocked, max_ratio=2.0)
+    cells = g.world_to_cell(f.path)
+    assert not blocked[cells[:, 1], cells[:, 0]].any()  # the new route keeps out of the band
+    # and so do the shortcuts between its key sub-goals, sampled every 5 cm
+    sub = f.subgoals
+    seg = np.concatenate([np.linspace(a, b, 200) for a, b in zip(sub[:-1], sub[1:], strict=True)])
+    c = g.world_to_cell(seg)
+    assert not blocked[c[:, 1], c[:, 0]].any()
+    assert f.replans == 1
+
+
+def test_no_detour_when_the_route_ahead_keeps_out_or_there_is_no_way_round() -> None:
+    g = _open()
+    f = RouteFollower(FollowerConfig(), 0.3)
+    f.start(g, (1.0, 5.0), (19.0, 5.0))
+    behind = np.zeros(g.shape, dtype=bool)
+    behind[40:60, 2:5] = True  # behind the robot: nothing ahead to go round
+    assert not f.detour(g, (1.0, 5.0), behind, max_ratio=5.0)
+    far = np.zeros(g.shape, dtype=bool)
+    far[40:60, 150:160] = True  # 14 m ahead, beyond DETOUR_AHEAD_M
+    assert not f.detour(g, (1.0, 5.0), far, max_ratio=5.0)
+    wall = np.zeros(g.shape, dtype=bool)
+    wall[:, 50:60] = True  # across the whole world
+    assert not f.detour(g, (1.0, 5.0), wall, max_ratio=5.0)
+    assert f.replans == 0

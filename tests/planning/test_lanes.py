@@ -60,9 +60,10 @@ def test_no_penalty_keeps_nothing_and_bad_settings_are_config_errors():
             make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)
 
 
-def _planner(penalty: float, fuse: bool) -> SampledLocalPlanner:
+def _planner(penalty: float, fuse: bool, detour: float = 0.0) -> SampledLocalPlanner:
     p = make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(),
-                     {"lane_penalty": penalty, "recovery": {"enabled": False}})
+                     {"lane_penalty": penalty, "recovery": {"enabled": False},
+                      "lane_detour_ratio": detour})
     assert isinstance(p, SampledLocalPlanner)
     p.fuse = fuse
     return p
@@ -172,3 +173,99 @@ def test_a_planner_held_by_a_lane_decides_as_without_it_once_its_patience_is_spe
         assert p.lanes is not None and p.lanes.scale == 1.0
         assert p.plan(obs).command == plain.command
         assert p.lanes.scale == 0.0
+
+
+def _trail(lanes: LaneMemory, xs: np.ndarray, y: float, size: float = 0.2) -> None:
+    """An obstacle seen along y = ``y`` at the x values ``xs``, one kept point each."""
+    for c, x in enumerate(xs):
+        lanes.observe(0.5 * c, _one(float(x), y, size))
+
+
+def test_blocked_cells_are_the_kept_discs_less_the_free_ones():
+    grid = OccupancyGrid(np.zeros((60, 80), dtype=bool), 0.1)  # 8 m x 6 m
+    lanes = LaneMemory(gap_m=0.75)
+    _trail(lanes, np.array([2.0, 4.0]), 3.0, size=0.2)
+    mask = lanes.blocked_cells(grid, 0.3)
+    centres = grid.cell_to_world(np.stack(np.meshgrid(np.arange(80), np.arange(60)), -1))
+    d = np.minimum(np.hypot(centres[..., 0] - 2.0, centres[..., 1] - 3.0),
+                   np.hypot(centres[..., 0] - 4.0, centres[..., 1] - 3.0))
+    np.testing.assert_array_equal(mask, d < 0.5)  # size 0.2 + clearance 0.3
+    freed = lanes.blocked_cells(grid, 0.3, ((4.0, 3.0, 0.35),))
+    np.testing.assert_array_equal(freed, (d < 0.5) & (np.hypot(centres[..., 0] - 4.0,
+                                                               centres[..., 1] - 3.0) >= 0.35))
+    assert not LaneMemory().blocked_cells(grid, 0.3).any()  # nothing seen, nothing blocked
+
+
+def test_blocked_cells_hold_a_sensed_obstacles_way_ahead():
+    grid = OccupancyGrid(np.zeros((60, 80), dtype=bool), 0.1)
+    lanes = LaneMemory()
+    moving = ObstacleState(np.array([[1.0, 3.0]]), np.array([[0.5, 0.0]]), np.array([0.1]),
+                           np.array([False]), np.array([0]))
+    lanes.observe(0.0, moving)
+    near = lanes.blocked_cells(grid, 0.2)
+    ahead = lanes.blocked_cells(grid, 0.2, sensed=moving, ahead_s=4.0)
+    row = grid.world_to_cell(np.array([[x, 3.0] for x in (1.0, 2.0, 3.0, 4.4)]))
+    assert near[row[0, 1], row[0, 0]] and not near[row[1, 1], row[1, 0]]
+    # 0.5 m/s for 4 s: blocked up to x = 3.0 (+ 0.3 m), not at 4.4
+    assert all(ahead[r[1], r[0]] for r in row[:3]) and not ahead[row[3, 1], row[3, 0]]
+
+
+def test_a_detour_is_due_once_per_place_the_robot_has_waited_at():
+    lanes = LaneMemory(patience_s=5.0)
+    seen = _one(9.0, 9.0)
+    due = []
+    for c in range(120):  # 12 s at one place, then on, then 6 s at another place
+        t = 0.1 * c
+        xy = (0.0, 0.0) if t < 7.0 else (1.0, 0.0)
+        lanes.observe(t, seen, xy)
+        if lanes.detour_due(2.0):
+            due.append(round(t, 1))
+    assert due == [2.0, 9.0]
+    assert not LaneMemory(penalty=0.0).detour_due(0.0)
+
+
+def _crosses(grid: OccupancyGrid, p: SampledLocalPlanner, route: np.ndarray) -> bool:
+    """Whether ``route`` (sampled every few cm) enters the cells where the footprint (0.3 m)
+    comes within the lanes' gap (0.75 m) of the trail, the surroundings of the robot (2, 5)
+    and the goal (9, 5) left open: the cells a detour keeps out of."""
+    assert p.lanes is not None
+    blocked = p.lanes.blocked_cells(grid, 0.3 + 0.75, ((2.0, 5.0, 0.75), (9.0, 5.0, 0.75)))
+    pts = np.concatenate([np.linspace(a, b, 50)
+                          for a, b in zip(route[:-1], route[1:], strict=True)])
+    cells = grid.world_to_cell(pts)
+    return bool(blocked[cells[:, 1], cells[:, 0]].any())
+
+
+def test_a_planner_whose_route_crosses_a_lane_takes_a_route_round_it():
+    grid = OccupancyGrid(np.zeros((100, 110), dtype=bool), 0.1)
+    still = _planner(0.5, True, detour=0.0)
+    _ahead_of(still, grid, trail=True)
+    straight = still.global_path
+    p = _planner(0.5, True, detour=2.0)
+    _ahead_of(p, grid, trail=True)  # its cycle at 7 s is the first route check (every 2 s)
+    assert still.detours == 0 and p.detours == 1
+    assert _crosses(grid, p, straight) and not _crosses(grid, p, p.global_path)
+    # a tight limit on the detour's length keeps the straight route
+    short = _planner(0.5, True, detour=0.5)
+    _ahead_of(short, grid, trail=True)
+    assert short.detours == 0 and np.array_equal(short.global_path, straight)
+
+
+def test_the_recovery_layers_replan_goes_round_the_lanes_first():
+    grid = OccupancyGrid(np.zeros((100, 110), dtype=bool), 0.1)
+    p = _planner(0.5, True, detour=0.0)
+    _ahead_of(p, grid, trail=True)
+    straight = p.global_path.copy()
+    pose, vel, goal = (2.0, 5.0, 0.0), (0.0, 0.0), (9.0, 5.0)
+    obs = Observation(7.1, pose, vel, grid, 0, ObstacleState.empty(), goal)
+    assert p.replan_route(obs, 0.3) and p.detours == 0  # without detours: the inflation's replan
+    p.lane_detour_ratio = 2.0
+    assert p.replan_route(obs, 0.3) and p.detours == 1
+    assert _crosses(grid, p, straight) and not _crosses(grid, p, p.global_path)
+
+
+def test_bad_detour_settings_are_one_line_errors():
+    for bad in ({"lane_detour_ratio": -1.0}, {"lane_detour_every_s": 0.0},
+                {"lane_detour_ahead_s": math.nan}):
+        with pytest.raises(PlannerError, match=f"^fuzzy-dwa: {next(iter(bad))} must be"):
+            make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)

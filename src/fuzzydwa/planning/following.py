@@ -18,12 +18,17 @@ from numpy.typing import NDArray
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.planning.astar import SearchWorkspace, WorldPath, plan_path
 from fuzzydwa.planning.subgoals import PathTracker, key_subgoals
-from fuzzydwa.world.grid import OccupancyGrid, bilinear_at
+from fuzzydwa.world.grid import DistanceField, OccupancyGrid, bilinear_at
 
 __all__ = ["RouteFollower", "FollowerConfig"]
 
 FloatArray = NDArray[np.float64]
 log = logging.getLogger(__name__)
+
+
+DETOUR_AHEAD_M = 5.0
+"""How much of the route ahead (m) :meth:`RouteFollower.detour` looks at: a detour is sought
+only when the route crosses the cells to avoid within this distance."""
 
 
 @dataclass(frozen=True)
@@ -102,12 +107,16 @@ class RouteFollower:
         assert result is not None
         return result
 
-    def _set_path(self, path: WorldPath, grid: OccupancyGrid) -> None:
+    def _set_path(self, path: WorldPath, grid: OccupancyGrid, *, inflated: bool = False,
+                  clearance: DistanceField | None = None) -> None:
         pts = np.asarray(path.points, dtype=float)
         self.path = pts
         # Shortcuts between key sub-goals keep the clearance the path was planned with (at
-        # least the footprint), so the local planner is not led along the walls.
-        self.subgoals = key_subgoals(pts, grid, inflate_m=max(self.inflation_m, self.radius_m))
+        # least the footprint), so the local planner is not led along the walls. ``inflated``:
+        # ``grid`` holds the cells the centre keeps out of already (a detour's).
+        self.subgoals = key_subgoals(
+            pts, grid, inflate_m=0.0 if inflated else max(self.inflation_m, self.radius_m),
+            clearance_field=clearance)
         self._tracker = PathTracker(pts)
         self._sub_s = [float(self._tracker.project(p)[0]) for p in self.subgoals]
         self._sub_xy = [(x, y) for x, y in self.subgoals.tolist()]
@@ -169,6 +178,41 @@ class RouteFollower:
             return False
         self.inflation_m = inflate
         self._adopt(path, grid)
+        return True
+
+    def detour(self, grid: OccupancyGrid, xy: tuple[float, float], blocked: NDArray[np.bool_],
+               max_ratio: float) -> bool:
+        """Plan a route from ``xy`` whose robot centre keeps out of the ``blocked`` cells too.
+
+        ``blocked`` ``(H, W)`` marks the cells the robot's centre should keep out of besides
+        the known map grown by the route's inflation (where moving obstacles have been, grown
+        by the footprint and a gap: :meth:`LaneMemory.blocked_cells
+        <fuzzydwa.planning.lanes.LaneMemory.blocked_cells>`). Nothing is sought when the
+        route's next ``DETOUR_AHEAD_M`` keeps out of them. The new route is planned with the
+        route's usual inflation (A* on the known map's inflated cells, cached, and
+        ``blocked``: no distance transform) and taken only when it is at most ``max_ratio``
+        times as long as what is left of the route in use, plus a metre; its key sub-goals
+        are chosen on the same cells, so the shortcuts between them keep out of them too.
+        Returns whether it was taken (the route in use is kept otherwise).
+        """
+        if self.path is None or self._tracker is None or not blocked.any():
+            return False
+        s_now = float(self._tracker.project(np.asarray(xy, dtype=float))[0])
+        left = float(self._tracker.arc_lengths[-1]) - s_now
+        ahead = self._tracker.point_at(np.arange(s_now, s_now + min(left, DETOUR_AHEAD_M),
+                                                 0.5 * grid.resolution_m))
+        cells = grid.world_to_cell(ahead)
+        inside = grid.in_bounds(cells)
+        if not blocked[cells[inside, 1], cells[inside, 0]].any():
+            return False  # the route ahead keeps out of them: nothing to go round
+        inflate = self.radius_m + self.config.inflation_margin_m
+        centre = grid.with_occupied(grid.inflated(inflate).occupied | blocked)
+        path = plan_path(centre, xy, self._goal, workspace=self._search)
+        if not path.found or path.length_m > max_ratio * left + 1.0:
+            return False
+        self.inflation_m = inflate
+        self._set_path(path, centre, inflated=True, clearance=grid.distance)
+        self.replans += 1
         return True
 
     def _adopt(self, path: WorldPath, grid: OccupancyGrid) -> None:

@@ -63,7 +63,9 @@ penalty starts (:class:`~fuzzydwa.planning.lanes.LaneMemory`'s ``gap_m``). Chose
 successes / runs with a collision of 456, 0.5 m 349 / 58, 0.6 m 359 / 56, 0.75 m 365 / 51,
 1.0 m 369 / 51, 1.25 m 373 / 54, 1.5 m 371 / 59, 2.0 m 351 / 86. Not 1.0 m: on
 ``dynamic-dev.yaml``'s worlds it had 28 runs with a collision of 156 where 0.5 and 0.75 m had 15
-and 13 (a copy of that file with these labels, at 487cfe2)."""
+and 13 (a copy of that file with these labels, at 487cfe2). Those were before the detours round
+the lanes (which keep the same gap from them); with the detours the same sweep gives 413 / 19,
+416 / 17, **413 / 17**, 422 / 16, 419 / 18, 405 / 26 and 395 / 41: a plateau up to 1.25 m."""
 
 LANE_PATIENCE_S = 5.0
 """The lanes' patience (:class:`~fuzzydwa.planning.lanes.LaneMemory`): after 5 s within 0.3 m
@@ -71,6 +73,31 @@ of one place the lane penalty fades out over 5 s. Chosen on
 ``examples/campaigns/dynamic-dev.yaml`` (docs/performance.md, Safety): 122 -> 128 of 156
 successes, timeouts 21 -> 15, runs with a collision 15 both; 3 s had more collisions (18), 8
 and 10 s fewer successes (127, 121)."""
+
+LANE_DETOUR_RATIO = 1.5
+"""How much longer (times the rest of the route in use, plus a metre) a route around the lanes
+may be for fuzzy-dwa to take it (:meth:`RouteTarget.detour
+<fuzzydwa.planning.targeting.RouteTarget.detour>`; docs/design.md, Safety). On the development
+campaigns (``dynamic-dev.yaml``'s worlds, 156 runs, and ``dynamic-dev-large.yaml``, 456;
+successes / runs with a collision) 1.25 gave 141 / 11 and 400 / 30, **1.5 148 / 5 and 412 /
+16**, 2 146 / 4 and 409 / 13: 1.5 and 2 alike in safety, 1.5 the cheaper in time (the paper's
+one-way layout, 20 seeds: 58.3 s and 33.0 m a success against 61.0 s and 34.8 m). Measured
+with the first version of the blocked cells (docs/design.md); as committed, 144 / 5 and
+413 / 17."""
+
+LANE_DETOUR_EVERY_S = 2.0
+"""How often (s) fuzzy-dwa checks whether its route ahead crosses a lane. On
+``examples/campaigns/dynamic-dev-large.yaml`` (not the acceptance campaign) 1, 2 and 3 s
+gave 406 / 28, 406 / 26 and 403 / 25 successes / runs with a collision of 456 (detour ratio 2,
+before ``LANE_DETOUR_AHEAD_S``)."""
+
+LANE_DETOUR_AHEAD_S = 4.5
+"""How long (s) a detour also keeps clear of each sensed moving obstacle's straight way ahead.
+Chosen on the development campaigns (``dynamic-dev.yaml``'s worlds and
+``dynamic-dev-large.yaml``, 612 runs; successes / runs with a collision; detour ratio 2): 0 s
+136 / 8 and 406 / 26, 3 s 139 / 7 and 411 / 18, **4.5 s 144 / 4 and 405 / 11**, 6 s 142 / 5
+and 399 / 15. Without it a detour went round the end of a trail, where the obstacle was still
+going."""
 
 PLANNER_SETTINGS: tuple[str, ...] = ("max_gamma", "terms")
 """Keys a controller file's optional ``planner:`` section may hold (see :func:`load_controller`)."""
@@ -151,7 +178,10 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       prediction: str | Mapping[str, Any] = "history",
                       rest_horizon_s: float = REST_HORIZON_S,
                       lane_penalty: float = LANE_PENALTY, lane_gap_m: float = LANE_GAP_M,
-                      lane_patience_s: float = LANE_PATIENCE_S) -> SampledLocalPlanner:
+                      lane_patience_s: float = LANE_PATIENCE_S,
+                      lane_detour_ratio: float = LANE_DETOUR_RATIO,
+                      lane_detour_every_s: float = LANE_DETOUR_EVERY_S,
+                      lane_detour_ahead_s: float = LANE_DETOUR_AHEAD_S) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
     Args:
@@ -188,6 +218,14 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
         lane_patience_s: once the robot has stayed within 0.3 m of one place this long, the
             lane penalty fades out over as long again, so the robot crosses a lane it has been
             held at (s; ``inf``: never).
+        lane_detour_ratio: when the route's next 5 m cross a lane, take a route around
+            every remembered lane (and the sensed obstacles' way ahead) if it is at most this
+            many times as long as the rest of the route, plus a metre (beyond the paper; 0:
+            never). Checked every ``lane_detour_every_s``, when the patience runs out, and
+            first when the recovery layer replans.
+        lane_detour_every_s: how often the route is checked against the lanes (s).
+        lane_detour_ahead_s: a detour keeps clear of each sensed moving obstacle's straight
+            way ahead for this long (s).
     """
     name = "fuzzy-dwa"
     settings: dict[str, Any] = {}
@@ -231,6 +269,8 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
         predict_obstacles=predict_obstacles, prediction=prediction,
         rest_horizon_s=rest_horizon_s,
         lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s),
+        lane_detour_ratio=lane_detour_ratio, lane_detour_every_s=lane_detour_every_s,
+        lane_detour_ahead_s=lane_detour_ahead_s,
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import validate_values
 from fuzzydwa.errors import ConfigError, PlannerError
+from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["PROGRESS_M", "LaneMemory", "lane_memory"]
@@ -92,11 +93,60 @@ class LaneMemory:
         # where and when the robot last moved on (x, y, t)
         self._anchor: tuple[float, float, float] | None = None
         self._scale = 1.0  # the share of the penalty that applies this cycle
+        self._now = 0.0
+        self._detoured: tuple[float, float, float] | None = None  # anchor a detour was tried at
 
     @property
     def scale(self) -> float:
         """The share of the penalty that applies this cycle (1 until the patience runs out)."""
         return self._scale
+
+    @property
+    def waiting_s(self) -> float:
+        """How long the robot has stayed within ``PROGRESS_M`` of one place (s; 0 at first)."""
+        a = self._anchor
+        return 0.0 if a is None else max(self._now - a[2], 0.0)
+
+    def detour_due(self, after_s: float) -> bool:
+        """True once per place the robot waits at, when it has waited there ``after_s``.
+
+        The planner's cue to look for a route around the lanes (:meth:`blocked_cells`) before
+        the patience lets it cross one.
+        """
+        a = self._anchor
+        if a is None or self.penalty <= 0 or self.waiting_s < after_s or a == self._detoured:
+            return False
+        self._detoured = a
+        return True
+
+    def blocked_cells(self, grid: OccupancyGrid, clearance_m: float,
+                      free: tuple[tuple[float, float, float], ...] = (),
+                      sensed: ObstacleState | None = None, ahead_s: float = 0.0
+                      ) -> NDArray[np.bool_]:
+        """``(H, W)`` cells of ``grid`` within ``clearance_m`` of a kept obstacle surface.
+
+        A kept point blocks the cells whose centre is closer than its size plus
+        ``clearance_m`` to it. ``sensed`` obstacles also block their straight way ahead for
+        ``ahead_s`` at their velocity (every ``spacing_s``): a trail ends where its obstacle
+        was last seen, not where its way ends, and a route round the end of a trail would meet
+        the obstacle further on. The discs ``free`` (x, y, radius) stay unblocked (the robot's
+        own place and the goal, which a route must be able to leave and reach).
+        """
+        h, w = grid.shape
+        out = np.zeros((h, w), dtype=np.bool_)
+        pts = self._xys
+        if sensed is not None and len(sensed) and ahead_s > 0:
+            taus = np.arange(1, int(math.ceil(ahead_s / self.spacing_s - 1e-9)) + 1) \
+                * self.spacing_s
+            ahead = sensed.position[:, None, :] + sensed.velocity[:, None, :] * taus[None, :,
+                                                                                      None]
+            size = np.broadcast_to(sensed.size[:, None], ahead.shape[:2])
+            pts = np.vstack([pts, np.column_stack([ahead.reshape(-1, 2), size.reshape(-1)])])
+        if len(pts):
+            discs = np.asarray(free, dtype=np.float64).reshape(-1, 3)
+            _stamp(np.ascontiguousarray(pts, dtype=np.float64), float(clearance_m), discs,
+                   grid.origin_xy_m[0], grid.origin_xy_m[1], grid.resolution_m, out)
+        return out
 
     @property
     def points(self) -> FloatArray:
@@ -111,6 +161,7 @@ class LaneMemory:
         """
         if self.penalty <= 0:
             return
+        self._now = float(t)
         if xy is not None and math.isfinite(self.patience_s):
             self._scale = self._patience(float(t), float(xy[0]), float(xy[1]))
         rows = []
@@ -187,6 +238,38 @@ def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float,
         else:
             out[i] = 1.0
     return touched
+
+
+@numba.njit(cache=True)
+def _stamp(pts: FloatArray, clearance: float, free: FloatArray, ox: float, oy: float,
+           res: float, out: NDArray[np.bool_]) -> None:
+    # LaneMemory.blocked_cells: each kept point's disc (size + clearance) over the cell centres
+    # of its bounding box, then the free discs cleared.
+    h, w = out.shape
+    for j in range(pts.shape[0]):
+        r = pts[j, 2] + clearance
+        i0 = max(int(math.floor((pts[j, 0] - r - ox) / res)), 0)
+        i1 = min(int(math.floor((pts[j, 0] + r - ox) / res)), w - 1)
+        k0 = max(int(math.floor((pts[j, 1] - r - oy) / res)), 0)
+        k1 = min(int(math.floor((pts[j, 1] + r - oy) / res)), h - 1)
+        for iy in range(k0, k1 + 1):
+            cy = oy + (iy + 0.5) * res - pts[j, 1]
+            for ix in range(i0, i1 + 1):
+                cx = ox + (ix + 0.5) * res - pts[j, 0]
+                if cx * cx + cy * cy < r * r:
+                    out[iy, ix] = True
+    for q in range(free.shape[0]):
+        r = free[q, 2]
+        i0 = max(int(math.floor((free[q, 0] - r - ox) / res)), 0)
+        i1 = min(int(math.floor((free[q, 0] + r - ox) / res)), w - 1)
+        k0 = max(int(math.floor((free[q, 1] - r - oy) / res)), 0)
+        k1 = min(int(math.floor((free[q, 1] + r - oy) / res)), h - 1)
+        for iy in range(k0, k1 + 1):
+            cy = oy + (iy + 0.5) * res - free[q, 1]
+            for ix in range(i0, i1 + 1):
+                cx = ox + (ix + 0.5) * res - free[q, 0]
+                if cx * cx + cy * cy < r * r:
+                    out[iy, ix] = False
 
 
 def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf

@@ -79,6 +79,15 @@ class SampledLocalPlanner:
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
         lanes: remember where moving obstacles have been and rank samples whose rollout ends
             there lower (:mod:`fuzzydwa.planning.lanes`); None, off.
+        lane_detour_ratio: with lanes and a target policy that has a route: when the route
+            ahead crosses a lane, take a route around the lanes that is at most this many times
+            as long as the rest of the route in use, plus a metre (0: never; see
+            :meth:`RouteTarget.detour <fuzzydwa.planning.targeting.RouteTarget.detour>`).
+            Looked for every ``lane_detour_every_s``, when the robot has waited at one place as
+            long as the lanes' patience, and first in the recovery layer's ``replan``.
+        lane_detour_every_s: how often the route is checked against the lanes (s).
+        lane_detour_ahead_s: the detour also keeps clear of each sensed moving obstacle's
+            straight way ahead for this long at its velocity (s).
 
     When every critic has a compiled term (the built-in ones do) the cycle runs fused
     (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
@@ -91,7 +100,9 @@ class SampledLocalPlanner:
                  predict_obstacles: bool = False, dynamic_margin_m: float = 0.0,
                  record_rollouts: bool = False,
                  prediction: str | Mapping[str, Any] | Predictor = "constant-velocity",
-                 rest_horizon_s: float = 0.0, lanes: LaneMemory | None = None) -> None:
+                 rest_horizon_s: float = 0.0, lanes: LaneMemory | None = None,
+                 lane_detour_ratio: float = 0.0, lane_detour_every_s: float = 2.0,
+                 lane_detour_ahead_s: float = 0.0) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
@@ -118,6 +129,16 @@ class SampledLocalPlanner:
         self.rest_horizon_s = float(rest_horizon_s)
         self.record_rollouts = bool(record_rollouts)
         self.lanes = lanes
+        validate_values({"lane_detour_ratio": lane_detour_ratio,
+                         "lane_detour_every_s": lane_detour_every_s,
+                         "lane_detour_ahead_s": lane_detour_ahead_s}, name,
+                        positive=("lane_detour_every_s",),
+                        non_negative=("lane_detour_ratio", "lane_detour_ahead_s"))
+        self.lane_detour_ratio = float(lane_detour_ratio)
+        self.lane_detour_every_s = float(lane_detour_every_s)
+        self.lane_detour_ahead_s = float(lane_detour_ahead_s)
+        self.detours = 0
+        self._detour_checked_s = 0.0
         self.fuse = True
         self._problem: Problem | None = None
         self._fused: FusedCycle | None = None
@@ -144,6 +165,8 @@ class SampledLocalPlanner:
         self.predictor.reset()
         if self.lanes is not None:
             self.lanes.reset()
+        self.detours = 0
+        self._detour_checked_s = 0.0
 
     @property
     def prediction(self) -> bool | Predictor:
@@ -180,7 +203,32 @@ class SampledLocalPlanner:
         The recovery layer's ``replan`` behaviour; False for a target policy without a route.
         """
         replan = getattr(self.targeting, "replan", None)
-        return bool(replan(obs, margin_m)) if replan is not None else False
+        if replan is None:
+            return False
+        if self._detour(obs):
+            # Around the lanes first (a detour is only taken when the route ahead crosses
+            # one); a route back across them is what the robot was stuck on.
+            self.detours += 1
+            return True
+        return bool(replan(obs, margin_m))
+
+    def _detour_due(self, obs: Observation, lanes: LaneMemory) -> bool:
+        """Whether to look for a route around the lanes this cycle (see ``lane_detour_*``)."""
+        if self.lane_detour_ratio <= 0:
+            return False
+        periodic = obs.time_s - self._detour_checked_s >= self.lane_detour_every_s - 1e-9
+        if periodic:
+            self._detour_checked_s = obs.time_s
+        # detour_due has a side effect (once per waiting place): ask it every cycle.
+        return lanes.detour_due(lanes.patience_s) or periodic
+
+    def _detour(self, obs: Observation) -> bool:
+        """A route around the lanes from here, taken when the route ahead crosses one."""
+        detour = getattr(self.targeting, "detour", None)
+        if self.lanes is None or self.lane_detour_ratio <= 0 or detour is None:
+            return False
+        return bool(detour(obs, self.lanes, self.lane_detour_ratio,
+                           self.lane_detour_ahead_s))
 
     def plan(self, obs: Observation) -> Decision:
         """Sample the window, score every admissible rollout, return the best command."""
@@ -190,6 +238,8 @@ class SampledLocalPlanner:
         lanes = self.lanes
         if lanes is not None:
             lanes.observe(obs.time_s, obs.obstacles, (obs.pose[0], obs.pose[1]))
+            if self._detour_due(obs, lanes) and self._detour(obs):
+                self.detours += 1
         fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
         if fused is None:
             batch = self._batch(obs)

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.planning.base import Observation, Problem
 from fuzzydwa.planning.following import FollowerConfig, RouteFollower
+from fuzzydwa.planning.lanes import LaneMemory
 from fuzzydwa.planning.parts import TARGETS
 
 __all__ = ["GoalTarget", "RouteTarget"]
@@ -74,6 +75,7 @@ class RouteTarget:
                                 lookahead_m=float(lookahead_m), replan=bool(replan),
                                 line_of_sight=bool(line_of_sight))
         self.follower = RouteFollower(config, robot.radius_m, robot.safety_margin_m)
+        self.problem_goal = (0.0, 0.0)
 
     def reset(self, problem: Problem) -> None:
         """Plan the route and its key sub-goals.
@@ -81,6 +83,7 @@ class RouteTarget:
         Raises:
             ScenarioError: the goal is unreachable on the known map.
         """
+        self.problem_goal = (float(problem.goal_xy[0]), float(problem.goal_xy[1]))
         self.follower.start(problem.known_grid, problem.start_pose[:2], problem.goal_xy)
 
     def target(self, obs: Observation) -> tuple[float, float]:
@@ -92,6 +95,24 @@ class RouteTarget:
     def replan(self, obs: Observation, margin_m: float) -> bool:
         """Plan the route again from the robot with A* inflated by radius + ``margin_m``."""
         return self.follower.replan(obs.known_grid, (obs.pose[0], obs.pose[1]), margin_m)
+
+    def detour(self, obs: Observation, lanes: LaneMemory, max_ratio: float,
+               ahead_s: float = 0.0) -> bool:
+        """A route round the places moving obstacles use, if the route ahead crosses one.
+
+        The robot's centre keeps out of the cells where its footprint would come within the
+        lanes' gap of a remembered obstacle surface or of a sensed obstacle's straight way
+        ahead for ``ahead_s`` (:meth:`LaneMemory.blocked_cells`), except within the gap of
+        the robot and of the goal (a route must be able to leave and reach them). See
+        :meth:`RouteFollower.detour` for when the route is taken.
+        """
+        f = self.follower
+        gap = lanes.gap_m
+        gx, gy = self.problem_goal
+        blocked = lanes.blocked_cells(obs.known_grid, f.radius_m + gap,
+                                      ((obs.pose[0], obs.pose[1], gap), (gx, gy, gap)),
+                                      obs.obstacles, ahead_s)
+        return f.detour(obs.known_grid, (obs.pose[0], obs.pose[1]), blocked, max_ratio)
 
     @property
     def global_path(self) -> FloatArray | None:
