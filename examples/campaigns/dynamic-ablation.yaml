@@ -1,16 +1,24 @@
 # What each safety step gives fuzzy-dwa on the acceptance campaign's worlds (dynamic.yaml):
 #   fuzzydwa bench examples/campaigns/dynamic-ablation.yaml --db ablation.sqlite --workers 2
 name: dynamic-ablation
-description: fuzzy-dwa with and without the history predictor, the rest horizon, lane memory and its patience
+description: fuzzy-dwa with and without the history predictor, the rest horizon, lane memory, its patience and the detours round lanes
 seeds: [0, 1, 2]
 planners:
-  - {name: fuzzy-dwa, label: cv-rest-0,
+  - {name: fuzzy-dwa, label: cv-rest-0, params: {prediction: constant-velocity, rest_horizon_s: 0,
+                                                 lane_penalty: 0, lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: cv-rest-6,
+     params: {prediction: constant-velocity, lane_penalty: 0, lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: history-rest-0,
+     params: {rest_horizon_s: 0, lane_penalty: 0, lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6, params: {lane_penalty: 0, lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes,
+     params: {lane_patience_s: .inf, lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes-patience, params: {lane_detour_ratio: 0}}
+  - {name: fuzzy-dwa, label: history-rest-6-lanes-patience-detours}
+  # the detours without the lane memory: round the sensed obstacles' way ahead alone
+  - {name: fuzzy-dwa, label: history-rest-6-detours, params: {lane_penalty: 0}}
+  - {name: fuzzy-dwa, label: cv-rest-0-detours,
      params: {prediction: constant-velocity, rest_horizon_s: 0, lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: cv-rest-6, params: {prediction: constant-velocity, lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: history-rest-0, params: {rest_horizon_s: 0, lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: history-rest-6, params: {lane_penalty: 0}}
-  - {name: fuzzy-dwa, label: history-rest-6-lanes, params: {lane_patience_s: .inf}}
-  - {name: fuzzy-dwa, label: history-rest-6-lanes-patience}
 sources:
   - type: random
     worlds: 20
