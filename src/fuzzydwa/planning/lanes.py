@@ -243,33 +243,29 @@ def _lane_factor(ex: FloatArray, ey: FloatArray, pts: FloatArray, radius: float,
 @numba.njit(cache=True)
 def _stamp(pts: FloatArray, clearance: float, free: FloatArray, ox: float, oy: float,
            res: float, out: NDArray[np.bool_]) -> None:
-    # LaneMemory.blocked_cells: each kept point's disc (size + clearance) over the cell centres
-    # of its bounding box, then the free discs cleared.
-    h, w = out.shape
+    # LaneMemory.blocked_cells: each kept point's disc (size + clearance) over the cell centres,
+    # then the free discs cleared.
     for j in range(pts.shape[0]):
-        r = pts[j, 2] + clearance
-        i0 = max(int(math.floor((pts[j, 0] - r - ox) / res)), 0)
-        i1 = min(int(math.floor((pts[j, 0] + r - ox) / res)), w - 1)
-        k0 = max(int(math.floor((pts[j, 1] - r - oy) / res)), 0)
-        k1 = min(int(math.floor((pts[j, 1] + r - oy) / res)), h - 1)
-        for iy in range(k0, k1 + 1):
-            cy = oy + (iy + 0.5) * res - pts[j, 1]
-            for ix in range(i0, i1 + 1):
-                cx = ox + (ix + 0.5) * res - pts[j, 0]
-                if cx * cx + cy * cy < r * r:
-                    out[iy, ix] = True
+        _disc(pts[j, 0], pts[j, 1], pts[j, 2] + clearance, ox, oy, res, True, out)
     for q in range(free.shape[0]):
-        r = free[q, 2]
-        i0 = max(int(math.floor((free[q, 0] - r - ox) / res)), 0)
-        i1 = min(int(math.floor((free[q, 0] + r - ox) / res)), w - 1)
-        k0 = max(int(math.floor((free[q, 1] - r - oy) / res)), 0)
-        k1 = min(int(math.floor((free[q, 1] + r - oy) / res)), h - 1)
-        for iy in range(k0, k1 + 1):
-            cy = oy + (iy + 0.5) * res - free[q, 1]
-            for ix in range(i0, i1 + 1):
-                cx = ox + (ix + 0.5) * res - free[q, 0]
-                if cx * cx + cy * cy < r * r:
-                    out[iy, ix] = False
+        _disc(free[q, 0], free[q, 1], free[q, 2], ox, oy, res, False, out)
+
+
+@numba.njit(cache=True)
+def _disc(x: float, y: float, r: float, ox: float, oy: float, res: float, value: bool,
+          out: NDArray[np.bool_]) -> None:
+    # Set the cells of ``out`` whose centre lies within ``r`` of (x, y) to ``value``.
+    h, w = out.shape
+    i0 = max(int(math.floor((x - r - ox) / res)), 0)
+    i1 = min(int(math.floor((x + r - ox) / res)), w - 1)
+    k0 = max(int(math.floor((y - r - oy) / res)), 0)
+    k1 = min(int(math.floor((y + r - oy) / res)), h - 1)
+    for iy in range(k0, k1 + 1):
+        cy = oy + (iy + 0.5) * res - y
+        for ix in range(i0, i1 + 1):
+            cx = ox + (ix + 0.5) * res - x
+            if cx * cx + cy * cy < r * r:
+                out[iy, ix] = value
 
 
 def lane_memory(penalty: float, gap_m: float, where: str, patience_s: float = math.inf
