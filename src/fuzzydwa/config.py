@@ -20,8 +20,8 @@ import yaml
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import suggest
 
-__all__ = ["read_yaml", "duplicate_key", "RobotConfig", "WindowConfig", "SensorConfig",
-           "validate_finite",
+__all__ = ["read_yaml", "load_unique", "duplicate_key", "RobotConfig", "WindowConfig",
+           "SensorConfig", "validate_finite",
            "ROBOT_PRESETS",
            "JACKAL_RADIUS_M", "JACKAL_FOOTPRINT", "robot_preset", "validate_values"]
 
@@ -34,15 +34,33 @@ def read_yaml(path: str | Path) -> Any:
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-        dup = duplicate_key(yaml.compose(text))
+        data, dup = load_unique(p.read_text(encoding="utf-8"))
         if dup is not None:
             raise ConfigError(f"invalid YAML: duplicate key {dup[0]!r} (line {dup[1]})", str(p))
-        return yaml.safe_load(text)
+        return data
     except OSError as exc:
         raise ConfigError(f"cannot read file: {exc.strerror or exc}", str(p)) from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"invalid YAML: {exc}", str(p)) from None
+
+
+def load_unique(text: str) -> tuple[Any, tuple[str, int] | None]:
+    """The YAML document in ``text`` (as ``yaml.safe_load``) and its first repeated key.
+
+    The text is parsed once: the node tree is checked with :func:`duplicate_key`, then the data
+    constructed from it. The key is None when no mapping repeats one.
+
+    Raises:
+        yaml.YAMLError: malformed YAML.
+    """
+    loader = yaml.SafeLoader(text)
+    try:
+        root = loader.get_single_node()
+        dup = duplicate_key(root)  # first: constructing merges ``<<`` keys into the nodes
+        data = loader.construct_document(root) if root is not None else None
+    finally:
+        loader.dispose()
+    return data, dup
 
 
 def duplicate_key(root: yaml.Node | None) -> tuple[str, int] | None:

@@ -22,7 +22,7 @@ import yaml
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from fuzzydwa.config import duplicate_key
+from fuzzydwa.config import load_unique
 from fuzzydwa.errors import ConfigError, MapError
 
 __all__ = [
@@ -670,11 +670,9 @@ def load_ros_yaml(path: str | Path, *, unknown_is_occupied: bool = True) -> Occu
     if not p.is_file():
         raise MapError("map YAML not found", str(p))
     try:
-        text = p.read_text()
-        dup = duplicate_key(yaml.compose(text))
+        meta, dup = load_unique(p.read_text())
         if dup is not None:
             raise MapError(f"malformed YAML: duplicate key {dup[0]!r}", f"{p}:{dup[1]}")
-        meta = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise MapError(f"malformed YAML: {exc}".splitlines()[0], str(p)) from exc
     if not isinstance(meta, dict):
