@@ -85,6 +85,11 @@ class RouteFollower:
         self._search = SearchWorkspace()  # A* work arrays, reused by every (re)plan
 
     # -- planning ---------------------------------------------------------------------------
+    @property
+    def goal_xy(self) -> tuple[float, float]:
+        """The goal of the route (that of the episode, after :meth:`start`)."""
+        return self._goal
+
     def inflations(self) -> list[float]:
         """A* inflations tried in turn, widest first (m).
 
@@ -211,13 +216,13 @@ class RouteFollower:
         if not path.found or path.length_m > max_ratio * left + 1.0:
             return False
         self.inflation_m = inflate
-        self._set_path(path, centre, inflated=True, clearance=grid.distance)
-        self.replans += 1
+        self._adopt(path, centre, inflated=True, clearance=grid.distance)
         return True
 
-    def _adopt(self, path: WorldPath, grid: OccupancyGrid) -> None:
-        """Take a replanned route (and count it)."""
-        self._set_path(path, grid)
+    def _adopt(self, path: WorldPath, grid: OccupancyGrid, *, inflated: bool = False,
+               clearance: DistanceField | None = None) -> None:
+        """Take a replanned route (and count it); see :meth:`_set_path` for the keywords."""
+        self._set_path(path, grid, inflated=inflated, clearance=clearance)
         self.replans += 1
 
     # -- targets ----------------------------------------------------------------------------

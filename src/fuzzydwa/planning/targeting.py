@@ -75,7 +75,6 @@ class RouteTarget:
                                 lookahead_m=float(lookahead_m), replan=bool(replan),
                                 line_of_sight=bool(line_of_sight))
         self.follower = RouteFollower(config, robot.radius_m, robot.safety_margin_m)
-        self.problem_goal = (0.0, 0.0)
 
     def reset(self, problem: Problem) -> None:
         """Plan the route and its key sub-goals.
@@ -83,7 +82,6 @@ class RouteTarget:
         Raises:
             ScenarioError: the goal is unreachable on the known map.
         """
-        self.problem_goal = (float(problem.goal_xy[0]), float(problem.goal_xy[1]))
         self.follower.start(problem.known_grid, problem.start_pose[:2], problem.goal_xy)
 
     def target(self, obs: Observation) -> tuple[float, float]:
@@ -108,7 +106,7 @@ class RouteTarget:
         """
         f = self.follower
         gap = lanes.gap_m
-        gx, gy = self.problem_goal
+        gx, gy = f.goal_xy
         blocked = lanes.blocked_cells(obs.known_grid, f.radius_m + gap,
                                       ((obs.pose[0], obs.pose[1], gap), (gx, gy, gap)),
                                       obs.obstacles, ahead_s)
