@@ -1,12 +1,15 @@
 # A larger development campaign for moving obstacles (the safety issue), to tell signal from
-# run-to-run spread: 150 random worlds and the two ROS maps, 3 seeds, 456 runs (about 80 s on
-# two cores). Not the acceptance campaign (dynamic.yaml) and not dynamic-dev.yaml's worlds.
+# run-to-run spread: 150 random worlds and the two ROS maps, 3 seeds, 456 runs per label (about
+# 50 s on two cores), fuzzy-dwa with and without its detours round the lanes. Not the
+# acceptance campaign (dynamic.yaml) and not dynamic-dev.yaml's worlds.
 #   fuzzydwa bench examples/campaigns/dynamic-dev-large.yaml --db dev-large.sqlite --workers 2
 # Paths are relative to this file (the shared data lies beside the checkout).
 name: dynamic-dev-large
-description: fuzzy-dwa on 150 random worlds and two ROS maps with moving obstacles, 3 seeds
+description: fuzzy-dwa with and without detours on 150 random worlds and two ROS maps with moving obstacles, 3 seeds
 seeds: [20, 21, 22]
-planners: [fuzzy-dwa]
+planners:
+  - fuzzy-dwa
+  - {name: fuzzy-dwa, label: no-detours, params: {lane_detour_ratio: 0}}
 sources:
   - type: random
     worlds: 150
