@@ -39,7 +39,7 @@ from types import ModuleType
 
 import numpy as np
 
-from fuzzydwa.planning.astar import SearchWorkspace, astar_cells, path_length_cells
+from fuzzydwa.planning.route.astar import SearchWorkspace, astar_cells, path_length_cells
 from fuzzydwa.world.grid import load_movingai, load_movingai_scen
 
 REPO = Path(__file__).resolve().parents[1]

@@ -21,12 +21,12 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from fuzzydwa.campaign.barn import barn_numbers
-from fuzzydwa.campaign.db import ResultsDB
-from fuzzydwa.campaign.loopback import LoopbackCluster
-from fuzzydwa.campaign.runner import run_campaign
-from fuzzydwa.campaign.spec import parse_campaign
+from fuzzydwa.bench.db import ResultsDB
+from fuzzydwa.bench.loopback import LoopbackCluster
+from fuzzydwa.bench.runner import run_campaign
+from fuzzydwa.bench.spec import parse_campaign
 from fuzzydwa.planning import planner_names
+from fuzzydwa.scenario.barn import barn_numbers
 
 REPO = Path(__file__).resolve().parents[1]
 BARN = REPO.parent / "shared" / "data" / "barn"

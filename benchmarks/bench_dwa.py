@@ -15,7 +15,8 @@ discs, and 5 moving obstacles within sensing range of the robot. Two windows:
 For each window it prints, as one JSON object: the median time per control cycle of
 ``dwa_planner(...).plan`` over ``--cycles`` random states (after a warm-up that compiles the numba
 kernels), nanoseconds per sample-step, the same for a plain per-sample Python reference of the
-same algorithm (the oracle of tests/planning/test_dwa.py, run on ``--ref-cycles`` states) and
+same algorithm (the oracle of tests/planning/presets/test_dwa.py, run on ``--ref-cycles`` states)
+and
 the ratio; and a plain-numpy clearance that broadcasts ``(B, T, K)`` against the numba kernel
 (``clearance_along``), in nanoseconds per sample-step. The planner and the reference are checked
 to choose the same command, and the two clearances to agree, on every state measured.
@@ -49,10 +50,10 @@ import numba
 import numpy as np
 
 from fuzzydwa.config import RobotConfig, WindowConfig
-from fuzzydwa.planning.base import Observation, Problem
-from fuzzydwa.planning.dwa import dwa_planner
-from fuzzydwa.planning.factory import make_planner
-from fuzzydwa.planning.window import clearance_along, rollout, sample_window
+from fuzzydwa.planning.core.base import Observation, Problem
+from fuzzydwa.planning.core.window import clearance_along, rollout, sample_window
+from fuzzydwa.planning.presets.dwa import dwa_planner
+from fuzzydwa.planning.presets.factory import make_planner
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import Disc, Rect, rasterise, shape_distance
 from fuzzydwa.world.world import ObstacleState
@@ -162,7 +163,7 @@ def reference_plan(pose, velocity, grid, values, obstacles, robot, window, weigh
         raw.append((180.0 - math.degrees(abs(diff)),
                     min(max(min_clear, 0.0), window.clearance_cap_m), v))
     # Braking admissibility along the continuation (one step, then both speeds scaled down
-    # together, then standing), obstacles held (classic DWA), as in fuzzydwa.planning.window.
+    # together, then standing), obstacles held (classic DWA), as in fuzzydwa.planning.core.window.
     cmds = commands.tolist()
     v_c, w_c = velocity
     t_b = max(abs(v_c) / robot.a_v_mps2, abs(w_c) / robot.a_w_radps2)

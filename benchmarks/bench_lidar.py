@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzydwa.campaign.barn import BARN_CELL_M, BARN_FIELD_ORIGIN_XY, barn_numbers, load_barn_world
+from fuzzydwa.scenario.barn import BARN_CELL_M, BARN_FIELD_ORIGIN_XY, barn_numbers, load_barn_world
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.lidar import Lidar, lidar_preset
 from fuzzydwa.world.world import ObstacleState

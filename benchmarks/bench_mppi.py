@@ -34,9 +34,8 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fuzzydwa.config import RobotConfig, WindowConfig  # noqa: E402
-from fuzzydwa.planning.base import Observation, Problem  # noqa: E402
-from fuzzydwa.planning.factory import make_planner  # noqa: E402
-from fuzzydwa.planning.local import build_part  # noqa: E402
+from fuzzydwa.planning.core.base import Observation, Problem  # noqa: E402
+from fuzzydwa.planning.core.parts import CRITICS  # noqa: E402
 from fuzzydwa.planning.mppi.critics import robot_constraints  # noqa: E402
 from fuzzydwa.planning.mppi.models import MOTION_MODELS  # noqa: E402
 from fuzzydwa.planning.mppi.optimizer import PHASES, MppiSettings, Optimizer  # noqa: E402
@@ -46,7 +45,8 @@ from fuzzydwa.planning.mppi.planner import (  # noqa: E402
     resample_path,
 )
 from fuzzydwa.planning.mppi.utils import path_yaws  # noqa: E402
-from fuzzydwa.planning.parts import CRITICS  # noqa: E402
+from fuzzydwa.planning.presets.factory import make_planner  # noqa: E402
+from fuzzydwa.planning.presets.local import build_part  # noqa: E402
 from fuzzydwa.world.grid import OccupancyGrid  # noqa: E402
 from fuzzydwa.world.world import ObstacleState  # noqa: E402
 

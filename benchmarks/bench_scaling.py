@@ -37,7 +37,7 @@ import numpy as np
 
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning import make_planner, planner_names
-from fuzzydwa.planning.base import Observation, Problem
+from fuzzydwa.planning.core.base import Observation, Problem
 from fuzzydwa.scenario import load_scenario
 from fuzzydwa.study.run import run_episode
 

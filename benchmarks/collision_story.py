@@ -42,10 +42,10 @@ from typing import Any
 
 import numpy as np
 
-from fuzzydwa.campaign.runner import RunTask, plan_runs
-from fuzzydwa.campaign.sources import source_from_data
-from fuzzydwa.campaign.spec import load_campaign_file
-from fuzzydwa.planning.base import PlanStatus
+from fuzzydwa.bench.runner import RunTask, plan_runs
+from fuzzydwa.bench.spec import load_campaign_file
+from fuzzydwa.planning.core.base import PlanStatus
+from fuzzydwa.scenario.sources import source_from_data
 from fuzzydwa.sim.simulator import Simulator
 
 TAUS_S = np.round(np.arange(1, 201) * 0.1, 10)  # predictions kept up to 20 s ahead

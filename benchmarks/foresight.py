@@ -32,10 +32,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzydwa.campaign.runner import RunTask, plan_runs
-from fuzzydwa.campaign.sources import Source, source_from_data
-from fuzzydwa.campaign.spec import load_campaign_file
+from fuzzydwa.bench.runner import RunTask, plan_runs
+from fuzzydwa.bench.spec import load_campaign_file
 from fuzzydwa.errors import FuzzyDWAError
+from fuzzydwa.scenario.sources import Source, source_from_data
 from fuzzydwa.sim.simulator import Simulator
 from fuzzydwa.world.world import ObstacleState, World
 
@@ -43,7 +43,7 @@ FloatArray = NDArray[np.float64]
 
 
 class Foresight:
-    """A predictor (``fuzzydwa.planning.prediction.Predictor``) that reads the true future.
+    """A predictor (``fuzzydwa.planning.core.prediction.Predictor``) that reads the true future.
 
     Args:
         world: the episode's world; its moving obstacles' motion models are asked directly.

@@ -10,7 +10,7 @@ bit-identical. This script hashes each episode's recorded series (every key but 
     python benchmarks/golden_series.py --check --bare   # the planners without compensation
 
 Two tables: ``series.json``, the planners as a user runs them (with the compensation layer,
-:mod:`fuzzydwa.planning.compensation`), and ``series-bare.json``, the same episodes with
+:mod:`fuzzydwa.planning.wrappers.compensation`), and ``series-bare.json``, the same episodes with
 ``compensation: false``: the table recorded before the realism work, kept bit for bit, so the
 ideal world with the compensations off replays exactly as it did.
 

@@ -3,7 +3,7 @@
 The planner is untouched; only what it reads and what its command does are perturbed, through
 the Gymnasium environment (``fuzzydwa/Navigation-v0``), as a new user would try it:
 
-* ``noise``: every cycle the planner's :class:`~fuzzydwa.planning.base.Observation` gets
+* ``noise``: every cycle the planner's :class:`~fuzzydwa.planning.core.base.Observation` gets
   Gaussian noise on the pose (``--pose-sigma`` m on x and y, ``--heading-sigma`` rad) and on
   each sensed moving obstacle (``--obstacle-sigma`` m on its position, ``--obstacle-vsigma``
   m/s on its velocity);

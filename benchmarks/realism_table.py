@@ -16,7 +16,7 @@ import re
 from collections import defaultdict
 from pathlib import Path
 
-from fuzzydwa.campaign.db import ResultsDB
+from fuzzydwa.bench.db import ResultsDB
 
 
 def table(db_path: Path) -> dict[tuple[str, str], dict[str, float]]:

@@ -117,7 +117,7 @@ def test_scenario_help_names_every_reference_kind(command):
 
 
 def test_ctrl_c_gives_the_resume_line_and_130(monkeypatch, tmp_path):
-    import fuzzydwa.campaign.runner as runner
+    import fuzzydwa.bench.runner as runner
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt

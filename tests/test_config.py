@@ -91,7 +91,7 @@ def test_robot_presets_paper_and_jackal():
     # Fields the brief does not set are RobotConfig's defaults.
     assert (j.safety_margin_m, j.margin_speed_mps) == (RobotConfig().safety_margin_m,
                                                        RobotConfig().margin_speed_mps)
-    from fuzzydwa.campaign import barn
+    from fuzzydwa.scenario import barn
 
     assert barn.JACKAL_RADIUS_M == JACKAL_RADIUS_M
 

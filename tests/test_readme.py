@@ -143,8 +143,8 @@ def _reduce(line: str) -> str:
 
 def _shrink(path: Path) -> None:
     """``path``'s campaign validated as it is, then cut to its first source, world and seed."""
-    from fuzzydwa.campaign.spec import load_campaign_file
-    from fuzzydwa.study.selection import expand_selection
+    from fuzzydwa.bench.spec import load_campaign_file
+    from fuzzydwa.scenario.selection import expand_selection
 
     load_campaign_file(path)  # the committed file must be valid
     data = yaml.safe_load(path.read_text())

@@ -9,8 +9,8 @@ import pytest
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ConfigError
-from fuzzydwa.planning.base import Decision, PlanStatus
-from fuzzydwa.planning.window import evaluate_window
+from fuzzydwa.planning.core.base import Decision, PlanStatus
+from fuzzydwa.planning.core.window import evaluate_window
 from fuzzydwa.robot import ROBOT_MODELS, DiffDrive, robot_model
 from fuzzydwa.sim import SimSetup, Simulator
 from fuzzydwa.world.grid import OccupancyGrid
@@ -111,7 +111,7 @@ def test_an_unknown_model_is_a_clear_error():
 
 @pytest.mark.parametrize("seed", range(3))
 def test_the_disc_fast_paths_equal_the_general_kernels(seed):
-    from fuzzydwa.planning import window as win
+    from fuzzydwa.planning.core import window as win
     from fuzzydwa.robot import _braking_disc_kernel, _continuation_kernel
 
     rng = np.random.default_rng(seed)

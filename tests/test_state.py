@@ -21,7 +21,7 @@ MUTABLE = (dict, list, set, bytearray, collections.deque)
 
 PURE_MEMOS = {
     # (h, w) -> bit widths of the A* heap key: arithmetic on two ints
-    "fuzzydwa.planning.astar._key_bits",
+    "fuzzydwa.planning.route.astar._key_bits",
     # (vertices, radius) -> the Footprint of a robot: frozen, its arrays only read
     "fuzzydwa.world.footprint._footprint",
     # (resolved path, modification time, size) -> a YAML file's parse: handed out as copies
@@ -71,8 +71,8 @@ def test_no_module_level_container_changes_while_the_package_works(tmp_path):
     """
     from click.testing import CliRunner
 
-    from fuzzydwa.campaign.runner import plan_runs, run_chunk
-    from fuzzydwa.campaign.spec import load_campaign_file
+    from fuzzydwa.bench.runner import plan_runs, run_chunk
+    from fuzzydwa.bench.spec import load_campaign_file
     from fuzzydwa.cli import cli
 
     bundled = resources.files("fuzzydwa.scenario.bundled") / "corridor-crossing.yaml"
@@ -98,6 +98,6 @@ def test_no_module_level_container_changes_while_the_package_works(tmp_path):
 def test_the_registries_are_the_extension_points():
     registries = {f"{m.__name__}.{k}" for m in _modules() for k, v in vars(m).items()
                   if isinstance(v, Registry) and not k.startswith("_")}
-    assert {"fuzzydwa.planning.parts.PLANNERS", "fuzzydwa.planning.parts.CRITICS",
-            "fuzzydwa.world.obstacles.MOTIONS", "fuzzydwa.campaign.spec.SOURCE_KINDS",
+    assert {"fuzzydwa.planning.core.parts.PLANNERS", "fuzzydwa.planning.core.parts.CRITICS",
+            "fuzzydwa.world.obstacles.MOTIONS", "fuzzydwa.bench.spec.SOURCE_KINDS",
             "fuzzydwa.robot.ROBOT_MODELS", "fuzzydwa.scenario.build.REFERENCES"} <= registries

@@ -158,7 +158,7 @@ def controller_option(path: Path | None) -> dict[str, Any]:
     """
     if path is None:
         return {}
-    from fuzzydwa.planning.fuzzy_dwa import load_controller
+    from fuzzydwa.planning.presets.fuzzy_dwa import load_controller
 
     load_controller(path)  # fail here, once, with the file's name rather than per run
     return {"controller": str(path)}
@@ -293,7 +293,7 @@ def planners_command(params_of: str | None) -> None:
         for name in planner_names():
             click.echo(name)
         return
-    from fuzzydwa.planning.factory import planner_rows
+    from fuzzydwa.planning.presets.factory import planner_rows
 
     rows = planner_rows(params_of)  # an unknown name: the group's one-line error
     console = Console()

@@ -35,7 +35,7 @@ with a "did you mean" suggestion)::
 
 Points must be sorted, finite, inside the variable's domain, with ``first < last``. An optional
 top-level ``planner:`` section (settings of the ``fuzzy-dwa`` planner tuned with this rule base,
-see :func:`fuzzydwa.planning.fuzzy_dwa.load_controller`) is ignored here.
+see :func:`fuzzydwa.planning.presets.fuzzy_dwa.load_controller`) is ignored here.
 """
 
 from __future__ import annotations

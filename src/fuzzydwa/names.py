@@ -10,11 +10,14 @@ meaning, then by spelling.
 from __future__ import annotations
 
 import difflib
+import hashlib
+import json
 import re
 import types
 from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
-__all__ = ["UNITS", "unit_of", "meaning", "suggest"]
+__all__ = ["UNITS", "unit_of", "meaning", "suggest", "stable_hash"]
 
 UNITS: Mapping[str, str] = types.MappingProxyType({
     "m": "m", "s": "s", "ms": "ms", "mps": "m/s", "mps2": "m/s²", "radps": "rad/s",
@@ -128,3 +131,9 @@ def _closest_meaning(word: str, names: Sequence[str], ignore_case: bool) -> str 
         if score[0] >= _MEANING_CUTOFF and score > best:
             best, found = score, name
     return found
+
+
+def stable_hash(value: Any) -> str:
+    """First 12 hex digits of the SHA-256 of ``value`` as canonical JSON (sorted keys)."""
+    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]

@@ -5,7 +5,7 @@ builds a part from validated keyword parameters (an unknown key is an error that
 the part and the closest accepted key), and suggests the closest name for a misspelt one.
 
 Built-in parts are registered by importing the modules that define them. A registry knows those
-modules by *name* (``builtin=("fuzzydwa.planning.critics", ...)``) and imports them the first
+modules by *name* (``builtin=("fuzzydwa.planning.parts.critics", ...)``) and imports them the first
 time it is asked for a name, so the module declaring a contract never imports its
 implementations (which import the contract): no import cycle, and importing a contract stays
 cheap. Third-party parts register the same way from their own modules.

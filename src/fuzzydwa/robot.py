@@ -9,7 +9,7 @@ that depends on how the robot moves:
 * :meth:`~DiffDrive.brake`: the braking command that keeps the path it is on;
 * :meth:`~DiffDrive.rollout`: constant-command rollouts of many samples (compiled);
 * :meth:`~DiffDrive.continuation`: the clearance along each sample's braking or evasive
-  continuation (compiled), the admissibility check of :mod:`fuzzydwa.planning.window`;
+  continuation (compiled), the admissibility check of :mod:`fuzzydwa.planning.core.window`;
 * :attr:`~DiffDrive.footprint`: the :class:`~fuzzydwa.world.footprint.Footprint`.
 
 The planners' window, the recovery layer and the simulator call these and nothing else about
@@ -203,12 +203,14 @@ class DiffDrive:
     (:data:`fuzzydwa.planning.mppi.models.MOTION_MODELS`)."""
 
     fused_motion: str | None = "unicycle"
-    """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused`) this model moves
+    """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused.cycle`) this model
+    moves
     by: ``"unicycle"``, its window, brake, rollouts and continuations built from this module's
     compiled rules (:func:`reachable_window`, :func:`arc_brake`, :func:`stop_time`,
     :func:`braking_factor`, the unicycle step). A model declares the motion it implements (or
     None: its planners run the named parts); a subclass that overrides one of the motion
-    methods loses it unless it declares it again (:func:`fuzzydwa.planning.fused.fused_motion`).
+    methods loses it unless it declares it again
+    (:func:`fuzzydwa.planning.fused.cycle.fused_motion`).
     """
 
     def __init__(self, config: RobotConfig) -> None:

@@ -1,7 +1,7 @@
 """The scenario and campaign files as JSON Schema, and their reference page.
 
 Both schemas come from the pydantic models that read the files
-(:class:`~fuzzydwa.scenario.schema.ScenarioSpec`, :class:`~fuzzydwa.campaign.spec.CampaignSpec`
+(:class:`~fuzzydwa.scenario.schema.ScenarioSpec`, :class:`~fuzzydwa.bench.spec.CampaignSpec`
 and the entry model of every registered source kind); the sections pydantic sees as mappings
 (robot, window, sensor, recovery, realism, a moving obstacle's motion) from the config
 dataclasses and registries behind them (:class:`~fuzzydwa.scenario.schema.JsonSchemaOf`).
@@ -47,7 +47,8 @@ def campaign_schema() -> dict[str, Any]:
     """The JSON Schema of a campaign file: each source one of the registered kinds' entries."""
     from pydantic.json_schema import models_json_schema
 
-    from fuzzydwa.campaign.spec import SOURCE_KINDS, CampaignSpec
+    from fuzzydwa.bench.spec import CampaignSpec
+    from fuzzydwa.scenario.kinds import SOURCE_KINDS
 
     models = list(dict.fromkeys(SOURCE_KINDS.get(k).spec_model for k in SOURCE_KINDS.names()))
     _, top = models_json_schema([(m, "validation") for m in (CampaignSpec, *models)],

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "campaign"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from campaign_testkit import BARN_DIR, need  # noqa: E402
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig  # noqa: E402
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem  # noqa: E402
-from fuzzydwa.planning.dwa import dwa_planner  # noqa: E402
-from fuzzydwa.planning.fuzzy_dwa import fuzzy_dwa_planner  # noqa: E402
-from fuzzydwa.planning.window import continuation_check, evaluate_window  # noqa: E402
+from fuzzydwa.planning.core.base import Decision, Observation, PlanStatus, Problem  # noqa: E402
+from fuzzydwa.planning.core.window import continuation_check, evaluate_window  # noqa: E402
+from fuzzydwa.planning.presets.dwa import dwa_planner  # noqa: E402
+from fuzzydwa.planning.presets.fuzzy_dwa import fuzzy_dwa_planner  # noqa: E402
 from fuzzydwa.scenario import load_scenario  # noqa: E402
 from fuzzydwa.sim import SimSetup, Simulator  # noqa: E402
 from fuzzydwa.study.run import run_episode  # noqa: E402
@@ -254,7 +254,7 @@ PASSAGE_M = 0.7  # footprint 0.6 m < 0.7 m < footprint + 2 * margin = 0.8 m
 
 
 def _passage_run(name: str, robot: RobotConfig):
-    from fuzzydwa.planning.factory import make_planner
+    from fuzzydwa.planning.presets.factory import make_planner
 
     setup = _passage_setup(robot, PASSAGE_M)
     return Simulator(setup).run(make_planner(name, robot, setup.window, dict(NO_RECOVERY)))

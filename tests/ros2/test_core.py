@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzydwa.planning.base import Decision, PlanStatus
+from fuzzydwa.planning.core.base import Decision, PlanStatus
 from fuzzydwa.ros2.core import ControllerCore, OdomData, ScanData, ScanError
 from fuzzydwa.ros2.params import controller_settings
 from fuzzydwa.scenario.build import load_scenario, with_realism

@@ -11,9 +11,9 @@ import pytest
 
 from fuzzydwa.config import ROBOT_PRESETS, RobotConfig
 from fuzzydwa.errors import ConfigError, PlannerError, ScenarioError
-from fuzzydwa.planning.compensation import CompensatingPlanner
-from fuzzydwa.planning.local import SampledLocalPlanner
-from fuzzydwa.planning.recovery import RecoveringPlanner
+from fuzzydwa.planning.presets.local import SampledLocalPlanner
+from fuzzydwa.planning.wrappers.compensation import CompensatingPlanner
+from fuzzydwa.planning.wrappers.recovery import RecoveringPlanner
 from fuzzydwa.scenario import (
     bundled_scenarios,
     load_scenario,

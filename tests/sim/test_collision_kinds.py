@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.core.base import Decision, Observation, PlanStatus, Problem
 from fuzzydwa.sim import METRIC_KEYS, SimSetup, Simulator
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.obstacles import ConstantVelocity, DynamicObstacle

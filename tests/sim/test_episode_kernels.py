@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-from fuzzydwa.planning.astar import plan_path
-from fuzzydwa.planning.following import FollowerConfig, RouteFollower
-from fuzzydwa.planning.subgoals import PathTracker, segments_collision_free
+from fuzzydwa.planning.route.astar import plan_path
+from fuzzydwa.planning.route.following import FollowerConfig, RouteFollower
+from fuzzydwa.planning.route.subgoals import PathTracker, segments_collision_free
 from fuzzydwa.scenario import load_scenario
 from fuzzydwa.world.grid import OccupancyGrid, bilinear
 from fuzzydwa.world.obstacles import (
@@ -261,7 +261,7 @@ def test_lipschitz_certificate_of_a_field_holds_and_carries_over_updates() -> No
 
 
 def test_passable_sectors_skip_no_probe_that_matters() -> None:
-    from fuzzydwa.planning.critics import passable_sectors
+    from fuzzydwa.planning.parts.critics import passable_sectors
 
     rng = np.random.default_rng(8)
     for seed in range(3):

@@ -5,7 +5,7 @@ import pytest
 
 from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError, ScenarioError
-from fuzzydwa.planning.base import PlannerLayer
+from fuzzydwa.planning.core.base import PlannerLayer
 from fuzzydwa.robot import robot_model
 from fuzzydwa.scenario.build import load_scenario, with_realism
 from fuzzydwa.sim.realism import (

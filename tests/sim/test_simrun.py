@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from fuzzydwa.planning.base import Decision, PlanStatus
+from fuzzydwa.planning.core.base import Decision, PlanStatus
 from fuzzydwa.scenario import load_scenario
 from fuzzydwa.sim import Simulator
 

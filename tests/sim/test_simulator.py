@@ -11,8 +11,8 @@ import pytest
 
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ScenarioError
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
-from fuzzydwa.planning.dwa import dwa_planner
+from fuzzydwa.planning.core.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.presets.dwa import dwa_planner
 from fuzzydwa.scenario import load_scenario
 from fuzzydwa.sim import METRIC_KEYS, SimSetup, Simulator
 from fuzzydwa.world.grid import OccupancyGrid

@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from fuzzydwa.campaign.db import ResultsDB
-from fuzzydwa.campaign.report import report_from_db
-from fuzzydwa.campaign.runner import plan_runs, run_chunk
-from fuzzydwa.campaign.spec import SOURCE_KINDS, parse_campaign
+from fuzzydwa.bench.db import ResultsDB
+from fuzzydwa.bench.readout import report_from_db
+from fuzzydwa.bench.runner import plan_runs, run_chunk
+from fuzzydwa.bench.spec import SOURCE_KINDS, parse_campaign
+from fuzzydwa.compare.runner import compare
+from fuzzydwa.compare.verdict import N_BOOT
 from fuzzydwa.errors import ConfigError
-from fuzzydwa.experiments.compare import compare
-from fuzzydwa.experiments.verdict import N_BOOT
 from fuzzydwa.study.stats import REPLAY_KEYS
 
 DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"

@@ -91,7 +91,7 @@ def test_run_and_compare_take_a_controller_file(tmp_path, monkeypatch):
         seen.update(kw)
         raise SystemExit(0)
 
-    monkeypatch.setattr("fuzzydwa.experiments.compare.compare", fake_compare)
+    monkeypatch.setattr("fuzzydwa.compare.runner.compare", fake_compare)
     runner.invoke(cli, ["compare", "open-field", "--controller", str(path), "--weights",
                         "dwa=0.05,0.2,0.1"])
     assert seen["planner_params"] == {"fuzzy-dwa": {"controller": str(path)},
@@ -106,8 +106,8 @@ def test_tune_mppi_writes_parameters_mppi_accepts(tmp_path, caplog):
     import yaml
 
     from fuzzydwa.config import RobotConfig, WindowConfig
-    from fuzzydwa.planning.factory import make_planner
     from fuzzydwa.planning.mppi.planner import NAV2_CRITICS
+    from fuzzydwa.planning.presets.factory import make_planner
 
     spec = tiny_tune_campaign(worlds=1)
     # a fifth of Nav2's batch (kept: not a searched parameter) and critics (replaced by each
@@ -153,7 +153,7 @@ def test_tune_fixed_weight_planners_search_their_weights(tmp_path, planner):
     import yaml
 
     from fuzzydwa.config import RobotConfig, WindowConfig
-    from fuzzydwa.planning.factory import make_planner
+    from fuzzydwa.planning.presets.factory import make_planner
 
     spec = tiny_tune_campaign(worlds=1)
     spec["planners"] = [planner]

@@ -22,11 +22,11 @@ from tune_testkit import (  # noqa: E402
     write_yaml,
 )
 
-from fuzzydwa.campaign.spec import CampaignError  # noqa: E402
+from fuzzydwa.bench.spec import CampaignError  # noqa: E402
 from fuzzydwa.cli import cli  # noqa: E402
-from fuzzydwa.planning.fuzzy_dwa import load_controller  # noqa: E402
+from fuzzydwa.planning.presets.fuzzy_dwa import load_controller  # noqa: E402
 from fuzzydwa.tune.evaluate import Constraint  # noqa: E402
-from fuzzydwa.tune.study import (  # noqa: E402
+from fuzzydwa.tune.runner import (  # noqa: E402
     TuneOptions,
     _constraints_of,
     best_feasible,
@@ -140,7 +140,7 @@ def test_holdout_collisions_come_first_and_a_colliding_tuned_controller_is_not_b
         def __exit__(self, *exc):
             return False
 
-    monkeypatch.setattr("fuzzydwa.tune.study.open_executor", Pool)
+    monkeypatch.setattr("fuzzydwa.tune.runner.open_executor", Pool)
     argv = ["tune", str(files["train"]), "--study", str(files["study"]), "--space",
             str(files["space"]), "--no-progress"]
     first = CliRunner().invoke(cli, [*argv, "--trials", "1", "--holdout", str(files["hold"]),

@@ -3,14 +3,14 @@
 import pytest
 from tune_testkit import tiny_tune_campaign, write_yaml
 
-from fuzzydwa.campaign.runner import plan_runs
-from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
+from fuzzydwa.bench.runner import plan_runs
+from fuzzydwa.bench.spec import CampaignError, load_campaign_file
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, FuzzyDWAError
 from fuzzydwa.fuzzy import FuzzyWeightController
-from fuzzydwa.planning.factory import make_planner
-from fuzzydwa.planning.fuzzy_dwa import ImprovedTerms, improved_terms, load_controller
-from fuzzydwa.planning.local import SampledLocalPlanner
+from fuzzydwa.planning.presets.factory import make_planner
+from fuzzydwa.planning.presets.fuzzy_dwa import ImprovedTerms, improved_terms, load_controller
+from fuzzydwa.planning.presets.local import SampledLocalPlanner
 from fuzzydwa.scenario.build import load_scenario
 
 

@@ -6,8 +6,8 @@ import pytest
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.fuzzy import FuzzyWeightController
-from fuzzydwa.planning.factory import make_planner
-from fuzzydwa.planning.fuzzy_dwa import ImprovedTerms, improved_terms
+from fuzzydwa.planning.presets.factory import make_planner
+from fuzzydwa.planning.presets.fuzzy_dwa import ImprovedTerms, improved_terms
 from fuzzydwa.tune.space import GROUPS, PARAMETERS, SearchSpace, breakpoints
 
 

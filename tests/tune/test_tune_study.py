@@ -15,14 +15,14 @@ optuna = pytest.importorskip("optuna")
 from optuna.trial import TrialState  # noqa: E402
 from tune_testkit import in_process, tiny_tune_campaign, write_yaml  # noqa: E402
 
-from fuzzydwa.campaign.db import ResultsDB  # noqa: E402
-from fuzzydwa.campaign.runner import plan_runs, run_chunk  # noqa: E402
-from fuzzydwa.campaign.spec import CampaignError, load_campaign_file  # noqa: E402
+from fuzzydwa.bench.db import ResultsDB  # noqa: E402
+from fuzzydwa.bench.runner import plan_runs, run_chunk  # noqa: E402
+from fuzzydwa.bench.spec import CampaignError, load_campaign_file  # noqa: E402
 from fuzzydwa.fuzzy import FuzzyWeightController  # noqa: E402
-from fuzzydwa.planning.fuzzy_dwa import load_controller  # noqa: E402
+from fuzzydwa.planning.presets.fuzzy_dwa import load_controller  # noqa: E402
 from fuzzydwa.tune.evaluate import Evaluator, Objective, with_params  # noqa: E402
+from fuzzydwa.tune.runner import TuneOptions, prepare, tune  # noqa: E402
 from fuzzydwa.tune.space import PARAMETERS  # noqa: E402
-from fuzzydwa.tune.study import TuneOptions, prepare, tune  # noqa: E402
 
 optuna.logging.set_verbosity(optuna.logging.WARNING)
 

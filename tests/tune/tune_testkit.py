@@ -11,7 +11,7 @@ from typing import Any
 
 import yaml
 
-from fuzzydwa.campaign.runner import RunTask
+from fuzzydwa.bench.runner import RunTask
 from fuzzydwa.study.records import RunRecord
 
 BIN = Path(sys.executable).parent

@@ -10,7 +10,8 @@ import pytest
 from matplotlib.text import Annotation
 from PIL import Image
 
-from fuzzydwa.experiments.verdict import compute_verdict
+from fuzzydwa.compare.figures import plot_differences, plot_summary
+from fuzzydwa.compare.verdict import compute_verdict
 from fuzzydwa.scenario.build import load_scenario
 from fuzzydwa.sim.episode import RouteLog
 from fuzzydwa.study.records import RunRecord
@@ -22,7 +23,6 @@ from fuzzydwa.viz import (
     planner_color,
     plot_attitude,
     plot_snapshots,
-    plot_summary,
     plot_trajectories,
     plot_velocities,
     plot_weights,
@@ -33,7 +33,6 @@ from fuzzydwa.viz.plots import (
     SeedPanel,
     collision_indices,
     planner_colors,
-    plot_differences,
     plot_episode,
     plot_seed_grid,
 )

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzydwa.experiments.compare import compare
-from fuzzydwa.planning.local import ROLLOUT_RECORD_POINTS, record_rollouts
+from fuzzydwa.compare.runner import compare
+from fuzzydwa.planning.presets.local import ROLLOUT_RECORD_POINTS, record_rollouts
 from fuzzydwa.scenario.build import Scenario, load_scenario
 from fuzzydwa.sim.simulator import Simulator
 from fuzzydwa.viz.viewer import (

@@ -10,7 +10,7 @@ import pytest
 
 from fuzzydwa.config import JACKAL_FOOTPRINT, ROBOT_PRESETS, RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, ScenarioError
-from fuzzydwa.planning.window import current_clearance, evaluate_window
+from fuzzydwa.planning.core.window import current_clearance, evaluate_window
 from fuzzydwa.sim import SimSetup
 from fuzzydwa.world.footprint import (
     INTERIOR_GROUP,
@@ -262,7 +262,7 @@ class _Spin:
         pass
 
     def plan(self, obs):
-        from fuzzydwa.planning.base import Decision, PlanStatus
+        from fuzzydwa.planning.core.base import Decision, PlanStatus
 
         return Decision((0.0, 0.35), PlanStatus.OK, obs.goal_xy, ())
 

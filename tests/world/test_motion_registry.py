@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 import yaml
 
-from fuzzydwa.campaign.generator import crossing_obstacles
-from fuzzydwa.campaign.sources import load_reference
 from fuzzydwa.errors import ConfigError, ScenarioError
 from fuzzydwa.scenario.build import Scenario
+from fuzzydwa.scenario.generator import crossing_obstacles
 from fuzzydwa.scenario.schema import parse_scenario
+from fuzzydwa.scenario.sources import load_reference
 from fuzzydwa.sim.simulator import Simulator
 from fuzzydwa.viz.plots import moving_path
 from fuzzydwa.world.obstacles import MOTIONS, Crossing, Motion

@@ -36,9 +36,9 @@ def bench_command(campaign_file: Path, db_path: Path, workers: int | None,
                   scheduler: str | None, resume: bool, progress: bool,
                   realism: str | None = None) -> None:
     """Run the campaign CAMPAIGN.yaml (planners x sources x seeds) into --db."""
-    from fuzzydwa.campaign.db import ResultsDB
-    from fuzzydwa.campaign.runner import run_campaign
-    from fuzzydwa.campaign.spec import load_campaign_file
+    from fuzzydwa.bench.db import ResultsDB
+    from fuzzydwa.bench.runner import run_campaign
+    from fuzzydwa.bench.spec import load_campaign_file
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")
@@ -75,7 +75,7 @@ def bench_command(campaign_file: Path, db_path: Path, workers: int | None,
 def report_command(db_path: Path, out_dir: Path, baseline: str | None, campaign: str | None,
                    n_boot: int, seed: int) -> None:
     """Summarise RESULTS.sqlite: rates with Wilson intervals, paired differences, charts."""
-    from fuzzydwa.campaign.report import report_from_db
+    from fuzzydwa.bench.readout import report_from_db
 
     report, files = report_from_db(db_path, out_dir, baseline=baseline, campaign=campaign,
                                    n_boot=n_boot, seed=seed)

@@ -38,14 +38,14 @@ def parse_figure_seeds(text: str) -> str | list[int]:
     """``--figure-seeds``: ``default``, ``all``, ``none``, one seed, or seeds like ``0,3,7``.
 
     Seeds are written as ``--seeds`` writes them (``0-4``, ``0,3,7``,
-    :mod:`fuzzydwa.study.selection`), except that one number is that seed, not a count: the
+    :mod:`fuzzydwa.scenario.selection`), except that one number is that seed, not a count: the
     figure seeds are picked among the seeds run.
 
     Raises:
         click.BadParameter: anything else.
     """
     from fuzzydwa.errors import ConfigError
-    from fuzzydwa.study.selection import parse_seeds
+    from fuzzydwa.scenario.selection import parse_seeds
 
     t = text.strip().lower()
     if t in ("default", "all", "none"):
@@ -133,9 +133,9 @@ def compare_command(scenario: str, planners: str | None, seeds: str | None,
     (random:0?size_m=8,8&dynamic=2).
     """
     from fuzzydwa.cli import controller_option, realism_option, recovery_option, robot_option
-    from fuzzydwa.experiments.compare import compare
-    from fuzzydwa.study.report import TABLE_COLUMNS
-    from fuzzydwa.study.selection import parse_seeds
+    from fuzzydwa.compare.runner import compare
+    from fuzzydwa.scenario.selection import parse_seeds
+    from fuzzydwa.study.writer import TABLE_COLUMNS
 
     if animate and out_dir is None:
         raise click.UsageError("--animate needs --out DIR")

@@ -33,11 +33,11 @@ REALISM_HELP = ("What the robot knows and how its base moves: ideal, typical or 
 
 REFERENCE_KINDS = "REFERENCE_KINDS"
 """A word in a command's help that :class:`HelpCommand` replaces by the reference forms of
-every registered source kind (:func:`fuzzydwa.campaign.sources.reference_forms`)."""
+every registered source kind (:func:`fuzzydwa.scenario.sources.reference_forms`)."""
 
 
 def _reference_kinds() -> str:
-    from fuzzydwa.campaign.sources import reference_forms
+    from fuzzydwa.scenario.sources import reference_forms
 
     return ", ".join(reference_forms())
 

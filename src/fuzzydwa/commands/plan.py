@@ -30,14 +30,14 @@ from rich.table import Table
 
 from fuzzydwa.commands.options import examples
 from fuzzydwa.errors import ConfigError, ScenarioError
-from fuzzydwa.planning.astar import (
+from fuzzydwa.planning.route.astar import (
     PathStatus,
     SearchWorkspace,
     WorldPath,
     astar_cells,
     plan_path,
 )
-from fuzzydwa.planning.subgoals import key_subgoals
+from fuzzydwa.planning.route.subgoals import key_subgoals
 from fuzzydwa.world.grid import (
     MovingAIQuery,
     OccupancyGrid,

@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING
 
 import click
 
-from fuzzydwa.campaign.spec import CampaignError
+from fuzzydwa.bench.spec import CampaignError
 from fuzzydwa.commands.options import examples
 
 if TYPE_CHECKING:
-    from fuzzydwa.tune.results import TuneResult
+    from fuzzydwa.tune.session import TuneResult
 
 __all__ = ["tune_command", "OPTUNA_MISSING"]
 
@@ -100,7 +100,7 @@ def tune_command(campaign_file: Path, planner: str, trials: int, study_path: Pat
     except ImportError:
         raise CampaignError(OPTUNA_MISSING) from None
     from fuzzydwa.cli import realism_option
-    from fuzzydwa.tune.study import TuneOptions, tune
+    from fuzzydwa.tune.runner import TuneOptions, tune
 
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers or --scheduler, not both")

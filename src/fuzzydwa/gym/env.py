@@ -52,7 +52,7 @@ collisions, as ``fuzzydwa run`` does); ``truncated`` when the scenario's time li
 :class:`~fuzzydwa.sim.episode.Episode` (series included), as ``run`` records it.
 
 Planners as policies: :class:`fuzzydwa.gym.PlannerPolicy` hands the environment the planner's
-whole :class:`~fuzzydwa.planning.base.Decision` (:meth:`NavigationEnv.propose`), so an episode
+whole :class:`~fuzzydwa.planning.core.base.Decision` (:meth:`NavigationEnv.propose`), so an episode
 it drives has the metrics of ``fuzzydwa run`` on the same scenario, planner and seed.
 """
 
@@ -73,7 +73,7 @@ from numpy.typing import NDArray
 from fuzzydwa.config import RobotConfig, robot_preset
 from fuzzydwa.errors import ConfigError, ScenarioError
 from fuzzydwa.gym.ranges import range_readings
-from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
+from fuzzydwa.planning.core.base import Decision, Observation, Planner, PlanStatus, Problem
 from fuzzydwa.registry import suggest
 from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_realism, with_robot
 from fuzzydwa.sim.episode import Episode

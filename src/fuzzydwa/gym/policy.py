@@ -2,7 +2,7 @@
 
 A planner needs more than the environment's observation vector (the known map, the sensed
 moving obstacles), so the policy is bound to its environment and reads the planner's
-:class:`~fuzzydwa.planning.base.Observation` from it each step::
+:class:`~fuzzydwa.planning.core.base.Observation` from it each step::
 
     env = gymnasium.make("fuzzydwa/Navigation-v0", scenario="open-field")
     policy = PlannerPolicy(env, "fuzzy-dwa")
@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.gym.env import NavigationEnv
-from fuzzydwa.planning.base import Decision, Planner
+from fuzzydwa.planning.core.base import Decision, Planner
 
 __all__ = ["PlannerPolicy"]
 

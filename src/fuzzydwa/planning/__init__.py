@@ -1,6 +1,6 @@
 """Local and global planners, their shared window machinery and scoring terms."""
 
-from fuzzydwa.planning.base import (
+from fuzzydwa.planning.core.base import (
     Decision,
     Observation,
     Planner,
@@ -8,8 +8,8 @@ from fuzzydwa.planning.base import (
     Problem,
     TermScore,
 )
-from fuzzydwa.planning.factory import make_planner, planner_names
-from fuzzydwa.planning.parts import PLANNERS
+from fuzzydwa.planning.core.parts import PLANNERS
+from fuzzydwa.planning.presets.factory import make_planner, planner_names
 
 __all__ = [
     "Decision",

@@ -6,7 +6,8 @@ tested and benchmarked without rclpy. It builds the observation the simulator bu
 ``perception: lidar`` (:meth:`fuzzydwa.sim.simulator.SimRun.observe`): the scan through the
 project's lidar pipeline (:class:`~fuzzydwa.perception.pipeline.LidarPerception`: a local
 costmap over the known map, tracks of what moves), the odometry's pose, velocity and
-covariance, and hands it to a planner built by :func:`~fuzzydwa.planning.factory.make_planner`
+covariance, and hands it to a planner built by
+:func:`~fuzzydwa.planning.presets.factory.make_planner`
 (the recovery and compensation layers around it). Fed what ``fuzzydwa ros2 sim`` publishes, it
 makes the decisions ``fuzzydwa run`` makes on the same seed.
 
@@ -27,9 +28,9 @@ from numpy.typing import NDArray
 
 from fuzzydwa.errors import FuzzyDWAError
 from fuzzydwa.perception.pipeline import LidarPerception, Perceived
-from fuzzydwa.planning.base import Decision, Observation, Planner, Problem
-from fuzzydwa.planning.factory import make_planner
-from fuzzydwa.planning.local import record_rollouts
+from fuzzydwa.planning.core.base import Decision, Observation, Planner, Problem
+from fuzzydwa.planning.presets.factory import make_planner
+from fuzzydwa.planning.presets.local import record_rollouts
 from fuzzydwa.robot import robot_model
 from fuzzydwa.ros2.params import NODE_NAME, ControllerSettings
 from fuzzydwa.sim.simulator import exact_clearance_m

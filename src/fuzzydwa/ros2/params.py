@@ -26,7 +26,7 @@ from typing import Any
 
 from fuzzydwa.config import RobotConfig, WindowConfig, preset_window, robot_preset
 from fuzzydwa.errors import ConfigError, FuzzyDWAError
-from fuzzydwa.planning.compensation import CompensationConfig
+from fuzzydwa.planning.wrappers.compensation import CompensationConfig
 from fuzzydwa.registry import suggest
 
 __all__ = ["NODE_NAME", "ParamSpec", "PARAMS", "CYCLE_TRIGGERS", "ControllerSettings",
@@ -257,7 +257,7 @@ class ControllerSettings:
         planner_params: the parameters the planner is built with (weights, recovery,
             compensation with the watchdog's limit); with a scenario, over its own.
         scenario: the loaded scenario whose ``planner()`` builds the planner (None: the
-            registry's :func:`~fuzzydwa.planning.factory.make_planner`).
+            registry's :func:`~fuzzydwa.planning.presets.factory.make_planner`).
     """
 
     values: Mapping[str, Any]

@@ -47,7 +47,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
 from fuzzydwa.errors import FuzzyDWAError
-from fuzzydwa.planning.base import Decision, PlanStatus
+from fuzzydwa.planning.core.base import Decision, PlanStatus
 from fuzzydwa.ros2 import messages as M
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimRun, SimSetup

@@ -18,8 +18,8 @@ import yaml
 from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig, preset_window, robot_preset
 from fuzzydwa.errors import ConfigError, FuzzyDWAError, MapError, ScenarioError
 from fuzzydwa.fields import field_problem
-from fuzzydwa.planning.base import Planner
-from fuzzydwa.planning.factory import make_planner
+from fuzzydwa.planning.core.base import Planner
+from fuzzydwa.planning.presets.factory import make_planner
 from fuzzydwa.registry import Registry, suggest
 from fuzzydwa.scenario.schema import (
     DynamicSpec,
@@ -305,7 +305,7 @@ class Scenario:
 
         The planner is wrapped in the recovery layer with the file's ``recovery`` settings
         (on by default) and in the compensation layer with its defaults
-        (:mod:`fuzzydwa.planning.compensation`; ``planner_params: {NAME: {compensation:
+        (:mod:`fuzzydwa.planning.wrappers.compensation`; ``planner_params: {NAME: {compensation:
         false}}`` or an override leaves it out); the file's ``planner_params`` for ``name``
         and then ``overrides`` may replace them with their own ``recovery`` entry
         (``{"enabled": False}``: the bare planner).
@@ -424,8 +424,8 @@ def bundled_scenarios() -> list[tuple[str, str]]:
 
 
 REFERENCES: Registry[Any] = Registry("scenario reference", error=ScenarioError,
-                                     builtin=("fuzzydwa.campaign.sources",
-                                              "fuzzydwa.campaign.crowdnav"))
+                                     builtin=("fuzzydwa.scenario.sources",
+                                              "fuzzydwa.scenario.crowdnav"))
 """Loaders of source references by prefix (``barn`` for ``barn:DIR/world_000.npy``): each
 ``(text) -> ScenarioLike``. The campaign sources register theirs; importing this module does not
 import them."""
@@ -442,7 +442,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 
     A reference with a source prefix (``barn:``, ``ros:``, ``movingai:``, ``random:``) is built
     by the loader registered for its prefix in :data:`REFERENCES` (the campaign sources',
-    :func:`fuzzydwa.campaign.sources.load_reference`; same interface as :class:`Scenario`).
+    :func:`fuzzydwa.scenario.sources.load_reference`; same interface as :class:`Scenario`).
 
     Raises:
         ScenarioError: neither a bundled name nor an existing file (with a suggestion), or an

@@ -26,7 +26,7 @@ A scenario file has fixed sections::
     seed: 0
 
 ``recovery`` holds the settings of the recovery layer every planner of the scenario is
-wrapped in (:class:`fuzzydwa.planning.recovery.RecoveryConfig`; on by default, ``{enabled:
+wrapped in (:class:`fuzzydwa.planning.wrappers.recovery.RecoveryConfig`; on by default, ``{enabled:
 false}`` runs the bare algorithm); a planner's own ``planner_params`` entry ``recovery`` wins.
 
 Unknown keys are errors with a "did you mean" suggestion (by meaning and spelling: ``max_speed``
@@ -328,7 +328,7 @@ def recovery_section(value: Any) -> Any:
                          f"{{enabled: false}}), got {value!r}")
     if not value:
         return value
-    from fuzzydwa.planning.recovery import recovery_config  # lazy: heavy
+    from fuzzydwa.planning.wrappers.recovery import recovery_config  # lazy: heavy
 
     try:
         recovery_config(value)  # unknown keys (with a suggestion), types and ranges
@@ -399,7 +399,7 @@ def _robot_schema() -> dict[str, Any]:
 
 
 def _recovery_schema() -> dict[str, Any]:
-    from fuzzydwa.planning.recovery import RecoveryConfig
+    from fuzzydwa.planning.wrappers.recovery import RecoveryConfig
 
     return _or_empty(config_schema(RecoveryConfig))
 

@@ -129,7 +129,7 @@ def world_template(path: str | Path, *, base: ScenarioSpec | None = None,
         MapError: the map file is missing or malformed.
     """
     from fuzzydwa.planning import planner_names
-    from fuzzydwa.planning.recovery import RecoveryConfig
+    from fuzzydwa.planning.wrappers.recovery import RecoveryConfig
 
     out = Path(path)
     data: dict[str, Any] = {}
@@ -228,13 +228,13 @@ def _relative(target: Path, out: Path) -> str:
 def _map_world(map_file: Path, out: Path) -> dict[str, Any]:
     """The ``map``, ``start`` and ``goal`` of a world on ``map_file``.
 
-    The start and the goal are the pair :func:`fuzzydwa.campaign.generator.sample_start_goal`
+    The start and the goal are the pair :func:`fuzzydwa.scenario.generator.sample_start_goal`
     draws with seed 0 for the paper's robot: both clear of every obstacle (unknown cells of a
     ROS map count as obstacles), joined by a free path, at least half the map's smaller side
     apart (at most 10 m), the map's being the extent of its free cells (a ROS map is mostly
     unknown space round a small known area).
     """
-    from fuzzydwa.campaign.generator import sample_start_goal
+    from fuzzydwa.scenario.generator import sample_start_goal
     from fuzzydwa.world.grid import load_map
 
     spec = MapSpec(file=str(map_file))  # the defaults a scenario's map section has

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["Episode", "METRIC_KEYS", "compute_metrics", "RolloutLog", "PerceptionLog",
-           "RouteLog"]
+           "RouteLog", "outcome_label"]
 
 FloatArray = NDArray[np.float64]
 
@@ -51,10 +51,26 @@ METRIC_KEYS: tuple[str, ...] = (
 * v_variation, w_variation: sum of |Δv| (m/s) and |Δω| (rad/s) over the cycles.
 * cycles: control cycles run.
 * no_admissible_cycles: cycles in which no sample was admissible (the robot braked).
-* recoveries: recovery behaviours started (:mod:`fuzzydwa.planning.recovery`).
+* recoveries: recovery behaviours started (:mod:`fuzzydwa.planning.wrappers.recovery`).
 * stuck_time_s: time a recovery behaviour drove instead of the planner (s).
 * compute_ms_per_cycle_mean: wall-clock milliseconds the planner took per cycle.
 """
+
+
+def outcome_label(outcome: str | None, collisions: Any = 0) -> str:
+    """An outcome in words, with its collisions: ``"timeout, 1 collision"``, ``"reached"``.
+
+    ``reached_with_collision`` with 2 collisions reads ``"reached, 2 collisions"``; an error
+    reads ``"error"``.
+    """
+    text = str(outcome or "").replace("_with_collision", "").replace("_", " ") or "unknown"
+    try:
+        n = int(collisions or 0)
+    except (TypeError, ValueError):
+        n = 0
+    if n > 0 and text != "error":
+        text += f", {n} collision{'s' if n != 1 else ''}"
+    return text
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,7 +78,7 @@ class RolloutLog:
     """The evaluated rollouts of every cycle of an episode (for the episode viewer).
 
     Recorded only when the planner was asked to (``fuzzydwa compare --record-rollouts``,
-    :func:`fuzzydwa.planning.local.record_rollouts`); see ``Decision.rollouts``.
+    :func:`fuzzydwa.planning.presets.local.record_rollouts`); see ``Decision.rollouts``.
 
     Attributes:
         paths: ``(N, K, 2)`` float32, every cycle's samples one after another: each rollout's
@@ -252,7 +268,7 @@ class Episode:
     are the last of them."""
     critic_terms: dict[str, str] = field(default_factory=dict)
     """The term of the evaluation function each weight name fills (``weight_<name>``), by
-    :func:`fuzzydwa.planning.critics.critic_term`: the same term under another name in
+    :func:`fuzzydwa.planning.parts.critics.critic_term`: the same term under another name in
     another planner (dwa's ``clearance``, fuzzy-dwa's ``dist``) shares one canonical name."""
 
     def route_at(self, i: int) -> tuple[FloatArray | None, FloatArray | None]:

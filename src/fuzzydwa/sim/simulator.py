@@ -2,7 +2,8 @@
 
 The simulator owns the truth (true map, moving obstacles), the sensor and the robot's knowledge
 (the known map, which grows as new static obstacles are seen). Each cycle it builds an
-:class:`~fuzzydwa.planning.base.Observation`, asks the planner for a command, clamps the command
+:class:`~fuzzydwa.planning.core.base.Observation`, asks the planner for a command, clamps the
+command
 to what the robot can reach in one step, moves the robot and the obstacles by ``dt``, and records.
 With ``realism`` ideal (the default) it is deterministic: nothing in it draws random numbers
 (scenario randomness is applied when the world is built from a seed). Otherwise the planner
@@ -26,9 +27,9 @@ from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.perception.pipeline import LidarPerception, lidar_with
 from fuzzydwa.perception.tracking import match_tracks
-from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
-from fuzzydwa.planning.recovery import MODE_CODES
-from fuzzydwa.planning.window import current_clearance
+from fuzzydwa.planning.core.base import Decision, Observation, Planner, PlanStatus, Problem
+from fuzzydwa.planning.core.window import current_clearance
+from fuzzydwa.planning.wrappers.recovery import MODE_CODES
 from fuzzydwa.robot import robot_model
 from fuzzydwa.sim.episode import (
     POINTS_PER_CYCLE,
@@ -51,7 +52,7 @@ STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
 """Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
 DECISION_KEYS = ("target_x", "target_y", "compute_ms", "n_admissible", "status_ok", "mode")
 """Series of what the planner decided in the cycle that led to each instant (``mode``: the code
-of :data:`fuzzydwa.planning.recovery.MODE_CODES`, 0 = the planner itself drove)."""
+of :data:`fuzzydwa.planning.wrappers.recovery.MODE_CODES`, 0 = the planner itself drove)."""
 
 FloatArray = NDArray[np.float64]
 
@@ -114,7 +115,7 @@ class SimSetup:
                                 f"(the footprint of radius {r} m overlaps it)", self.name)
         # Reachability on the known map, with the most lenient inflation the global planners
         # fall back to (half the footprint radius), so only a truly closed-off goal is refused.
-        from fuzzydwa.planning.astar import plan_path
+        from fuzzydwa.planning.route.astar import plan_path
 
         route = plan_path(self.world.known, self.start_pose[:2], self.goal_xy, inflate_m=0.5 * r)
         if not route.found:
@@ -699,10 +700,10 @@ def planner_critic_terms(planner: object) -> dict[str, str]:
     """The canonical term of each of ``planner``'s critics, by the name it records weights under.
 
     ``{}`` for a planner without named critics; see
-    :func:`fuzzydwa.planning.critics.critic_term`. Two critics of the planner on one term keep
+    :func:`fuzzydwa.planning.parts.critics.critic_term`. Two critics of the planner on one term keep
     their own names.
     """
-    from fuzzydwa.planning.critics import critic_term
+    from fuzzydwa.planning.parts.critics import critic_term
 
     critics = getattr(planner, "critics", None)
     if not critics:

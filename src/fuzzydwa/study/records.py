@@ -2,14 +2,13 @@
 
 A :class:`RunRecord` says what ran (study, source, world, planner and its parameters, seed) and
 how it ended (status, outcome, metrics, error). ``compare`` keeps the episode on it for its
-figures; ``bench`` stores it in SQLite (:mod:`fuzzydwa.campaign.db`) and ``report`` reads it
+figures; ``bench`` stores it in SQLite (:mod:`fuzzydwa.bench.db`) and ``report`` reads it
 back. :meth:`RunRecord.row` is its flat row, as ``metrics.csv`` / ``metrics.json`` hold it.
 """
 
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -20,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from fuzzydwa.sim.episode import METRIC_KEYS, Episode
+from fuzzydwa.names import stable_hash
+from fuzzydwa.sim.episode import METRIC_KEYS, Episode, outcome_label
 
 __all__ = ["RunRecord", "RECORD_KEYS", "OUTCOME_KEYS", "SCORE_KEYS", "METRIC_LABELS",
            "metric_label", "outcome_label", "clean_value", "stable_hash", "error_text",
@@ -68,22 +68,6 @@ def metric_label(key: str) -> str:
     return METRIC_LABELS.get(key, key.replace("_", " "))
 
 
-def outcome_label(outcome: str | None, collisions: Any = 0) -> str:
-    """An outcome in words, with its collisions: ``"timeout, 1 collision"``, ``"reached"``.
-
-    ``reached_with_collision`` with 2 collisions reads ``"reached, 2 collisions"``; an error
-    reads ``"error"``.
-    """
-    text = str(outcome or "").replace("_with_collision", "").replace("_", " ") or "unknown"
-    try:
-        n = int(collisions or 0)
-    except (TypeError, ValueError):
-        n = 0
-    if n > 0 and text != "error":
-        text += f", {n} collision{'s' if n != 1 else ''}"
-    return text
-
-
 def clean_value(v: Any) -> Any:
     """A JSON-ready value: non-finite floats become None, numpy scalars Python ones."""
     if isinstance(v, float | np.floating) and not math.isfinite(float(v)):
@@ -91,12 +75,6 @@ def clean_value(v: Any) -> Any:
     if isinstance(v, np.generic):
         return v.item()
     return v
-
-
-def stable_hash(value: Any) -> str:
-    """First 12 hex digits of the SHA-256 of ``value`` as canonical JSON (sorted keys)."""
-    text = json.dumps(value, sort_keys=True, separators=(",", ":"), default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def error_text(exc: BaseException) -> str:
@@ -157,7 +135,7 @@ class RunRecord:
 
     @property
     def key(self) -> tuple[str, str, str, str, str, str, int]:
-        """The run's identity (:data:`fuzzydwa.campaign.db.RUN_KEY`)."""
+        """The run's identity (:data:`fuzzydwa.bench.db.RUN_KEY`)."""
         return (self.campaign, self.source, self.source_hash, self.world, self.planner,
                 self.param_hash, self.seed)
 

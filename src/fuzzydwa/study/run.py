@@ -4,7 +4,7 @@
 raises on bad input. :func:`run_record` runs one planner on one seed of a study and always
 returns a :class:`~fuzzydwa.study.records.RunRecord`: a run that raises is recorded (status
 ``error``, its message and traceback) and the study goes on. ``compare`` calls it for every run
-in this process; ``bench`` workers call it through :func:`fuzzydwa.campaign.runner.run_task`.
+in this process; ``bench`` workers call it through :func:`fuzzydwa.bench.runner.run_task`.
 Both go through :func:`simulate`.
 """
 

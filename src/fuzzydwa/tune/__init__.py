@@ -3,14 +3,14 @@
 * :mod:`~fuzzydwa.tune.space`: the search space, declared in one place (no Optuna needed).
 * :mod:`~fuzzydwa.tune.evaluate`: a configuration's objective on a campaign's runs, through the
   campaign executor (local processes or Dask), with early stopping per world.
-* :mod:`~fuzzydwa.tune.study`: the Optuna study (SQLite storage, resume, pruning, holdout).
+* :mod:`~fuzzydwa.tune.runner`: the Optuna study (SQLite storage, resume, pruning, holdout).
 * :mod:`~fuzzydwa.tune.trials`: a study's trials read back: feasibility (collisions are a
   constraint), the best feasible trial.
-* :mod:`~fuzzydwa.tune.results`: the records it fills (options, plan, holdout, result).
-* :mod:`~fuzzydwa.tune.report`: the study report.
+* :mod:`~fuzzydwa.tune.session`: the records it fills (options, plan, holdout, result).
+* :mod:`~fuzzydwa.tune.writer`: the study report.
 
-Only :mod:`~fuzzydwa.tune.study`, :mod:`~fuzzydwa.tune.trials`, :mod:`~fuzzydwa.tune.results`
-and :mod:`~fuzzydwa.tune.report` import Optuna.
+Only :mod:`~fuzzydwa.tune.runner`, :mod:`~fuzzydwa.tune.trials`, :mod:`~fuzzydwa.tune.session`
+and :mod:`~fuzzydwa.tune.writer` import Optuna.
 """
 
 from fuzzydwa.tune.space import PARAMETERS, Param, SearchSpace

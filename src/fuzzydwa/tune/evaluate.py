@@ -1,8 +1,8 @@
 """Evaluating a planner configuration on a campaign's runs, through the campaign executor.
 
-The runs go to the same executor as ``fuzzydwa bench`` (:func:`fuzzydwa.campaign.runner.
+The runs go to the same executor as ``fuzzydwa bench`` (:func:`fuzzydwa.bench.runner.
 open_executor`: local worker processes or a Dask cluster) in chunks of consecutive runs, run by
-:func:`fuzzydwa.campaign.runner.run_chunk`. Unlike ``bench`` nothing is stored per run: a trial
+:func:`fuzzydwa.bench.runner.run_chunk`. Unlike ``bench`` nothing is stored per run: a trial
 needs only its objective, and it may stop early (pruning).
 
 Objectives (per run, then averaged over the runs):
@@ -21,7 +21,7 @@ A run that raised counts as 0 (and is counted in :attr:`Summary.errors`).
 Collisions are no part of ``score``: they are a constraint (:class:`Constraint`). A run
 *violates* it when it had a collision, or (with a margin) came closer to an obstacle than
 ``min_clearance_m``; a configuration with any violating run is infeasible, whatever it scores
-(:mod:`fuzzydwa.tune.study` hands the count to Optuna as a constraint and never picks such a
+(:mod:`fuzzydwa.tune.runner` hands the count to Optuna as a constraint and never picks such a
 trial as the best). The constraint reads only the run records, so it is the same for every
 planner.
 
@@ -43,11 +43,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fuzzydwa.campaign.barn import barn_score
-from fuzzydwa.campaign.runner import RunTask, run_chunk
-from fuzzydwa.campaign.sources import Source, source_from_data
-from fuzzydwa.campaign.spec import CampaignError
+from fuzzydwa.bench.runner import RunTask, run_chunk
+from fuzzydwa.bench.spec import CampaignError
+from fuzzydwa.scenario.barn import barn_score
 from fuzzydwa.scenario.build import with_realism
+from fuzzydwa.scenario.sources import Source, source_from_data
 from fuzzydwa.study.records import RunRecord, stable_hash
 
 __all__ = [

@@ -21,7 +21,8 @@ Every parameter is a :class:`Param`; :class:`SearchSpace` turns a set of values 
 ``gamma`` (1 float)
     ``max_gamma``, the planner's cap on the velocity weight, in [0.05, 1] (paper: 0.3).
 ``terms`` (9 numbers)
-    The constants of the improved terms (:class:`~fuzzydwa.planning.fuzzy_dwa.ImprovedTerms`):
+    The constants of the improved terms
+    (:class:`~fuzzydwa.planning.presets.fuzzy_dwa.ImprovedTerms`):
     ``terms.a``, ``terms.b`` (Dist = a clearance + b progress) and ``terms.m``, ``terms.n``
     (NewVelocity = m v + n ΔV), log-uniform in [0.1, 10] (paper: 1; each sum is normalised over
     the samples, so only the ratios a : b and m : n change a choice); ``terms.sectors`` (8..72,
@@ -79,8 +80,8 @@ from fuzzydwa.fuzzy import (
     FuzzyWeightController,
     MembershipFunction,
 )
-from fuzzydwa.planning.fuzzy_dwa import PAPER_MAX_GAMMA, ImprovedTerms
 from fuzzydwa.planning.mppi.planner import NAV2_CRITICS
+from fuzzydwa.planning.presets.fuzzy_dwa import PAPER_MAX_GAMMA, ImprovedTerms
 from fuzzydwa.registry import suggest
 from fuzzydwa.study.records import stable_hash
 
@@ -281,7 +282,7 @@ def _declare_weights(planner: str) -> tuple[Param, ...]:
     """A fixed-weight planner's space: its three weights, trial 0 at its factory's default."""
     import inspect
 
-    from fuzzydwa.planning.parts import PLANNERS
+    from fuzzydwa.planning.core.parts import PLANNERS
 
     default = inspect.signature(PLANNERS.get(planner)).parameters["weights"].default
     return tuple(Param(f"weights.{n}", "weights", "float", float(w), 0.01, 1.0, log=True,

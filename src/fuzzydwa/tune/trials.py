@@ -1,7 +1,7 @@
 """Reading a study's trials: which are finished, which broke the constraint, which is best.
 
 A trial's constraint value is the number of its runs that broke the constraint
-(:class:`fuzzydwa.tune.evaluate.Constraint`), stored by :mod:`fuzzydwa.tune.study` as the
+(:class:`fuzzydwa.tune.evaluate.Constraint`), stored by :mod:`fuzzydwa.tune.runner` as the
 trial's user attribute ``constraint``. The best trial is chosen here, not by Optuna's
 ``Study.best_trial``, so that an infeasible trial is never the best whatever the Optuna version
 and for studies made before the constraint existed.

@@ -28,8 +28,7 @@ from matplotlib.patches import Circle, Rectangle
 from numpy.typing import NDArray
 from PIL import Image
 
-from fuzzydwa.sim.episode import Episode
-from fuzzydwa.study.records import outcome_label
+from fuzzydwa.sim.episode import Episode, outcome_label
 from fuzzydwa.viz.plots import (
     COLLISION_COLOR,
     collision_indices,

@@ -12,9 +12,9 @@ from click.testing import CliRunner
 from fuzzydwa.cli import cli
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError
-from fuzzydwa.planning.base import Observation, PlanStatus, Problem
-from fuzzydwa.planning.factory import make_planner, planner_names
+from fuzzydwa.planning.core.base import Observation, PlanStatus, Problem
 from fuzzydwa.planning.mppi.planner import PathHandler, local_costmap, resample_path
+from fuzzydwa.planning.presets.factory import make_planner, planner_names
 from fuzzydwa.robot import ROBOT_MODELS, Ackermann, DiffDrive, robot_model
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.world import ObstacleState
@@ -133,7 +133,7 @@ def test_ackermann_model_keeps_its_turning_radius():
 
 
 def test_ackermann_window_holds_only_feasible_commands():
-    from fuzzydwa.planning.window import sample_window
+    from fuzzydwa.planning.core.window import sample_window
     robot = RobotConfig(model="ackermann", min_turning_radius_m=1.0, a_w_radps2=10.0,
                         w_max_radps=1.0)
     cmds = sample_window((0.3, 0.0), robot, WindowConfig())

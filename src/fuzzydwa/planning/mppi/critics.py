@@ -6,7 +6,7 @@ velocities and their trajectories ``(B, T)``, the local path, the costmap. Defau
 C++ defaults of each critic (what Nav2's unit tests check); the planner ``mppi`` passes the
 values of nav2_bringup's ``nav2_params.yaml`` (:data:`fuzzydwa.planning.mppi.planner.NAV2_CRITICS`).
 
-Registered in :data:`fuzzydwa.planning.parts.CRITICS` as ``mppi-constraint``, ``mppi-cost``,
+Registered in :data:`fuzzydwa.planning.core.parts.CRITICS` as ``mppi-constraint``, ``mppi-cost``,
 ``mppi-goal``, ``mppi-goal-angle``, ``mppi-path-align``, ``mppi-path-follow``,
 ``mppi-path-angle`` and ``mppi-prefer-forward``, so ``planner: sampled`` can use them too: there
 every sample is a constant command held over the window's rollout, the path is the straight line
@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
+from fuzzydwa.planning.core.parts import CRITICS, Cycle
 from fuzzydwa.planning.mppi import utils
 from fuzzydwa.planning.mppi.models import (
     AckermannMotionModel,
@@ -35,7 +36,6 @@ from fuzzydwa.planning.mppi.models import (
     OmniMotionModel,
 )
 from fuzzydwa.planning.mppi.utils import CostGrid, find_closest_path_pt
-from fuzzydwa.planning.parts import CRITICS, Cycle
 
 __all__ = ["CriticData", "MppiCritic", "ConstraintCritic", "CostCritic", "GoalCritic",
            "GoalAngleCritic", "PathAlignCritic", "PathFollowCritic", "PathAngleCritic",

@@ -36,7 +36,9 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem, term_scores
+from fuzzydwa.planning.core.base import Decision, Observation, PlanStatus, Problem, term_scores
+from fuzzydwa.planning.core.parts import CRITICS, PLANNERS
+from fuzzydwa.planning.core.window import brake_command
 from fuzzydwa.planning.mppi import utils
 from fuzzydwa.planning.mppi.critics import (
     NAV2_COST_SCALING_FACTOR,
@@ -47,9 +49,7 @@ from fuzzydwa.planning.mppi.critics import (
 )
 from fuzzydwa.planning.mppi.optimizer import MppiSettings, Optimizer
 from fuzzydwa.planning.mppi.utils import CostGrid
-from fuzzydwa.planning.parts import CRITICS, PLANNERS
-from fuzzydwa.planning.targeting import TargetingRoute
-from fuzzydwa.planning.window import brake_command
+from fuzzydwa.planning.parts.targeting import TargetingRoute
 from fuzzydwa.world.grid import OccupancyGrid
 
 __all__ = ["MppiPlanner", "mppi_planner", "NAV2_CRITICS", "PathHandler", "local_costmap"]
@@ -342,8 +342,8 @@ def mppi_planner(*, robot: RobotConfig, window: WindowConfig,
         collision_lookahead_s: how far the optimal trajectory is validated (s).
         seed: the noise's seed.
     """
-    from fuzzydwa.planning.local import build_part
-    from fuzzydwa.planning.parts import TARGETS
+    from fuzzydwa.planning.core.parts import TARGETS
+    from fuzzydwa.planning.presets.local import build_part
     settings = MppiSettings(
         batch_size=batch_size, time_steps=time_steps, model_dt=model_dt,
         iteration_count=iteration_count, temperature=temperature, gamma=gamma, vx_std=vx_std,

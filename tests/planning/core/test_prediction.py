@@ -1,0 +1,185 @@
+"""Predictors of moving obstacles: constant velocity, and repeated motion from tracks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fuzzydwa.errors import FuzzyDWAError
+from fuzzydwa.planning.core.prediction import (
+    PREDICTORS,
+    ConstantVelocityPredictor,
+    HistoryPredictor,
+    build_predictor,
+)
+from fuzzydwa.planning.presets.factory import make_planner
+from fuzzydwa.world.obstacles import BackAndForth, ConstantVelocity, DynamicObstacle, WaypointLoop
+from fuzzydwa.world.world import ObstacleState
+
+DT = 0.1
+TIMES = DT * np.arange(1, 61)
+
+
+def _state(motions, t: float, visible=None) -> ObstacleState:
+    obs = tuple(DynamicObstacle("disc", 0.25, m, f"o{i}") for i, m in enumerate(motions))
+    pos = np.array([np.asarray(m.position(np.array(t))).reshape(2) for m in motions])
+    vel = np.array([np.asarray(m.velocity_at(np.array(t))).reshape(2) for m in motions])
+    state = ObstacleState(pos, vel, np.array([o.size_m for o in obs]),
+                          np.array([o.is_square for o in obs]), np.arange(len(obs)))
+    return state if visible is None else state.subset(np.asarray(visible))
+
+
+def _truth(motion, t: float) -> np.ndarray:
+    return np.asarray(motion.position(t + TIMES)).reshape(len(TIMES), 2)
+
+
+def _watch(pred, motions, t_end: float, visible=None) -> None:
+    for k in range(int(round(t_end / DT)) + 1):
+        t = k * DT
+        pred.observe(t, _state(motions, t, None if visible is None else visible(t)))
+
+
+def test_constant_velocity_is_the_sensed_velocity_held() -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    state = _state([m], 1.0)
+    got = ConstantVelocityPredictor().predict(state, TIMES)
+    np.testing.assert_allclose(got[0], state.position[0] + TIMES[:, None] * [0.5, 0.0])
+
+
+def test_history_foresees_a_shuttle_reversing_where_it_reversed_before() -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)  # period 16 s, at b at t = 8 s
+    pred = HistoryPredictor()
+    # Half a period seen: going back to a, nothing repeats yet -> constant velocity.
+    _watch(pred, [m], 14.0)
+    state = _state([m], 14.0)
+    np.testing.assert_allclose(pred.predict(state, TIMES),
+                               ConstantVelocityPredictor().predict(state, TIMES))
+    # A full period and more seen: at t = 21 s it heads for b again and is predicted to turn
+    # there at t = 24 s, as it did at t = 8 s.
+    _watch(pred, [m], 21.0)
+    state = _state([m], 21.0)
+    got = pred.predict(state, TIMES)[0]
+    np.testing.assert_allclose(got, _truth(m, 21.0), atol=1e-9)
+    cv = ConstantVelocityPredictor().predict(state, TIMES)[0]
+    assert np.abs(cv - _truth(m, 21.0)).max() > 1.0  # what constant velocity gets wrong
+
+
+def test_history_follows_a_patrol_round_its_corners() -> None:
+    m = WaypointLoop([(0.0, 0.0), (3.0, 0.0), (3.0, 2.0), (0.0, 2.0)], 0.8)  # 12.5 s a lap
+    pred = HistoryPredictor()
+    _watch(pred, [m], 20.0)
+    np.testing.assert_allclose(pred.predict(_state([m], 20.0), TIMES)[0], _truth(m, 20.0),
+                               atol=1e-9)
+
+
+def test_one_way_obstacle_never_repeats_so_stays_constant_velocity() -> None:
+    m = ConstantVelocity((0.0, 0.0), (0.3, 0.1))
+    pred = HistoryPredictor()
+    _watch(pred, [m], 30.0)
+    state = _state([m], 30.0)
+    np.testing.assert_allclose(pred.predict(state, TIMES), state.predict(TIMES))
+
+
+def test_history_stops_at_a_gap_in_the_track_and_goes_on_at_constant_velocity() -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    pred = HistoryPredictor()
+    # Unseen from 6.5 s to 9 s of the first lap (round the turn at b); seen from then on.
+    _watch(pred, [m], 37.0, visible=lambda t: [not (6.5 <= t < 9.0)])
+    state = _state([m], 21.0 + 16.0)  # at t = 37 s, like t = 21 s: heading for b
+    got = pred.predict(state, TIMES)[0]
+    # It matches the latest lap (t = 21 s), which was seen throughout.
+    np.testing.assert_allclose(got, _truth(m, 37.0), atol=1e-9)
+    pred2 = HistoryPredictor()
+    _watch(pred2, [m], 21.0, visible=lambda t: [not (6.5 <= t < 9.0)])
+    got2 = pred2.predict(_state([m], 21.0), TIMES)[0]
+    # Only the first lap matches, and it was unseen from 6.5 s (1.5 s after the match at
+    # 5 s): repeated up to there, constant velocity beyond.
+    np.testing.assert_allclose(got2[:15], _truth(m, 21.0)[:15], atol=1e-9)
+    last = got2[14]
+    np.testing.assert_allclose(got2[15:], last + (TIMES[15:, None] - TIMES[14]) * [0.5, 0.0],
+                               atol=1e-9)
+
+
+def test_history_takes_an_earlier_lap_when_the_latest_is_cut_short_by_a_gap() -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)  # period 16 s
+    # Seen throughout the first two laps; unseen from 38.5 s to 41 s of the third, just after
+    # it passed where it is at 53 s (heading for b, as at 5, 21 and 37 s).
+    pred = HistoryPredictor()
+    _watch(pred, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    got = pred.predict(_state([m], 53.0), TIMES)[0]
+    # The latest visit (37 s) is followed for 1.5 s only; the one before (21 s) covers the
+    # whole 6 s asked for, turn at b included.
+    np.testing.assert_allclose(got, _truth(m, 53.0), atol=1e-9)
+    # With cover_s above what any lap gives, the visit covering the longest is still one of
+    # the fully seen laps: the same prediction.
+    wide = HistoryPredictor(cover_s=100.0)
+    _watch(wide, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    np.testing.assert_allclose(wide.predict(_state([m], 53.0), TIMES)[0], got, atol=1e-9)
+    # Taking the latest visit alone (the rule before) is what the gap breaks.
+    short = HistoryPredictor(cover_s=1.0)
+    _watch(short, [m], 53.0, visible=lambda t: [not (38.5 <= t < 41.0)])
+    assert np.abs(short.predict(_state([m], 53.0), TIMES)[0] - _truth(m, 53.0)).max() > 1.0
+
+
+def test_history_keeps_one_track_per_obstacle() -> None:
+    a = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    b = BackAndForth((0.0, 3.0), (4.0, 3.0), 0.5)  # the same motion 3 m above
+    pred = HistoryPredictor()
+    _watch(pred, [a], 21.0)  # only a watched
+    state = _state([a, b], 21.0)
+    got = pred.predict(state, TIMES)
+    np.testing.assert_allclose(got[0], _truth(a, 21.0), atol=1e-9)
+    np.testing.assert_allclose(got[1], state.predict(TIMES)[1])  # b: nothing seen of it
+    pred.reset()
+    np.testing.assert_allclose(pred.predict(state, TIMES), state.predict(TIMES))
+
+
+def test_predictors_are_registered_and_bad_specs_are_one_line_errors() -> None:
+    assert {"constant-velocity", "history"} <= set(PREDICTORS.names())
+    assert isinstance(build_predictor("history", "here"), HistoryPredictor)
+    built = build_predictor({"type": "history", "min_lag_s": 4.0}, "here")
+    assert built.min_lag_s == 4.0
+    with pytest.raises(FuzzyDWAError, match="histroy.*did you mean 'history'"):
+        build_predictor("histroy", "here")
+    with pytest.raises(FuzzyDWAError, match="min_lag") as info:
+        build_predictor({"type": "history", "min_lag_s": -1.0}, "here")
+    assert info.value.where == "here: history"  # the place once, then the predictor
+    with pytest.raises(FuzzyDWAError, match=r"cover_s must be > 0"):
+        build_predictor({"type": "history", "cover_s": 0.0}, "here")
+    with pytest.raises(FuzzyDWAError, match="lag_s"):
+        build_predictor({"type": "history", "lag_s": 1.0}, "here")
+
+
+def test_planners_take_a_prediction_and_fuzzy_dwa_defaults_to_history() -> None:
+    from fuzzydwa.config import RobotConfig, WindowConfig
+    robot, window = RobotConfig(), WindowConfig()
+    assert isinstance(make_planner("fuzzy-dwa", robot, window).predictor, HistoryPredictor)
+    cv = make_planner("fuzzy-dwa", robot, window, {"prediction": "constant-velocity"})
+    assert cv.prediction is True  # the paper's prediction, the window's own path
+    sampled = make_planner("sampled", robot, window, {"predict_obstacles": True,
+                                                       "prediction": {"type": "history"}})
+    assert isinstance(sampled.prediction, HistoryPredictor)
+    assert make_planner("dwa", robot, window).prediction is False
+
+
+def test_history_searches_each_track_once_per_cycle_and_state(monkeypatch) -> None:
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    pred = HistoryPredictor()
+    _watch(pred, [m], 21.0)
+    state = _state([m], 21.0)
+    searches = []
+    match = pred._match
+    monkeypatch.setattr(pred, "_match", lambda *a: searches.append(1) or match(*a))
+    long_times = DT * np.arange(1, 121)
+    both = pred.predict(state, long_times)
+    part = pred.predict(state, TIMES)  # another check of the same cycle: no new search
+    assert len(searches) == 1
+    np.testing.assert_array_equal(part, both[:, :len(TIMES)])
+    np.testing.assert_allclose(part[0], _truth(m, 21.0), atol=1e-6)  # the repeat, reversing
+    moved = _state([m], 21.05)  # another state in the same cycle: searched again
+    pred.predict(moved, TIMES)
+    assert len(searches) == 2
+    pred.observe(21.1, _state([m], 21.1))  # a new cycle forgets the matches
+    pred.predict(_state([m], 21.1), TIMES)
+    assert len(searches) == 3
+    assert pred.tracked_s(0) == pytest.approx(21.1) and pred.tracked_s(7) is None

@@ -1,0 +1,106 @@
+"""fuzzy-dwa's settings table and the paper's algorithm as one preset."""
+
+from __future__ import annotations
+
+import inspect
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from fuzzydwa.cli import cli
+from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.planning import make_planner
+from fuzzydwa.planning.core.base import PlannerLayer
+from fuzzydwa.planning.presets.factory import planner_rows
+from fuzzydwa.planning.presets.fuzzy_dwa import ImprovedTerms, fuzzy_dwa_planner
+from fuzzydwa.planning.presets.settings import (
+    FUZZY_DWA_SETTINGS,
+    Setting,
+    markdown_table,
+    paper_params,
+    rows,
+)
+from fuzzydwa.scenario import load_scenario
+from fuzzydwa.sim.simulator import Simulator
+
+DESIGN = Path(__file__).resolve().parents[3] / "docs" / "design.md"
+
+
+def test_every_key_of_fuzzy_dwa_has_one_entry_with_its_default_from_the_code() -> None:
+    table = rows(fuzzy_dwa_planner, terms=ImprovedTerms)
+    keys = [r["key"] for r in table]
+    assert len(keys) == len(set(keys))
+    params = [k for k in inspect.signature(fuzzy_dwa_planner).parameters
+              if k not in ("robot", "window", "terms")]
+    fields = [f"terms.{k}" for k in ImprovedTerms.__dataclass_fields__]
+    assert set(keys) == set(params) | set(fields) | {"recovery", "compensation"}
+    by_key = {r["key"]: r for r in table}
+    assert by_key["rest_horizon_s"]["default"] == "6" and by_key["rest_horizon_s"]["unit"] == "s"
+    assert by_key["max_gamma"]["provenance"] == "paper"
+    assert by_key["lane_penalty"]["paper"] == "0"
+
+
+def test_a_key_without_an_entry_or_an_entry_without_a_key_is_refused() -> None:
+    def planner(*, robot, window, new_key: float = 1.0):  # noqa: ANN001, ANN202
+        return None
+
+    with pytest.raises(ValueError, match="new_key"):
+        rows(planner, [], terms=None, layers=False)
+    with pytest.raises(ValueError, match="gone"):
+        rows(planner, [Setting("new_key", "-", "any", "reading", "x"),
+                       Setting("gone", "-", "any", "reading", "x")], layers=False)
+    with pytest.raises(ValueError, match="only an addition"):
+        Setting("k", "-", "any", "paper", "x", paper=0.0)
+
+
+def test_the_design_docs_hold_the_current_table() -> None:
+    text = DESIGN.read_text(encoding="utf-8")
+    got = re.search(r"<!-- settings-table:[^\n]*-->\n(.*?)<!-- /settings-table -->", text,
+                    re.S)
+    assert got is not None
+    assert got.group(1) == markdown_table(fuzzy_dwa_planner, terms=ImprovedTerms)
+
+
+def test_the_paper_preset_is_fuzzy_dwa_without_the_additions_and_without_layers() -> None:
+    sc = load_scenario("corridor-crossing")
+    robot, window = sc.robot, sc.window
+    preset = make_planner("fuzzy-dwa-paper", robot, window,
+                          {"recovery": {}, "compensation": {}})
+    assert not isinstance(preset, PlannerLayer)  # neither layer wraps the paper's algorithm
+    additions_off = make_planner("fuzzy-dwa", robot, window, paper_params())
+    a = Simulator(sc.setup(0)).run(preset)
+    b = Simulator(sc.setup(0)).run(additions_off)
+    for key in ("x", "y", "theta", "v", "w"):
+        assert np.array_equal(a.series[key], b.series[key]), key
+    default = Simulator(sc.setup(0)).run(sc.planner("fuzzy-dwa"))
+    assert not np.array_equal(a.series["x"], default.series["x"][:len(a.series["x"])]) \
+        or len(a.series["x"]) != len(default.series["x"])
+    assert a.planner == "fuzzy-dwa-paper"
+
+
+def test_the_paper_preset_refuses_an_addition() -> None:
+    with pytest.raises(Exception, match="lane_penalty"):
+        make_planner("fuzzy-dwa-paper", RobotConfig(), WindowConfig(), {"lane_penalty": 0.5})
+
+
+def test_every_addition_has_a_source_and_the_paper_values_name_real_keys() -> None:
+    keys = set(inspect.signature(fuzzy_dwa_planner).parameters)
+    for s in FUZZY_DWA_SETTINGS:
+        assert s.source
+    assert set(paper_params()) <= keys
+
+
+def test_planners_params_prints_every_key_and_refuses_an_unknown_planner() -> None:
+    runner = CliRunner()
+    out = runner.invoke(cli, ["planners", "--params", "fuzzy-dwa"], terminal_width=200)
+    assert out.exit_code == 0, out.output
+    for r in planner_rows("fuzzy-dwa"):
+        assert r["key"] in out.output
+    paper = runner.invoke(cli, ["planners", "--params", "fuzzy-dwa-paper"], terminal_width=200)
+    assert paper.exit_code == 0 and "lane_penalty" not in paper.output
+    bad = runner.invoke(cli, ["planners", "--params", "fuzy-dwa"])
+    assert bad.exit_code == 2
+    assert "did you mean 'fuzzy-dwa'" in bad.output and len(bad.output.strip().splitlines()) == 1
