@@ -99,5 +99,5 @@ def test_the_registries_are_the_extension_points():
     registries = {f"{m.__name__}.{k}" for m in _modules() for k, v in vars(m).items()
                   if isinstance(v, Registry) and not k.startswith("_")}
     assert {"fuzzydwa.planning.core.parts.PLANNERS", "fuzzydwa.planning.core.parts.CRITICS",
-            "fuzzydwa.world.obstacles.MOTIONS", "fuzzydwa.bench.spec.SOURCE_KINDS",
+            "fuzzydwa.world.obstacles.MOTIONS", "fuzzydwa.scenario.kinds.SOURCE_KINDS",
             "fuzzydwa.robot.ROBOT_MODELS", "fuzzydwa.scenario.build.REFERENCES"} <= registries

@@ -211,7 +211,7 @@ def test_run_command_takes_a_barn_reference():
 # -- robot presets -----------------------------------------------------------------------------
 
 def _barn_robot(**entry):
-    from fuzzydwa.bench.spec import BarnSourceSpec
+    from fuzzydwa.scenario.kinds import BarnSourceSpec
     from fuzzydwa.scenario.sources import build_source
 
     spec = BarnSourceSpec.model_validate({"type": "barn", "dir": str(BARN_DIR), "worlds": [0],
@@ -294,7 +294,7 @@ def _tiny_barn(folder):
 
 
 def test_barn_mirror_reflects_the_world_across_the_start_goal_line(tmp_path):
-    from fuzzydwa.bench.spec import BarnSourceSpec
+    from fuzzydwa.scenario.kinds import BarnSourceSpec
     from fuzzydwa.scenario.sources import build_source
 
     _tiny_barn(tmp_path)

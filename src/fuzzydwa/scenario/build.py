@@ -427,8 +427,8 @@ REFERENCES: Registry[Any] = Registry("scenario reference", error=ScenarioError,
                                      builtin=("fuzzydwa.scenario.sources",
                                               "fuzzydwa.scenario.crowdnav"))
 """Loaders of source references by prefix (``barn`` for ``barn:DIR/world_000.npy``): each
-``(text) -> ScenarioLike``. The campaign sources register theirs; importing this module does not
-import them."""
+``(text) -> ScenarioLike``. The sources of this package (:mod:`fuzzydwa.scenario.sources`, which
+imports this module) register theirs; importing this module does not import them."""
 
 
 def is_reference(text: str) -> bool:
@@ -441,7 +441,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """A bundled scenario by name, or a scenario file by path.
 
     A reference with a source prefix (``barn:``, ``ros:``, ``movingai:``, ``random:``) is built
-    by the loader registered for its prefix in :data:`REFERENCES` (the campaign sources',
+    by the loader registered for its prefix in :data:`REFERENCES` (the scenario sources',
     :func:`fuzzydwa.scenario.sources.load_reference`; same interface as :class:`Scenario`).
 
     Raises:
