@@ -14,13 +14,11 @@ discs, and 5 moving obstacles within sensing range of the robot. Two windows:
 
 For each window it prints, as one JSON object: the median time per control cycle of
 ``dwa_planner(...).plan`` over ``--cycles`` random states (after a warm-up that compiles the numba
-kernels), nanoseconds per sample-step, the same for a plain per-sample Python reference of the
-same algorithm (the oracle of tests/planning/presets/test_dwa.py, run on ``--ref-cycles`` states)
-and
-the ratio; and a plain-numpy clearance that broadcasts ``(B, T, K)`` against the numba kernel
-(``clearance_along``), in nanoseconds per sample-step. The planner and the reference are checked
-to choose the same command, and the two clearances to agree, on every state measured.
-
+kernels), nanoseconds per sample-step, the same for a plain per-sample Python reference of the same
+algorithm (the oracle of tests/planning/presets/test_dwa.py, run on ``--ref-cycles`` states) and the
+ratio; and a plain-numpy clearance that broadcasts ``(B, T, K)`` against the numba kernel
+(``clearance_along``), in nanoseconds per sample-step. The planner and the reference are checked to
+choose the same command, and the two clearances to agree, on every state measured.
 ``--pythonrobotics-config`` instead times our classic DWA (``make_planner("dwa", ...)``) in the
 setting of PythonRobotics' ``PathPlanning/DynamicWindowApproach/dynamic_window_approach.py``:
 its ``Config`` (speeds -0.5 to 1.0 m/s, 40 deg/s, 0.2 m/s^2, 40 deg/s^2, resolutions 0.01 m/s

@@ -204,8 +204,7 @@ class DiffDrive:
 
     fused_motion: str | None = "unicycle"
     """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused.cycle`) this model
-    moves
-    by: ``"unicycle"``, its window, brake, rollouts and continuations built from this module's
+    moves by: ``"unicycle"``, its window, brake, rollouts and continuations built from this module's
     compiled rules (:func:`reachable_window`, :func:`arc_brake`, :func:`stop_time`,
     :func:`braking_factor`, the unicycle step). A model declares the motion it implements (or
     None: its planners run the named parts); a subclass that overrides one of the motion

@@ -3,10 +3,9 @@
 The simulator owns the truth (true map, moving obstacles), the sensor and the robot's knowledge
 (the known map, which grows as new static obstacles are seen). Each cycle it builds an
 :class:`~fuzzydwa.planning.core.base.Observation`, asks the planner for a command, clamps the
-command
-to what the robot can reach in one step, moves the robot and the obstacles by ``dt``, and records.
-With ``realism`` ideal (the default) it is deterministic: nothing in it draws random numbers
-(scenario randomness is applied when the world is built from a seed). Otherwise the planner
+command to what the robot can reach in one step, moves the robot and the obstacles by ``dt``, and
+records. With ``realism`` ideal (the default) it is deterministic: nothing in it draws random
+numbers (scenario randomness is applied when the world is built from a seed). Otherwise the planner
 gets a localiser's estimate of the pose, a tracker's report of the moving obstacles, sometimes
 stale data, and its commands act late on a base with lags and noise, integrated at a finer
 step (:mod:`fuzzydwa.sim.realism`), all drawn from the episode's seed.

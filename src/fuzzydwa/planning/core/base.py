@@ -147,8 +147,8 @@ class Decision:
             sample's rollout thinned to K points (the last one its end point), and ``scores``
             ``(B,)`` float32, the total score G of each sample, NaN where it is not admissible
             (see :data:`fuzzydwa.planning.presets.local.ROLLOUT_RECORD_POINTS`; a window of more
-            than
-            :data:`~fuzzydwa.planning.presets.local.ROLLOUT_RECORD_MAX` samples is thinned evenly).
+            than :data:`~fuzzydwa.planning.presets.local.ROLLOUT_RECORD_MAX` samples is thinned
+            evenly).
     """
 
     command: tuple[float, float]

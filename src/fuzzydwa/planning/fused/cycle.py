@@ -1,12 +1,11 @@
 """The fused cycle: one compiled pass over the window for planners whose critics all have kernels.
 
 :class:`~fuzzydwa.planning.presets.local.SampledLocalPlanner` runs a cycle as named parts: the
-window
-(:func:`~fuzzydwa.planning.core.window.evaluate_window`), then every critic's ``prepare``, ``score``
-and ``reject``, then :func:`~fuzzydwa.planning.core.scoring.score`. At the paper's window (55
-samples) that is dominated by fixed costs (dozens of small numpy calls, Python per critic),
-and the braking continuation of every sample, with two trigonometric calls per step, costs
-more than the rollouts. When every critic of a planner has a compiled term
+window (:func:`~fuzzydwa.planning.core.window.evaluate_window`), then every critic's ``prepare``,
+``score`` and ``reject``, then :func:`~fuzzydwa.planning.core.scoring.score`. At the paper's window
+(55 samples) that is dominated by fixed costs (dozens of small numpy calls, Python per critic), and
+the braking continuation of every sample, with two trigonometric calls per step, costs more than the
+rollouts. When every critic of a planner has a compiled term
 (:meth:`~fuzzydwa.planning.parts.critics.CriticBase.fused_term`), the planner runs the same cycle
 here instead, in two compiled calls:
 

@@ -2,8 +2,7 @@
 
 Every term is a raw value where larger is better; its weight and the normalisation by the sum
 over admissible samples (the paper's equation 10) live in
-:func:`fuzzydwa.planning.core.scoring.score`,
-not here.
+:func:`fuzzydwa.planning.core.scoring.score`, not here.
 
 Registered critics (:data:`fuzzydwa.planning.core.parts.CRITICS`), each ``(robot=, window=, name=,
 ...)``: ``heading``, ``clearance``, ``velocity`` (Fox et al.), ``passable-heading``,

@@ -28,8 +28,7 @@ class TargetingRoute:
     """What a planner that aims by a target policy (its ``targeting``) says of its route.
 
     Shared by :class:`~fuzzydwa.planning.presets.local.SampledLocalPlanner` and the MPPI planner:
-    the
-    route, its key sub-goals and the one aimed at come from the target policy, and so does the
+    the route, its key sub-goals and the one aimed at come from the target policy, and so does the
     recovery layer's ``replan`` (a policy without a route has none).
     """
 

@@ -10,8 +10,7 @@
 * Moving obstacles predicted along each rollout at their sensed velocity (the paper's), except,
   by default, an obstacle whose own track shows it repeating a motion
   (:mod:`fuzzydwa.planning.core.prediction`, ``prediction: constant-velocity`` for the paper's
-  alone);
-  a stop among predicted obstacles must stay clear for ``rest_horizon_s`` (6 s) beyond the
+  alone); a stop among predicted obstacles must stay clear for ``rest_horizon_s`` (6 s) beyond the
   horizon (beyond the paper, ``rest_horizon_s: 0`` gives its check).
 * Key sub-goals from A*, replanning, and position adjustment back onto the global path.
 

@@ -5,8 +5,7 @@ constants, the two layers) has one :class:`Setting` here. Its **default** is not
 it is read from the one place that defines it, the planner factory's signature
 (:func:`~fuzzydwa.planning.presets.fuzzy_dwa.fuzzy_dwa_planner`) or :class:`ImprovedTerms
 <fuzzydwa.planning.presets.fuzzy_dwa.ImprovedTerms>`'s fields, so the table cannot drift from the
-code.
-Its **provenance** is one of
+code. Its **provenance** is one of
 
 * ``paper``: the paper says so (the section or table is named);
 * ``reading``: the paper is silent or ambiguous and this is how the project reads it (the reason
@@ -38,8 +37,8 @@ _SAME = object()
 does nothing once another is off)."""
 
 LAYERS = ("recovery", "compensation")
-"""The layers around a planner (:func:`~fuzzydwa.planning.presets.factory.make_planner`), listed as
-keys."""
+"""The layers around a planner (:func:`~fuzzydwa.planning.presets.factory.make_planner`), listed
+as keys."""
 
 
 @dataclass(frozen=True)
