@@ -3,6 +3,11 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_tracking.py [--seed 0] [--obstacles 20] [--cycles 2000]
+        [--manoeuvre-accel 4.0]
+
+``--manoeuvre-accel`` above 0 makes every track an IMM of two models, as the lidar pipeline
+runs it (:class:`~fuzzydwa.perception.tracking.TrackerConfig`, ``manoeuvre_accel_std_mps2``;
+its cruising model keeps ``accel_std_mps2``); 0, the default, is one model.
 
 Scene: a 360 deg scan of 720 beams (0.5 deg) from a sensor at the origin, 1 cm range noise,
 ``--obstacles`` discs of radius 0.2 m on a ring about 4.5 m away (about 10 points each),
@@ -98,7 +103,8 @@ def _case(args: argparse.Namespace, room: bool) -> dict[str, object]:
     n = args.warmup + args.cycles
     grid = _room_grid() if room else None
     scans = [_scan(_truth(k, i * dt, phase)[0], rng, room) for i in range(n)]
-    cfg = TrackerConfig(n_beams=N_BEAMS, full_turn=True, angle_increment_rad=INC)
+    cfg = TrackerConfig(n_beams=N_BEAMS, full_turn=True, angle_increment_rad=INC,
+                        manoeuvre_accel_std_mps2=args.manoeuvre_accel)
     tracker = Tracker(cfg, dt)
     sensor = np.zeros(2)
     for i in range(args.warmup):
@@ -144,6 +150,8 @@ def main() -> None:
     parser.add_argument("--obstacles", type=int, default=20)
     parser.add_argument("--cycles", type=int, default=2000)
     parser.add_argument("--warmup", type=int, default=50)
+    parser.add_argument("--manoeuvre-accel", type=float, default=0.0,
+                        help="IMM manoeuvring model's accel std (m/s^2); 0: one model")
     args = parser.parse_args()
 
     t0 = time.perf_counter()
@@ -151,6 +159,7 @@ def main() -> None:
     first_call_s = time.perf_counter() - t0
     result = {
         "obstacles": args.obstacles,
+        "manoeuvre_accel_std_mps2": args.manoeuvre_accel,
         "cycles": args.cycles,
         "target_us": 100.0,
         "clusters": _case(args, room=False),

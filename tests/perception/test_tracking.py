@@ -455,6 +455,8 @@ def test_update_rejects_bad_input():
     ({"gate_chi2": math.nan}, "gate_chi2"),
     ({"meas_std_m": math.inf}, "meas_std_m"),
     ({"accel_std_mps2": -1.0}, "accel_std_mps2"),
+    ({"manoeuvre_accel_std_mps2": -1.0}, "manoeuvre_accel_std_mps2"),
+    ({"manoeuvre_switch_prob": 1.0}, "manoeuvre_switch_prob"),
     ({"min_points": 0}, "min_points"),
     ({"min_points": 2.5}, "min_points"),
     ({"max_points": 2}, "max_points"),
@@ -518,3 +520,67 @@ def test_tracks_to_obstacles_zeroes_slow_velocities():
                               np.array([0.2, 0.3]), np.array([4, 5]), min_speed_mps=0.05)
     assert np.array_equal(obs.velocity, [[0.0, 0.0], [0.3, 0.0]])
     assert obs.index.dtype == np.int64 and list(obs.index) == [4, 5]
+
+
+# -- (f) manoeuvres: the interacting multiple model filter ---------------------------------
+
+def shuttle(p0, v, t_rev):
+    """Straight at ``v`` until ``t_rev``, then back at ``-v`` (an instant reversal)."""
+    p0, v = np.asarray(p0, float), np.asarray(v, float)
+
+    def motion(t):
+        if t <= t_rev:
+            return p0 + v * t, v
+        return p0 + v * t_rev - v * (t - t_rev), -v
+    return motion
+
+
+IMM = TrackerConfig(angle_increment_rad=INC, n_beams=N_BEAMS, full_turn=True,
+                    manoeuvre_accel_std_mps2=4.0)
+
+
+def _velocity_errors(outs, t_from, t_to):
+    errs = []
+    for t, tracks, truth in outs:
+        if t_from <= t <= t_to and len(tracks):
+            d = np.hypot(*(tracks.obstacles.position - truth[0][0]).T)
+            j = int(np.argmin(d))
+            errs.append(float(np.hypot(*(tracks.obstacles.velocity[j] - truth[0][1]))))
+    return np.asarray(errs)
+
+
+def test_imm_follows_a_reversal_sooner_than_one_model_and_is_as_quiet_between():
+    m = shuttle((4.0, -1.5), (0.0, 0.6), t_rev=3.0)
+    one = run([m], seconds=5.0, seed=3)
+    imm = run([m], seconds=5.0, seed=3, cfg=IMM)
+    # the first 0.4 s after the reversal (a 1.2 m/s change of velocity): the single model
+    # reports the old velocity until its track is replaced; the IMM turns within two scans
+    after_one = _velocity_errors(one, 3.15, 3.45)
+    after_imm = _velocity_errors(imm, 3.15, 3.45)
+    assert after_imm.mean() < 0.5 * after_one.mean() and after_imm[-1] < 0.15, \
+        (after_imm, after_one)
+    # cruising before it: the IMM's velocity noise no worse than 1.5x the single model's
+    quiet_one = _velocity_errors(one, 1.5, 2.9)
+    quiet_imm = _velocity_errors(imm, 1.5, 2.9)
+    assert np.sqrt(np.mean(quiet_imm ** 2)) < max(1.5 * np.sqrt(np.mean(quiet_one ** 2)), 0.05)
+    # one track throughout: the reversal does not break it (a predictor keeps its history)
+    assert len({int(tr.ids[0]) for t, tr, _ in imm if t >= 1.0 and len(tr)}) == 1
+
+
+def test_imm_mode_probability_rises_at_a_manoeuvre():
+    tracker = Tracker(IMM, DT)
+    run([shuttle((4.0, -1.5), (0.0, 0.6), t_rev=3.0)], seconds=2.9, cfg=IMM, tracker=tracker)
+    cruising = float(tracker._mu[0, 1])
+    run([shuttle((4.0, -1.5), (0.0, 0.6), t_rev=3.0)], seconds=3.3, cfg=IMM,
+        tracker=(t2 := Tracker(IMM, DT)))
+    assert cruising < 0.3 and float(t2._mu[0, 1]) > 0.5, (cruising, t2._mu)
+    # the combined covariance holds the models' spread: symmetric and positive definite
+    p = t2._p[0]
+    assert np.allclose(p, p.T) and np.all(np.linalg.eigvalsh(p) > 0)
+
+
+def test_imm_tracks_like_one_model_on_a_constant_velocity_disc():
+    outs = run([constant((3.0, -2.0), (0.3, 0.5))], seconds=4.0, cfg=IMM)
+    t, tracks, truth = outs[-1]
+    m = match_tracks(tracks.obstacles, truth_state(truth), 0.5)
+    assert (m.missed, m.false) == (0, 0) and m.vel_rmse < 0.1 and m.pos_rmse < 0.05, m

@@ -98,12 +98,12 @@ class LidarPerception:
         prior_tolerance_m: returns this close to the known map's obstacles mark nothing (m).
         keep_prior: the known map's cells are never cleared.
         tracker_settings: :class:`~fuzzydwa.perception.tracking.TrackerConfig` fields over
-            the ones this pipeline sets: ``accel_std_mps2`` 1.0 (the shuttles of the random
-            worlds reverse at once; 0.5 lagged) and ``meas_std_m`` 0.06 (a partly seen
-            disc's fitted centre under a 2 cm range noise). On 15 development worlds x 2
-            seeds under ``typical`` (random:200-214, not dynamic.yaml's): runs with a
-            collision 7 of 30 with the tracker's defaults, 7 with 0.06 m alone, 3 with both
-            (a one-off script during development, not in the repo; 82c3269's code).
+            the ones this pipeline sets: an IMM of a cruising (``accel_std_mps2`` 0.5) and a
+            manoeuvring (``manoeuvre_accel_std_mps2`` 4.0) constant-velocity model, since
+            moving obstacles turn and reverse at once where a single model must choose
+            between lag and noise (docs/performance.md, Realism, "The tracker's
+            manoeuvres"), and ``meas_std_m`` 0.06 (a partly seen disc's fitted centre under
+            a 2 cm range noise).
         persistence_s: a marked cell not hit again for this long is forgotten (s). The marks
             are placed with the pose of their time, whose slow error changes: marks kept for
             ever smear an obstacle over the error's whole range. On ten BARN worlds under
@@ -128,8 +128,8 @@ class LidarPerception:
             keep_known=keep_prior),
             exact_within_m=exact_within_m)
         c = self.lidar.config
-        settings: dict[str, Any] = {"accel_std_mps2": 1.0, "meas_std_m": 0.06,
-                                    **dict(tracker_settings or {})}
+        settings: dict[str, Any] = {"accel_std_mps2": 0.5, "manoeuvre_accel_std_mps2": 4.0,
+                                    "meas_std_m": 0.06, **dict(tracker_settings or {})}
         self.tracker = Tracker(TrackerConfig(angle_increment_rad=c.angle_increment,
                                              n_beams=c.n_beams, full_turn=c.full_turn,
                                              **settings), dt_hint=dt_s)

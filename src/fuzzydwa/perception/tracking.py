@@ -49,6 +49,18 @@ Pipeline, per scan:
    well-kept library, but it is one object per track, and its Python calls cost about 3 us
    per predict and 11 us per update: measured with filterpy 2.0 and numpy 2.4, 20 tracks'
    predicts and updates took 270 us, where the target is 100 us for the whole cycle.)
+   With ``manoeuvre_accel_std_mps2`` above 0 a track is an interacting multiple model filter
+   (Blom and Bar-Shalom 1988; Bar-Shalom, Li and Kirubarajan, *Estimation with Applications
+   to Tracking and Navigation*, 2001, section 11.6) of two constant-velocity models, a
+   cruising one (``accel_std_mps2``) and a manoeuvring one, switching with
+   ``manoeuvre_switch_prob`` per period: each scan the two estimates are mixed by the mode
+   probabilities, predicted, updated with the same detection, and the mode probabilities
+   re-weighted by each model's likelihood of it. A single constant-velocity filter must
+   choose between lag and noise: at 0.5 m/s^2 a shuttle that reverses at 0.6 m/s is reported
+   coming on at its old velocity for half a second; the IMM follows a reversal within a few
+   scans and is as quiet as the cruising model between them. The association and the output
+   use the combined estimate and its covariance (the spread of the models included). The
+   models are one batch of filters: predict and update run on ``(T * 2, 4)`` states.
 6. **Association.** Squared Mahalanobis distances tracks x detections through each track's
    innovation covariance ``S``, gated at ``gate_chi2`` (chi-square, 2 dof: 9.21 is 99 %), then
    :func:`scipy.optimize.linear_sum_assignment` on the negative log-likelihood ``d2 + ln det S``
@@ -128,6 +140,11 @@ class TrackerConfig:
         accel_std_mps2: process noise, standard deviation of the white acceleration
             (piecewise constant over each interval) of the constant-velocity model (m/s^2);
             0.5.
+        manoeuvre_accel_std_mps2: the same for a second, manoeuvring constant-velocity model
+            (m/s^2); above 0 each track is an interacting multiple model (IMM) filter of the
+            two (see the module docstring); 0 (the default): one model.
+        manoeuvre_switch_prob: the IMM's probability per scan period of switching from one
+            model to the other (the Markov chain's off-diagonal); 0.05.
         meas_std_m: standard deviation of a detected centre on each axis (m); 0.03.
         partial_std_m: the same for a partial detection (one end hidden or cut by the field of
             view, see :class:`Detections`), whose fit is biased by up to about a radius (m);
@@ -155,6 +172,8 @@ class TrackerConfig:
     max_size_m: float = 0.6
     static_tol_cells: float = 1.5
     accel_std_mps2: float = 0.5
+    manoeuvre_accel_std_mps2: float = 0.0
+    manoeuvre_switch_prob: float = 0.05
     meas_std_m: float = 0.03
     partial_std_m: float = 0.15
     init_speed_std_mps: float = 1.0
@@ -184,7 +203,11 @@ class TrackerConfig:
             "init_speed_std_mps", "gate_chi2", "confirm_hits", "confirm_window", "max_coast_s",
             "size_alpha"),
             non_negative=("n_beams", "break_range_k", "static_tol_cells", "accel_std_mps2",
+                          "manoeuvre_accel_std_mps2", "manoeuvre_switch_prob",
                           "min_speed_mps"))
+        if self.manoeuvre_switch_prob >= 1:
+            raise ConfigError(f"manoeuvre_switch_prob must be below 1, got "
+                              f"{self.manoeuvre_switch_prob}", _WHERE, "manoeuvre_switch_prob")
         if self.max_points < self.min_points:
             raise ConfigError(f"max_points ({self.max_points}) is below min_points "
                               f"({self.min_points})", _WHERE, "max_points")
@@ -549,6 +572,12 @@ class Tracker:
         self._r = self._r2 * np.eye(2)
         self._r_partial = self.config.partial_std_m ** 2 * np.eye(2)
         self._model_hint = self._model(self.dt_hint)
+        # IMM: two models (cruising, manoeuvring) with the Markov chain's transition matrix
+        self._imm = self.config.manoeuvre_accel_std_mps2 > 0
+        sw = self.config.manoeuvre_switch_prob
+        self._switch = np.array([[1.0 - sw, sw], [sw, 1.0 - sw]])
+        self._q_scale = np.array([1.0, (self.config.manoeuvre_accel_std_mps2
+                                        / max(self.config.accel_std_mps2, 1e-12)) ** 2])
         self.reset()
 
     def reset(self) -> None:
@@ -563,6 +592,10 @@ class Tracker:
         self._age = np.zeros(0, dtype=np.int64)
         self._confirmed = np.zeros(0, dtype=bool)
         self._last = np.zeros(0)
+        # IMM: each model's state and covariance, and the mode probabilities (T, 2)
+        self._xm = np.zeros((0, 2, 4))
+        self._pm = np.zeros((0, 2, 4, 4))
+        self._mu = np.zeros((0, 2))
 
     # -- state views ---------------------------------------------------------------------------
     @property
@@ -648,8 +681,18 @@ class Tracker:
         else:
             ft, ff, q = self._model(dt)
         n = len(self._x)
-        self._x = self._x @ ft
-        self._p = (self._p.reshape(n, 16) @ ff + q).reshape(n, 4, 4)
+        if not self._imm:
+            self._x = self._x @ ft
+            self._p = (self._p.reshape(n, 16) @ ff + q).reshape(n, 4, 4)
+            return
+        # IMM mixing (c_j = sum_i mu_i pi_ij; each model j starts from the mu_i pi_ij / c_j
+        # weighted mean of the models and their covariances with the spread), then each
+        # model's prediction, F P F^T + its Q, as above on the (T * 2) batch
+        x0, p0, self._mu = _imm_mix(self._mu, self._xm, self._pm, self._switch)
+        self._xm = x0 @ ft
+        self._pm = (p0.reshape(2 * n, 16) @ ff
+                    + q[None, :] * np.tile(self._q_scale, n)[:, None]).reshape(n, 2, 4, 4)
+        self._x, self._p = _imm_combine(self._mu, self._xm, self._pm)
 
     def _associate_correct(self, z: FloatArray, radius: FloatArray,
                            partial: NDArray[np.bool_], t: float) -> NDArray[np.bool_]:
@@ -692,20 +735,35 @@ class Tracker:
             s[tp] += self._r_partial - self._r
             inv_det[tp] = 1.0 / (s[tp, 0, 0] * s[tp, 1, 1] - s[tp, 0, 1] * s[tp, 1, 0])
             sinv[tp] = s[tp, ::-1, ::-1] * (_ADJUGATE_SIGN * inv_det[tp, None, None])
-        gain = p[:, :, :2] @ sinv
-        gain *= assigned[:, None, None]
-        innov = np.zeros((n_t, 2))
-        innov[ti] = nu[ti, di]
-        x += (gain @ innov[:, :, None])[:, :, 0]
-        p -= gain @ p[:, :2, :]
-        p += p.transpose(0, 2, 1)  # symmetric against rounding (numpy buffers the overlap)
-        p *= 0.5
+        if self._imm:
+            self._update_models(z, ti, di, assigned, partial)
+        else:
+            innov = np.zeros((n_t, 2))
+            innov[ti] = nu[ti, di]
+            _kalman_update(x, p, innov, sinv, assigned)
         whole = ~partial[di]
         ts = ti[whole]
         self._size[ts] += self.config.size_alpha * (radius[di[whole]] - self._size[ts])
         self._hits[ti] += 1
         self._last[ti] = t
         return births
+
+    def _update_models(self, z: FloatArray, ti: IntArray, di: IntArray,
+                       assigned: NDArray[np.bool_], partial: NDArray[np.bool_]) -> None:
+        """The IMM's update of the assigned tracks (unassigned ones keep their prediction).
+
+        Each model is updated with the detection, and the mode probabilities are re-weighted
+        by each model's likelihood of it.
+        """
+        n = len(self._x)
+        zt = np.zeros((n, 2))
+        zt[ti] = z[di]
+        r2 = np.full(n, self._r2)
+        r2[ti[partial[di]]] = self.config.partial_std_m ** 2
+        # a mode never below a thousandth of the chance of switching into it: neither model
+        # is forgotten for good after a long run of the other
+        _imm_update(self._xm, self._pm, self._mu, zt, assigned, r2, self._switch[0, 1] * 1e-3)
+        self._x, self._p = _imm_combine(self._mu, self._xm, self._pm)
 
     def _lifecycle(self, t: float) -> None:
         """Ages, confirmations and deaths after a cycle's updates."""
@@ -727,6 +785,10 @@ class Tracker:
             self._age = self._age[live]
             self._confirmed = self._confirmed[live]
             self._last = self._last[live]
+            if self._imm:
+                self._xm = self._xm[live]
+                self._pm = self._pm[live]
+                self._mu = self._mu[live]
 
     def _birth(self, z: FloatArray, radius: FloatArray, t: float) -> None:
         """Tentative tracks at ``z`` (confirmed at once when ``confirm_hits`` is 1)."""
@@ -748,6 +810,133 @@ class Tracker:
         self._confirmed = np.concatenate([self._confirmed,
                                           np.full(n, cfg.confirm_hits <= 1)])
         self._last = np.concatenate([self._last, np.full(n, t)])
+        if self._imm:
+            self._xm = np.concatenate([self._xm, np.repeat(x[:, None], 2, axis=1)])
+            self._pm = np.concatenate([self._pm, np.repeat(p[:, None], 2, axis=1)])
+            # a new track's velocity is unknown: both models equally likely
+            self._mu = np.concatenate([self._mu, np.full((n, 2), 0.5)])
+
+
+@numba.njit(cache=True)
+def _imm_mix(mu: FloatArray, xm: FloatArray, pm: FloatArray, switch: FloatArray
+             ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The IMM's mixing over ``(T, 2)`` models.
+
+    Returns each model's starting state and covariance, and the predicted mode probabilities
+    ``c``. A compiled loop: numpy's einsum over these small axes took most of a tracking cycle.
+    """
+    n = mu.shape[0]
+    m = mu.shape[1]
+    x0 = np.zeros((n, m, 4))
+    p0 = np.zeros((n, m, 4, 4))
+    c = np.zeros((n, m))
+    for t in range(n):
+        for j in range(m):
+            cj = 0.0
+            for i in range(m):
+                cj += mu[t, i] * switch[i, j]
+            c[t, j] = cj
+            for i in range(m):
+                w = mu[t, i] * switch[i, j] / cj
+                for a in range(4):
+                    x0[t, j, a] += w * xm[t, i, a]
+            for i in range(m):
+                w = mu[t, i] * switch[i, j] / cj
+                for a in range(4):
+                    da = xm[t, i, a] - x0[t, j, a]
+                    for b in range(4):
+                        p0[t, j, a, b] += w * (pm[t, i, a, b] + da * (xm[t, i, b] - x0[t, j, b]))
+    return x0, p0, c
+
+
+@numba.njit(cache=True)
+def _imm_combine(mu: FloatArray, xm: FloatArray, pm: FloatArray
+                 ) -> tuple[FloatArray, FloatArray]:
+    """The IMM's combined estimate: the mode-weighted mean and covariance (with the spread)."""
+    n = mu.shape[0]
+    m = mu.shape[1]
+    x = np.zeros((n, 4))
+    p = np.zeros((n, 4, 4))
+    for t in range(n):
+        for j in range(m):
+            for a in range(4):
+                x[t, a] += mu[t, j] * xm[t, j, a]
+        for j in range(m):
+            for a in range(4):
+                da = xm[t, j, a] - x[t, a]
+                for b in range(4):
+                    p[t, a, b] += mu[t, j] * (pm[t, j, a, b] + da * (xm[t, j, b] - x[t, b]))
+    return x, p
+
+
+@numba.njit(cache=True)
+def _imm_update(xm: FloatArray, pm: FloatArray, mu: FloatArray, z: FloatArray,
+                assigned: NDArray[np.bool_], r2: FloatArray, floor: float) -> None:
+    """The IMM's update in place, of every model of each assigned track.
+
+    Each with its detection ``z`` (isotropic noise ``r2``; :func:`_kalman_update`'s update,
+    per model); the mode probabilities re-weighted by each model's Gaussian likelihood of it,
+    floored at ``floor`` and normalised.
+    """
+    n = mu.shape[0]
+    m = mu.shape[1]
+    for t in range(n):
+        if not assigned[t]:
+            continue
+        total = 0.0
+        for j in range(m):
+            s00 = pm[t, j, 0, 0] + r2[t]
+            s01 = pm[t, j, 0, 1]
+            s10 = pm[t, j, 1, 0]
+            s11 = pm[t, j, 1, 1] + r2[t]
+            det = s00 * s11 - s01 * s10
+            i00, i01, i10, i11 = s11 / det, -s01 / det, -s10 / det, s00 / det
+            n0 = z[t, 0] - xm[t, j, 0]
+            n1 = z[t, 1] - xm[t, j, 1]
+            d2 = n0 * (i00 * n0 + i01 * n1) + n1 * (i10 * n0 + i11 * n1)
+            like = math.exp(-0.5 * d2) / math.sqrt(det)
+            gain = np.empty((4, 2))
+            for a in range(4):
+                gain[a, 0] = pm[t, j, a, 0] * i00 + pm[t, j, a, 1] * i10
+                gain[a, 1] = pm[t, j, a, 0] * i01 + pm[t, j, a, 1] * i11
+            for a in range(4):
+                xm[t, j, a] += gain[a, 0] * n0 + gain[a, 1] * n1
+            upd = np.empty((4, 4))
+            for a in range(4):
+                for b in range(4):
+                    upd[a, b] = pm[t, j, a, b] - (gain[a, 0] * pm[t, j, 0, b]
+                                                  + gain[a, 1] * pm[t, j, 1, b])
+            for a in range(4):
+                for b in range(4):
+                    pm[t, j, a, b] = 0.5 * (upd[a, b] + upd[b, a])
+            mu[t, j] *= like
+            total += mu[t, j]
+        if total > 0.0:
+            norm = 0.0
+            for j in range(m):
+                mu[t, j] = max(mu[t, j] / total, floor)
+                norm += mu[t, j]
+            for j in range(m):
+                mu[t, j] /= norm
+        else:  # a detection far beyond every model (underflow): both equally likely
+            for j in range(m):
+                mu[t, j] = 1.0 / m
+
+
+def _kalman_update(x: FloatArray, p: FloatArray, innov: FloatArray, sinv: FloatArray,
+                   on: NDArray[np.bool_]) -> None:
+    """Kalman update in place of ``(N, 4)`` states ``x`` and covariances ``p``.
+
+    With position innovations ``innov`` ``(N, 2)`` and inverse innovation covariances
+    ``sinv``; rows where ``on`` is False are left as they are (a zero gain).
+    ``K = P H^T S^-1``, ``x += K nu``, ``P -= K H P``.
+    """
+    gain = p[:, :, :2] @ sinv
+    gain *= on[:, None, None]
+    x += (gain @ innov[:, :, None])[:, :, 0]
+    p -= gain @ p[:, :2, :]
+    p += p.transpose(0, 2, 1)  # symmetric against rounding (numpy buffers the overlap)
+    p *= 0.5
 
 
 # ---------------------------------------------------------------------------------------------

@@ -219,7 +219,7 @@ class SampledLocalPlanner(TargetingRoute):
         """Sample the window, score every admissible rollout, return the best command."""
         _ = self.problem
         if self.predict_obstacles:
-            self.predictor.observe(obs.time_s, obs.obstacles)
+            self.predictor.observe(obs.time_s, obs.obstacles, obs.obstacle_covariance)
         lanes = self.lanes
         if lanes is not None:
             lanes.observe(obs.time_s, obs.obstacles, (obs.pose[0], obs.pose[1]))

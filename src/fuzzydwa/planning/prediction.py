@@ -17,6 +17,7 @@ in a planner's parameters (``prediction: history``) and kept by the planner for 
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -42,8 +43,13 @@ class Predictor(Protocol):
     def reset(self) -> None:
         """Forget every track (a new episode)."""
 
-    def observe(self, t: float, obstacles: ObstacleState) -> None:
-        """Take this cycle's sensed obstacles at time ``t`` (s)."""
+    def observe(self, t: float, obstacles: ObstacleState,
+                covariance: FloatArray | None = None) -> None:
+        """Take this cycle's sensed obstacles at time ``t`` (s).
+
+        ``covariance``: their ``(K, 4, 4)`` covariance of ``(x, y, vx, vy)`` when they are
+        estimates (a tracker's), else None.
+        """
 
     def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
         """Centres ``(K, T, 2)`` of ``obstacles`` at ``times`` ``(T,)`` from now (s)."""
@@ -62,7 +68,8 @@ class ConstantVelocityPredictor:
     def reset(self) -> None:
         """Nothing to forget."""
 
-    def observe(self, t: float, obstacles: ObstacleState) -> None:
+    def observe(self, t: float, obstacles: ObstacleState,
+                covariance: FloatArray | None = None) -> None:
         """Nothing to keep."""
 
     def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
@@ -73,23 +80,25 @@ class ConstantVelocityPredictor:
 class _Track:
     """One obstacle's observed centres and velocities, in time order (grown in blocks)."""
 
-    __slots__ = ("t", "p", "v", "n")
+    __slots__ = ("t", "p", "v", "n", "base")
 
     def __init__(self) -> None:
         self.t = np.empty(256)
         self.p = np.empty((256, 2))
         self.v = np.empty((256, 2))
         self.n = 0
+        self.base = 0  # samples forgotten from its start: sample i is absolute base + i
 
-    def add(self, t: float, p: FloatArray, v: FloatArray) -> None:
+    def add(self, t: float, p: FloatArray, v: FloatArray) -> bool:
         if self.n and t <= self.t[self.n - 1]:
-            return  # the same cycle observed twice
+            return False  # the same cycle observed twice
         if self.n == len(self.t):
             self.t = np.concatenate([self.t, np.empty(len(self.t))])
             self.p = np.concatenate([self.p, np.empty_like(self.p)])
             self.v = np.concatenate([self.v, np.empty_like(self.v)])
         self.t[self.n], self.p[self.n], self.v[self.n] = t, p, v
         self.n += 1
+        return True
 
     def drop_before(self, t: float) -> None:
         k = int(np.searchsorted(self.t[:self.n], t))
@@ -98,15 +107,67 @@ class _Track:
             self.t[:m], self.p[:m], self.v[:m] = self.t[k:self.n], self.p[k:self.n], \
                 self.v[k:self.n]
             self.n = m
+            self.base += k
+
+
+class _Pool:
+    """Every track's samples in one time-ordered table.
+
+    Time, centre, velocity, track and absolute sample index: the search for a matching visit
+    is one vectorised pass over it.
+    """
+
+    __slots__ = ("t", "p", "v", "key", "at", "n")
+
+    def __init__(self) -> None:
+        self.t = np.empty(1024)
+        self.p = np.empty((1024, 2))
+        self.v = np.empty((1024, 2))
+        self.key = np.empty(1024, dtype=np.int64)
+        self.at = np.empty(1024, dtype=np.int64)
+        self.n = 0
+
+    def add(self, t: float, p: FloatArray, v: FloatArray, key: int, at: int) -> None:
+        if self.n == len(self.t):
+            self.t = np.concatenate([self.t, np.empty(len(self.t))])
+            self.p = np.concatenate([self.p, np.empty_like(self.p)])
+            self.v = np.concatenate([self.v, np.empty_like(self.v)])
+            self.key = np.concatenate([self.key, np.empty_like(self.key)])
+            self.at = np.concatenate([self.at, np.empty_like(self.at)])
+        n = self.n
+        self.t[n], self.p[n], self.v[n], self.key[n], self.at[n] = t, p, v, key, at
+        self.n += 1
+
+    def drop_before(self, t: float) -> None:
+        k = int(np.searchsorted(self.t[:self.n], t))
+        if k > 0:
+            m = self.n - k
+            for a in (self.t, self.p, self.v, self.key, self.at):
+                a[:m] = a[k:self.n]
+            self.n = m
 
 
 @PREDICTORS.register("history")
 class HistoryPredictor:
-    """Repeated motion from each obstacle's track, constant velocity otherwise.
+    """Repeated motion from the tracks seen, constant velocity otherwise.
+
+    The obstacle is taken to repeat what an obstacle did at least ``min_lag_s`` ago where it
+    was where this one is now, moving the same way: its own earlier pass, or, with ``shared``
+    (the default), any track's. A lidar tracker breaks one obstacle's track into several
+    whenever it is hidden for longer than the tracker coasts (behind another obstacle, out of
+    the field of view); on dynamic.yaml's random worlds under ``realism: typical`` one mover
+    was reported under 1 to 10 track ids in one run (docs/performance.md, Realism), and a
+    history kept per id was lost at every break. The shared search finds the earlier pieces
+    by where and how they moved, as a map of motion patterns does (a corridor's walkers
+    follow it the same way). With the simulator's exact identities and one obstacle per path
+    the shared and the per-id searches find the same visits.
 
     Args:
         match_position_m: how close the obstacle must be now to where it was (m).
         match_velocity_mps: how close its velocity must be to what it was then (m/s).
+        match_sigmas: both are widened by this many standard deviations of the obstacle's
+            position and velocity estimates, when the observation has their covariance (a
+            tracker's estimates, :meth:`observe`).
         min_lag_s: how long ago "then" must be at least (s): a motion that repeats, not the
             last few cycles of the same pass.
         max_gap_s: a track with a longer gap between observations is not followed past it (s).
@@ -117,46 +178,76 @@ class HistoryPredictor:
             visit covering the longest. Taking the latest visit alone left a shuttle watched
             for 76 s at constant velocity because it had been unseen for 2 s after its last
             pass there (``dynamic.yaml``, random-011 seed 2, hit while the robot stood).
+        shared: search every track's history, not only the obstacle's own.
     """
 
     name = "history"
 
     def __init__(self, *, match_position_m: float = 0.1, match_velocity_mps: float = 0.05,
-                 min_lag_s: float = 2.0, max_gap_s: float = 0.35, memory_s: float = 300.0,
-                 cover_s: float = 10.0) -> None:
+                 match_sigmas: float = 2.0, min_lag_s: float = 2.0, max_gap_s: float = 0.35,
+                 memory_s: float = 300.0, cover_s: float = 10.0, shared: bool = True) -> None:
         validate_values({"match_position_m": match_position_m,
                          "match_velocity_mps": match_velocity_mps, "min_lag_s": min_lag_s,
                          "max_gap_s": max_gap_s, "memory_s": memory_s, "cover_s": cover_s},
                         "history",
                         positive=("match_position_m", "match_velocity_mps", "min_lag_s",
                                   "max_gap_s", "memory_s", "cover_s"))
+        validate_values({"match_sigmas": match_sigmas}, "history",
+                        non_negative=("match_sigmas",))
+        if not isinstance(shared, bool):
+            raise PlannerError(f"shared must be true or false, got {shared!r}", "history")
         self.cover_s = float(cover_s)
         self.match_position_m = float(match_position_m)
         self.match_velocity_mps = float(match_velocity_mps)
+        self.match_sigmas = float(match_sigmas)
         self.min_lag_s = float(min_lag_s)
         self.max_gap_s = float(max_gap_s)
         self.memory_s = float(memory_s)
+        self.shared = shared
         self._tracks: dict[int, _Track] = {}
+        self._pool = _Pool()
+        self._sigmas: dict[int, tuple[float, float]] = {}
         self._matches: dict[tuple[int, float, float, float, float], _Repeat | None] = {}
         self._now = 0.0
 
     def reset(self) -> None:
         """Forget every track."""
         self._tracks = {}
+        self._pool = _Pool()
+        self._sigmas = {}
         self._matches = {}
         self._now = 0.0
 
-    def observe(self, t: float, obstacles: ObstacleState) -> None:
-        """Append each sensed obstacle's centre and velocity to its track."""
+    def observe(self, t: float, obstacles: ObstacleState,
+                covariance: FloatArray | None = None) -> None:
+        """Append each sensed obstacle's centre and velocity to its track.
+
+        ``covariance``: ``(K, 4, 4)`` of each obstacle's ``(x, y, vx, vy)`` when the obstacles
+        are estimates (a tracker's); the match tolerances of this cycle widen with it.
+        """
         self._now = float(t)
         self._matches = {}
+        self._sigmas = {}
         for j, k in enumerate(obstacles.index):
-            track = self._tracks.get(int(k))
+            key = int(k)
+            track = self._tracks.get(key)
             if track is None:
-                track = self._tracks[int(k)] = _Track()
-            track.add(self._now, obstacles.position[j], obstacles.velocity[j])
-            if track.t[0] < self._now - self.memory_s:
-                track.drop_before(self._now - self.memory_s)
+                track = self._tracks[key] = _Track()
+            if track.add(self._now, obstacles.position[j], obstacles.velocity[j]):
+                self._pool.add(self._now, obstacles.position[j], obstacles.velocity[j], key,
+                               track.base + track.n - 1)
+            if covariance is not None and self.match_sigmas > 0:
+                c = covariance[j]
+                self._sigmas[key] = (math.sqrt(max(0.5 * (c[0, 0] + c[1, 1]), 0.0)),
+                                     math.sqrt(max(0.5 * (c[2, 2] + c[3, 3]), 0.0)))
+        horizon = self._now - self.memory_s
+        if self._pool.n and self._pool.t[0] < horizon:
+            self._pool.drop_before(horizon)
+            for key in list(self._tracks):
+                track = self._tracks[key]
+                track.drop_before(horizon)
+                if track.n == 0:
+                    del self._tracks[key]
 
     def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
         """Centres ``(K, T, 2)``: repeated motion where a track matches, else constant velocity."""
@@ -164,15 +255,13 @@ class HistoryPredictor:
         tau = np.asarray(times, dtype=float)
         for j, k in enumerate(obstacles.index):
             p_now, v_now = obstacles.position[j], obstacles.velocity[j]
-            # A cycle's checks ask for the same obstacles at other times: the track is searched
-            # once per cycle and state (observe() forgets the matches).
+            # A cycle's checks ask for the same obstacles at other times: the tracks are
+            # searched once per cycle and state (observe() forgets the matches).
             key = (int(k), float(p_now[0]), float(p_now[1]), float(v_now[0]), float(v_now[1]))
             if key in self._matches:
                 rep = self._matches[key]
             else:
-                track = self._tracks.get(int(k))
-                rep = self._matches[key] = (self._match(track, p_now, v_now)
-                                            if track is not None and track.n > 2 else None)
+                rep = self._matches[key] = self._match(int(k), p_now, v_now)
             if rep is not None:
                 rep.apply(p_now, tau, out[j])
         return out
@@ -183,54 +272,76 @@ class HistoryPredictor:
         return float(track.t[track.n - 1] - track.t[0]) if track is not None and track.n \
             else None
 
-    def _match(self, tr: _Track, p_now: FloatArray, v_now: FloatArray) -> _Repeat | None:
-        """Where the track repeats the obstacle's present motion, if it does."""
-        n = tr.n
-        ts, ps, vs = tr.t[:n], tr.p[:n], tr.v[:n]
-        old = int(np.searchsorted(ts, self._now - self.min_lag_s, side="right"))
+    def _match(self, own: int, p_now: FloatArray, v_now: FloatArray) -> _Repeat | None:
+        """Where a track repeats the obstacle's present motion, if one does."""
+        pool = self._pool
+        old = int(np.searchsorted(pool.t[:pool.n], self._now - self.min_lag_s, side="right"))
         if old == 0:
             return None
-        dp = np.hypot(ps[:old, 0] - p_now[0], ps[:old, 1] - p_now[1])
-        dv = np.hypot(vs[:old, 0] - v_now[0], vs[:old, 1] - v_now[1])
-        hits = np.flatnonzero((dp <= self.match_position_m) & (dv <= self.match_velocity_mps))
+        sp, sv = self._sigmas.get(own, (0.0, 0.0))
+        tol_p = self.match_position_m + self.match_sigmas * sp
+        tol_v = self.match_velocity_mps + self.match_sigmas * sv
+        ps, vs = pool.p[:old], pool.v[:old]
+        dp = np.hypot(ps[:, 0] - p_now[0], ps[:, 1] - p_now[1])
+        ok = dp <= tol_p
+        if not self.shared:
+            ok &= pool.key[:old] == own
+        cand = np.flatnonzero(ok)
+        if len(cand) == 0:
+            return None
+        dv = np.hypot(vs[cand, 0] - v_now[0], vs[cand, 1] - v_now[1])
+        hits = cand[dv <= tol_v]
         if len(hits) == 0:
             return None
-        # Each visit (a run of consecutive matching samples), latest first, at its closest
-        # sample, refined along the velocity to the instant it was exactly abreast of where it
-        # is now, and followed up to the track's first gap after it (or its end). The latest
-        # visit that covers cover_s is taken; failing that, the one covering the longest.
-        gap_at = np.flatnonzero(np.diff(ts) > self.max_gap_s)  # a gap after sample g
-        starts = np.concatenate(([0], np.flatnonzero(np.diff(hits) > 1) + 1))
-        stops = np.concatenate((starts[1:], [len(hits)]))
-        best: tuple[float, int, float, int] | None = None  # coverage, i, t_match, end
-        for a, b in zip(starts[::-1], stops[::-1], strict=True):
-            visit = hits[a:b]
-            i = int(visit[np.argmin(dp[visit])])
-            speed2 = float(vs[i] @ vs[i])
+        # Visits: runs of consecutive samples of one track among the hits. Each, latest first,
+        # at its closest sample, refined along the velocity to the instant it was exactly
+        # abreast of where the obstacle is now, and followed up to its track's first gap after
+        # it (or its end). The latest visit that covers cover_s is taken; failing that, the
+        # one covering the longest.
+        keys, ats, dps = pool.key[hits], pool.at[hits], dp[hits]
+        order = np.lexsort((ats, keys))
+        keys, ats, dps = keys[order], ats[order], dps[order]
+        brk = (np.diff(keys) != 0) | (np.diff(ats) != 1)
+        starts = np.concatenate(([0], np.flatnonzero(brk) + 1))
+        stops = np.concatenate((starts[1:], [len(keys)]))
+        visits = []
+        for a, b in zip(starts, stops, strict=True):
+            c = a + int(np.argmin(dps[a:b]))
+            visits.append((int(ats[c]), int(keys[c])))
+        visits.sort(key=lambda kv: self._tracks[kv[1]].t[kv[0] - self._tracks[kv[1]].base],
+                    reverse=True)
+        best: tuple[float, _Track, int, float, int] | None = None
+        for at, tkey in visits:
+            tr = self._tracks[tkey]
+            i = at - tr.base
+            n = tr.n
+            ts, tps, tvs = tr.t[:n], tr.p[:n], tr.v[:n]
+            speed2 = float(tvs[i] @ tvs[i])
             lo = ts[i - 1] - ts[i] if i > 0 else 0.0
             hi = ts[i + 1] - ts[i] if i + 1 < n else 0.0
-            shift = float(np.clip((p_now - ps[i]) @ vs[i] / speed2, lo, hi)) \
+            shift = float(np.clip((p_now - tps[i]) @ tvs[i] / speed2, lo, hi)) \
                 if speed2 > 0 else 0.0
             t_match = ts[i] + shift
-            g = int(np.searchsorted(gap_at, i))  # the first gap at or after i
-            end = int(gap_at[g]) if g < len(gap_at) else n - 1
+            gaps = np.flatnonzero(np.diff(ts[i:]) > self.max_gap_s)  # the first gap after i
+            end = i + int(gaps[0]) if len(gaps) else n - 1
             if end <= i or ts[end] <= t_match:
                 continue
             cover = float(ts[end] - t_match)
             if best is None or cover > best[0]:
-                best = (cover, i, t_match, end)
+                best = (cover, tr, i, t_match, end)
             if cover >= self.cover_s:
                 break
         if best is None:
             return None
-        _, i, t_match, end = best
+        _, tr, i, t_match, end = best
+        ts, tps, tvs = tr.t[:tr.n], tr.p[:tr.n], tr.v[:tr.n]
         first = max(i - 1, 0)
         # copies: the track's arrays shift when it grows or forgets
-        span_t, span_p = ts[first:end + 1].copy(), ps[first:end + 1].copy()
-        at = np.array([t_match])
-        px0 = float(np.interp(at, span_t, span_p[:, 0])[0])
-        py0 = float(np.interp(at, span_t, span_p[:, 1])[0])
-        return _Repeat(t_match, px0, py0, span_t, span_p, float(ts[end]), vs[end].copy())
+        span_t, span_p = ts[first:end + 1].copy(), tps[first:end + 1].copy()
+        at_ = np.array([t_match])
+        px0 = float(np.interp(at_, span_t, span_p[:, 0])[0])
+        py0 = float(np.interp(at_, span_t, span_p[:, 1])[0])
+        return _Repeat(t_match, px0, py0, span_t, span_p, float(ts[end]), tvs[end].copy())
 
 
 class _Repeat(NamedTuple):
