@@ -147,6 +147,22 @@ def test_obstacles_are_grown_with_their_uncertainty(grid):
     assert grown > 0.3 + 2 * 0.05  # at least two position sigmas
 
 
+def test_filtered_obstacles_come_with_their_covariance(grid):
+    # raw reports are filtered here: the planner (its history predictor) is told how
+    # uncertain they are; a tracker's estimates keep the tracker's covariance
+    inner = _Echo()
+    layer = CompensatingPlanner(inner, CompensationConfig(latency_s=0.0))
+    layer.reset(_problem(grid))
+    obs = ObstacleState(np.array([[4.0, 1.0], [5.0, 2.0]]), np.zeros((2, 2)),
+                        np.array([0.3, 0.3]), np.array([False, False]), np.array([0, 1]))
+    layer.plan(_obs(0.0, (1.0, 1.0, 0.0), (0.0, 0.0), grid, obs))
+    cov = inner.seen[-1].obstacle_covariance
+    assert cov is not None and cov.shape == (2, 4, 4) and np.all(np.diagonal(cov, 0, 1, 2) > 0)
+    given = np.broadcast_to(np.eye(4) * 0.01, (2, 4, 4)).copy()
+    layer.plan(_obs(0.1, (1.0, 1.0, 0.0), (0.0, 0.0), grid, obs, obstacle_covariance=given))
+    assert inner.seen[-1].obstacle_covariance is given
+
+
 def test_static_margin_lowers_the_distance_field(grid):
     inner = _Echo()
     layer = CompensatingPlanner(inner, CompensationConfig(latency_s=0.1, static_margin_m=0.05,

@@ -183,3 +183,52 @@ def test_history_searches_each_track_once_per_cycle_and_state(monkeypatch) -> No
     pred.predict(_state([m], 21.1), TIMES)
     assert len(searches) == 3
     assert pred.tracked_s(0) == pytest.approx(21.1) and pred.tracked_s(7) is None
+
+
+def _renamed(state: ObstacleState, index: int) -> ObstacleState:
+    return ObstacleState(state.position, state.velocity, state.size, state.is_square,
+                         np.full(len(state), index, dtype=np.int64))
+
+
+def test_shared_history_finds_an_earlier_piece_of_a_broken_track() -> None:
+    # A tracker lost the shuttle at 12 s and took it up again under another id: the first
+    # piece (id 0, a whole lap with the turn at b) is found by where and how it moved.
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    shared, own = HistoryPredictor(), HistoryPredictor(shared=False)
+    for k in range(int(round(21.0 / DT)) + 1):
+        t = k * DT
+        if 12.0 <= t < 13.0:
+            continue  # hidden: the track dies
+        s = _renamed(_state([m], t), 0 if t < 12.0 else 7)
+        shared.observe(t, s)
+        own.observe(t, s)
+    state = _renamed(_state([m], 21.0), 7)
+    np.testing.assert_allclose(shared.predict(state, TIMES)[0], _truth(m, 21.0), atol=1e-9)
+    # the obstacle's own history (id 7, from 13 s) holds no turn at b yet: constant velocity
+    np.testing.assert_allclose(own.predict(state, TIMES), state.predict(TIMES))
+
+
+def test_match_tolerances_widen_with_the_estimate_covariance() -> None:
+    # Velocities reported 0.1 m/s off, one way then and the other now: 0.2 m/s apart, outside
+    # the 0.05 m/s tolerance, unless the observation says how uncertain they are.
+    m = BackAndForth((0.0, 0.0), (4.0, 0.0), 0.5)
+    cov = np.diag([0.03 ** 2, 0.03 ** 2, 0.08 ** 2, 0.08 ** 2])[None]
+    told, blind = HistoryPredictor(), HistoryPredictor()
+    for k in range(int(round(21.0 / DT)) + 1):
+        t = k * DT
+        s = _state([m], t)
+        noisy = ObstacleState(s.position, s.velocity + [0.0, -0.1], s.size, s.is_square,
+                              s.index)
+        told.observe(t, noisy, cov)
+        blind.observe(t, noisy)
+    s = _state([m], 21.0)
+    noisy = ObstacleState(s.position, s.velocity + [0.0, 0.1], s.size, s.is_square, s.index)
+    got = told.predict(noisy, TIMES)[0]
+    # the turn at b (t = 24 s, 3 s ahead) foreseen, within the noise of the history's velocity
+    assert np.abs(got - _truth(m, 21.0)).max() < 0.35
+    assert np.abs(blind.predict(noisy, TIMES)[0] - _truth(m, 21.0)).max() > 1.0
+
+
+def test_history_rejects_a_bad_shared_flag() -> None:
+    with pytest.raises(FuzzyDWAError, match="shared"):
+        HistoryPredictor(shared="yes")  # type: ignore[arg-type]

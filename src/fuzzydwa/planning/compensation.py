@@ -22,8 +22,11 @@ changes only the planner's inputs):
   detections), a constant-velocity Kalman filter per sensed obstacle (by its ``index``),
   position and velocity both measured, with a noise learnt like the pose's (from
   ``obstacle_sigma_m`` / ``obstacle_vsigma_mps``), white acceleration ``obstacle_accel_mps2``
-  and a manoeuvre gate (a shuttle's reversal restarts it). Obstacles that come with a
-  covariance are a tracker's estimates already and are used as they are. A filtered obstacle
+  and a manoeuvre gate (a shuttle's reversal restarts it); the planner is given the filter's
+  covariance with them (its history predictor widens its match tolerances by it: with the
+  outside check's 0.1 m/s of velocity noise, runs with a collision 3 -> 1 of 40,
+  docs/performance.md, Realism). Obstacles that come with a covariance are a tracker's
+  estimates already and are used as they are. A filtered obstacle
   may be grown by ``inflate_sigmas`` standard deviations of its position estimate plus its
   velocity's over ``inflate_horizon_s`` (0 by default). Under ``realism: typical`` (lidar tracks) on
   dynamic.yaml's random worlds, filtering the tracks again and growing them with the tracker's
@@ -458,13 +461,14 @@ class CompensatingPlanner(PlannerLayer):
         if c.pose_filter:
             pose, _ = self._pose.update(obs.time_s, obs.pose, obs.velocity, self._model,
                                         obs.pose_covariance)
-        obstacles = obs.obstacles
+        obstacles, obstacle_cov = obs.obstacles, obs.obstacle_covariance
         if len(obstacles) and c.obstacle_filter and obs.obstacle_covariance is None:
             # raw reports: filtered here, and grown with the filter's uncertainty. A tracker's
             # estimates (they come with a covariance) are used as they are: filtering them again
             # only adds lag, and growing them with a covariance that still holds a new track's
             # unknown velocity (1 m/s) froze the robot in their way
             obstacles, cov = self._obstacles.update(obs.time_s, obstacles, None)
+            obstacle_cov = cov  # the planner's predictor widens its matches with it
             if c.inflate_sigmas > 0:
                 h = c.inflate_horizon_s
                 sp = np.sqrt(np.maximum(0.5 * (cov[:, 0, 0] + cov[:, 1, 1]), 0.0))
@@ -489,7 +493,8 @@ class CompensatingPlanner(PlannerLayer):
                 and grid is obs.known_grid:
             return obs
         return dataclasses.replace(obs, time_s=t, pose=pose, velocity=velocity,
-                                   obstacles=obstacles, known_grid=grid)
+                                   obstacles=obstacles, known_grid=grid,
+                                   obstacle_covariance=obstacle_cov)
 
     def _closer(self, grid: OccupancyGrid, margin: float) -> OccupancyGrid:
         """``grid`` with its distance field lowered by ``margin`` (one copy per grid, margin)."""
