@@ -64,3 +64,111 @@ def test_run_mcap_ros2_topics_decode_to_the_episode(tiny_room, tmp_path: Path) -
     assert np.isfinite(np.asarray(scan.ranges)).any()  # the room's walls are in range
     assert got["/plan"] and len(got["/plan"][0][1].poses) > 1
     assert {m.id for m in got["/obstacles"][0][1].markers[1:]} == {0, 1}
+
+
+def _require_ros_types() -> None:
+    if importlib.util.find_spec("rclpy") is not None:
+        return
+    if os.environ.get("FUZZYDWA_REQUIRE_ROS2"):
+        pytest.fail("rclpy is required here (FUZZYDWA_REQUIRE_ROS2) but not installed")
+    pytest.skip("rclpy not installed (extra [ros2])")
+
+
+def _validate(path: Path) -> dict[str, int]:
+    """Check ``path`` as a standard MCAP reader would and return each topic's message count.
+
+    The whole file is read record by record with every CRC checked (chunks, data section,
+    summary); the summary has a schema for every channel and statistics equal to the messages
+    found; every message decodes: a ``cdr`` one with mcap-ros2-support from its embedded
+    ``ros2msg`` schema and with ROS 2's own deserialiser (rclpy) into the installed message
+    class of the schema's name, to the same values; a ``json`` one as JSON.
+    """
+    import json
+
+    from mcap import records
+    from mcap.reader import make_reader
+    from mcap.stream_reader import StreamReader
+    from mcap_ros2.decoder import DecoderFactory
+    from rclpy.serialization import deserialize_message
+
+    with path.open("rb") as f:
+        kinds = [type(r) for r in StreamReader(f, validate_crcs=True).records]
+    assert kinds[0] is records.Header and kinds[-1] is records.Footer
+    assert records.DataEnd in kinds and records.Statistics in kinds
+    counts: dict[int, int] = {}
+    times: list[int] = []
+    factory = DecoderFactory()
+    with path.open("rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        assert summary.chunk_indexes, "no chunk index: readers cannot seek"
+        for ch in summary.channels.values():
+            assert ch.schema_id in summary.schemas, ch.topic
+        for schema, channel, message in reader.iter_messages():
+            counts[channel.id] = counts.get(channel.id, 0) + 1
+            times.append(message.log_time)
+            if channel.message_encoding == "cdr":
+                assert schema.encoding == "ros2msg", channel.topic
+                ours = factory.decoder_for("cdr", schema)(message.data)
+                pkg, _, name = schema.name.split("/")  # e.g. sensor_msgs/msg/LaserScan
+                cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
+                ros = deserialize_message(message.data, cls)
+                assert _same(ours, ros), (channel.topic, ours, ros)
+            else:
+                assert channel.message_encoding == "json", channel.topic
+                json.loads(message.data)
+    st = summary.statistics
+    assert st.channel_message_counts == counts
+    assert st.message_count == sum(counts.values()) == len(times)
+    assert (st.message_start_time, st.message_end_time) == (min(times), max(times))
+    assert st.channel_count == len(summary.channels) and st.schema_count == len(summary.schemas)
+    return {summary.channels[c].topic: n for c, n in counts.items()}
+
+
+def _same(dyn: object, ros: object) -> bool:
+    """A message decoded by mcap-ros2-support equals the same bytes through rclpy."""
+    if hasattr(ros, "get_fields_and_field_types"):
+        return all(_same(getattr(dyn, k), getattr(ros, k))
+                   for k in ros.get_fields_and_field_types())
+    if isinstance(ros, list | tuple) or (hasattr(ros, "__len__") and not isinstance(ros, str)):
+        a, b = list(dyn), list(ros)  # type: ignore[call-overload]
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(ros, float):
+        return bool(ros == dyn or (np.isnan(ros) and np.isnan(dyn)))  # type: ignore[arg-type]
+    return bool(dyn == ros)
+
+
+def test_run_mcap_validates_and_every_channel_decodes(tiny_room, tmp_path: Path) -> None:
+    _require_ros_types()
+    sc = load_scenario(tiny_room("ros2-mcap-all"))
+    episode, setup = simulate(sc, "fuzzy-dwa", 0)
+    out = tmp_path / "ep.mcap"
+    write_episode_mcap(out, episode, setup)
+    counts = _validate(out)
+    n = len(episode.series["t"])
+    assert counts["/odom"] == counts["/scan"] == counts["/obstacles"] == n
+    assert counts["/cmd_vel"] == n - 1
+    assert len(counts) > 5  # the Foxglove JSON channels beside the ROS 2 ones
+
+
+def test_topic_recorder_output_validates(tmp_path: Path) -> None:
+    # what `fuzzydwa ros2 sim --mcap` writes: rclpy's own messages
+    _require_ros_types()
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+
+    from fuzzydwa.export.ros2_mcap import TopicRecorder
+
+    rec = TopicRecorder(tmp_path / "topics.mcap")
+    for k in range(5):
+        odom = Odometry()
+        odom.pose.pose.position.x = 0.1 * k
+        scan = LaserScan(angle_min=-1.0, angle_max=1.0, angle_increment=0.5, range_max=5.0,
+                         ranges=[1.0, float("inf"), 2.0, 3.0, 4.0])
+        rec.write("odom", odom, 0.1 * k)
+        rec.write("/scan", scan, 0.1 * k)
+        rec.write("/cmd_vel", Twist(), 0.1 * k + 0.05)
+    rec.close()
+    assert _validate(tmp_path / "topics.mcap") == {"/odom": 5, "/scan": 5, "/cmd_vel": 5}
