@@ -7,6 +7,9 @@
 # IR-SIM's has 360 to 6 m). IR-SIM's 45-degree bar (4.0 x 0.4 m at (4, 5), 0.785 rad) and its
 # triangle are rasterised to 0.1 m cells (a cell is in when its centre is inside the shape),
 # one rect per row; the boxes and the disc are exact. No wall border: IR-SIM's world has none.
+# IR-SIM's robot cannot reverse (vel_min v = 0), so the recovery layer has no back-up, as the
+# IR-SIM behaviours have none there (fuzzydwa.irsim.reverse_limited). This is what
+# fuzzydwa.irsim.world_scenario makes of static.yaml (tests/test_irsim.py checks it).
 name: irsim-static
 description: IR-SIM's static example layout (examples/irsim/static.yaml), map unknown, lidar.
 map:
@@ -29,6 +32,7 @@ sensor: {range_m: 6}  # IR-SIM lidar range_max (the range sensor of realism: ide
 start: {x: 1, y: 1, theta_deg: 44.98}
 goal: {x: 11, y: 11}
 time_limit_s: 100
+recovery: {behaviours: [rotate, replan, wait]}
 obstacles:
   new:
     - rect: [6.9, 6.4, 8.1, 7.6]

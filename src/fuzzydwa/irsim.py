@@ -21,13 +21,18 @@ moving obstacles are IR-SIM's own list instead (their true positions and velocit
 as ``params: {NAME: VALUE}`` (:mod:`fuzzydwa.ros2.params`).
 
 The robot's limits are IR-SIM's: ``vel_min``/``vel_max`` (v, w), ``acce`` (an unbounded one:
-10 m/s^2 and 10 rad/s^2), ``shape`` radius; the control period its ``step_time``.
+10 m/s^2 and 10 rad/s^2), ``shape`` radius; the control period its ``step_time``. IR-SIM
+clips every command to ``vel_min``, so the recovery layer's back-up reverses no faster than
+``-vel_min[0]`` and is left out on a robot that cannot reverse (``vel_min[0] >= 0``: IR-SIM
+would hold it still for the back-up's 4 s; docs/performance.md, "ROS 2 and IR-SIM").
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -37,7 +42,7 @@ from fuzzydwa.errors import FuzzyDWAError
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["BEHAVIOURS", "IRSIM_BEHAVIOURS", "PlannerBehaviour", "register", "run_world",
-           "IRSIM_EXTRA_HINT"]
+           "run_ours", "run_layout", "world_scenario", "reverse_limited", "IRSIM_EXTRA_HINT"]
 
 BEHAVIOURS: Mapping[str, str] = MappingProxyType(
     {"fuzzy_dwa": "fuzzy-dwa", "astar_dwa": "astar-dwa", "dwa": "dwa"})
@@ -82,7 +87,8 @@ class PlannerBehaviour:
             "map_resolution_m": float(o.get("map_resolution_m", 0.1)),
             "watchdog_s": max(0.5, 3 * dt)}
         values.update(dict(o.get("params", {})))
-        return controller_settings(values, f"irsim behaviour {self.planner}")
+        settings = controller_settings(values, f"irsim behaviour {self.planner}")
+        return _reverse_limited(settings, float(vmin[0]))
 
     def __call__(self, ego_object: Any = None, external_objects: list[Any] | None = None,
                  **_: Any) -> np.ndarray:
@@ -133,6 +139,37 @@ class PlannerBehaviour:
             np.arange(len(moving), dtype=np.int64))
 
 
+def reverse_limited(recovery: Mapping[str, Any], v_min: float) -> dict[str, Any]:
+    """Recovery settings ``recovery`` with the back-up within IR-SIM's ``vel_min[0]``.
+
+    The planner samples forward motion only (``robot.v_min_mps`` is at least 0), and the
+    recovery layer's back-up is the one motion that reverses (at ``backup_speed_mps``). IR-SIM
+    clips every command to ``vel_min``: on a robot with ``vel_min[0] >= 0`` a back-up would
+    stand still until it times out, so it leaves the behaviours there; with ``vel_min[0] < 0``
+    it reverses at most at ``-vel_min[0]``.
+    """
+    from fuzzydwa.planning.recovery import RecoveryConfig
+
+    out = dict(recovery)
+    reverse = max(0.0, -float(v_min))
+    if reverse <= 0.0:
+        names = out.get("behaviours", RecoveryConfig.behaviours)
+        out["behaviours"] = [b for b in names if b != "backup"] or ["wait"]
+    else:
+        out["backup_speed_mps"] = min(
+            float(out.get("backup_speed_mps", RecoveryConfig.backup_speed_mps)), reverse)
+    return out
+
+
+def _reverse_limited(settings: Any, v_min: float) -> Any:
+    """Controller ``settings`` with :func:`reverse_limited` recovery (when it is on)."""
+    recovery = settings.planner_params.get("recovery")
+    if not isinstance(recovery, Mapping) or recovery.get("enabled") is False:
+        return settings  # recovery off, or a scenario's own settings
+    params = {**settings.planner_params, "recovery": reverse_limited(recovery, v_min)}
+    return dataclasses.replace(settings, planner_params=params)
+
+
 IRSIM_BEHAVIOURS = ("dash", "rvo")
 """IR-SIM's own behaviours for a differential-drive robot, to compare with."""
 
@@ -146,11 +183,7 @@ def run_world(world: str, behaviour: str, seed: int, max_steps: int = 1000) -> t
     Raises:
         FuzzyDWAError: IR-SIM is missing, the world file does not load, an unknown behaviour.
     """
-    import os
-
-    os.environ.setdefault("MPLBACKEND", "Agg")
     register()
-    import irsim
     from irsim.lib.behavior.behavior_registry import behaviors_class_map, behaviors_map
 
     known = sorted({a for k, a in (*behaviors_class_map, *behaviors_map) if k == "diff"})
@@ -159,9 +192,7 @@ def run_world(world: str, behaviour: str, seed: int, max_steps: int = 1000) -> t
 
         hint = suggest(behaviour, known, " (known: " + ", ".join(known) + ")")
         raise FuzzyDWAError(f"unknown behaviour '{behaviour}'{hint}", "--behaviours")
-    if not os.path.isfile(world):
-        raise FuzzyDWAError("world file not found", world)
-    env = irsim.make(world, display=False, headless=True, seed=int(seed), log_level="ERROR")
+    env = _env(world, seed)
     try:
         robot = env.robot
         beh = robot.obj_behavior
@@ -176,6 +207,182 @@ def run_world(world: str, behaviour: str, seed: int, max_steps: int = 1000) -> t
         return "timeout", max_steps
     finally:
         env.end(0)
+
+
+def _env(world: str, seed: int) -> Any:
+    """IR-SIM's environment of ``world`` (headless) for ``seed``.
+
+    Raises:
+        FuzzyDWAError: IR-SIM is missing or the world file is not there.
+    """
+    import os
+
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    register()
+    import irsim
+
+    if not os.path.isfile(world):
+        raise FuzzyDWAError("world file not found", world)
+    return irsim.make(world, display=False, headless=True, seed=int(seed), log_level="ERROR")
+
+
+def _rows(polygon: Any, res: float, width: float, height: float, ox: float, oy: float
+          ) -> list[list[float]]:
+    """``polygon`` (shapely) as map cells, one rect per run of cells in a row.
+
+    A cell is in when its centre is inside the shape or on its edge.
+    """
+    import shapely
+
+    x0, y0, x1, y1 = polygon.bounds
+    i0, i1 = max(0, int((x0 - ox) // res)), min(int(round(width / res)), int((x1 - ox) // res) + 1)
+    j0, j1 = max(0, int((y0 - oy) // res)), min(int(round(height / res)), int((y1 - oy) // res) + 1)
+    out: list[list[float]] = []
+    for j in range(j0, j1):
+        cy = oy + (j + 0.5) * res
+        cx = ox + (np.arange(i0, i1) + 0.5) * res
+        inside = shapely.intersects_xy(polygon, cx, np.full_like(cx, cy))
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], inside.astype(int), [0]])))
+        for a, b in zip(edges[::2], edges[1::2], strict=True):
+            out.append([round(float(ox + (i0 + a) * res), 9), round(float(oy + j * res), 9),
+                        round(float(ox + (i0 + b) * res), 9),
+                        round(float(oy + (j + 1) * res), 9)])
+    return out
+
+
+def _axis_box(vertices: np.ndarray) -> list[float] | None:
+    """``[xmin, ymin, xmax, ymax]`` when the ``(2, 4)`` vertices are an axis-aligned box."""
+    if vertices.shape != (2, 4):
+        return None
+    xs, ys = np.round(vertices[0], 9), np.round(vertices[1], 9)
+    if len(set(xs.tolist())) == 2 and len(set(ys.tolist())) == 2:
+        return [float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())]
+    return None
+
+
+def world_scenario(world: str, seed: int = 0, max_steps: int = 1000,
+                   resolution_m: float = 0.1) -> dict[str, Any]:
+    """An IR-SIM world, as IR-SIM lays it out for ``seed``, as a fuzzydwa scenario mapping.
+
+    The robot (its disc, ``vel_min``/``vel_max``, ``acce``, ``goal_threshold``), its start and
+    goal, the step and ``max_steps`` of them as the time limit. Every static obstacle is
+    ``new`` (the map starts unknown, as for the behaviours in IR-SIM): an axis-aligned
+    rectangle as a ``rect``, a circle as a ``disc``, any other shape as the map cells whose
+    centres it holds (one ``rect`` per run of cells in a row). A moving obstacle is a disc
+    steered by ORCA (``motion: {type: orca}``) from where IR-SIM places it to the goal IR-SIM
+    draws for it, at its ``vel_max`` (IR-SIM's ``wander`` draws a new goal on arrival; an ORCA
+    person stays at its goal). Sensing: ``perception: lidar`` (rplidar-a2's noise) over the
+    range of the robot's IR-SIM lidar. The recovery's back-up as the IR-SIM behaviour has it
+    (:func:`reverse_limited`).
+
+    Raises:
+        FuzzyDWAError: IR-SIM is missing, the world file is not there, a moving obstacle is
+            not a circle.
+    """
+    env = _env(world, seed)
+    try:
+        w = env._world
+        ox, oy = (float(v) for v in (w.offset or (0.0, 0.0))[:2])
+        width, height = float(w.width), float(w.height)
+        dt = float(w.step_time)
+        r = env.robot
+        vmin, vmax = _col(r.vel_min), _col(r.vel_max)
+        acce = [float(a) if math.isfinite(a) else _UNBOUNDED_ACCEL for a in _col(r.info.acce)[:2]]
+        start, goal = _col(r.state), _col(r.goal)
+        new: list[dict[str, Any]] = []
+        dynamic: list[dict[str, Any]] = []
+        for o in env.obstacle_list:
+            st = _col(o.state)
+            if not o.static:
+                if o.shape != "circle":
+                    raise FuzzyDWAError(f"moving obstacle {o.name} is a {o.shape}; only "
+                                        f"circles move in the scenario", world)
+                g = _col(o.goal) if o.goal is not None else st
+                dynamic.append({"shape": "disc", "size_m": float(o.radius), "name": o.name,
+                                "motion": {"type": "orca", "start": [float(st[0]), float(st[1])],
+                                           "goal": [float(g[0]), float(g[1])],
+                                           "v_pref_mps": float(max(_col(o.vel_max)[:2]))}})
+            elif o.shape == "circle":
+                new.append({"disc": [float(st[0]), float(st[1]), float(o.radius)]})
+            else:
+                box = _axis_box(np.asarray(o.vertices, dtype=float))
+                if box is not None:
+                    new.append({"rect": box})
+                else:
+                    new.extend({"rect": c} for c in _rows(o.geometry, resolution_m, width,
+                                                           height, ox, oy))
+        lidar = r.lidar
+        return {
+            "name": f"irsim-{Path(world).stem}",
+            "description": f"IR-SIM's {Path(world).name} laid out for seed {seed}",
+            "seed": int(seed),
+            "map": {"size_m": [width, height], "resolution_m": resolution_m,
+                    "origin_xy_m": [ox, oy], "border": False},
+            "robot": {"radius_m": float(r.radius), "v_min_mps": max(0.0, float(vmin[0])),
+                      "v_max_mps": float(vmax[0]), "w_max_radps": float(vmax[1]),
+                      "a_v_mps2": acce[0], "a_w_radps2": acce[1]},
+            "window": {"dt_s": dt, "horizon_s": 2.0,
+                       "goal_tolerance_m": float(r.goal_threshold)},
+            "realism": {"preset": "ideal", "perception": "lidar", "lidar": "rplidar-a2"},
+            "sensor": {"range_m": float(lidar.range_max) if lidar is not None else 6.0},
+            "recovery": reverse_limited({}, float(vmin[0])),
+            "start": {"x": float(start[0]), "y": float(start[1]),
+                      "theta_deg": math.degrees(float(start[2]))},
+            "goal": {"x": float(goal[0]), "y": float(goal[1])},
+            "time_limit_s": round(max_steps * dt, 9),
+            "obstacles": {"new": new, "dynamic": dynamic},
+        }
+    finally:
+        env.end(0)
+
+
+def run_ours(world: str, behaviour: str, seed: int, max_steps: int = 1000
+             ) -> tuple[str, int]:
+    """:func:`run_world` in fuzzydwa's simulator, with IR-SIM's outcome rule.
+
+    The world as :func:`world_scenario` makes it for ``seed``, run by :func:`run_layout`.
+
+    Raises:
+        FuzzyDWAError: as :func:`world_scenario`; a behaviour that is not fuzzydwa's.
+    """
+    planner = _planner_of(behaviour)
+    return run_layout(world_scenario(world, seed, max_steps), planner, seed, world)
+
+
+def _planner_of(behaviour: str) -> str:
+    planner = BEHAVIOURS.get(behaviour)
+    if planner is None:
+        from fuzzydwa.registry import suggest
+
+        hint = suggest(behaviour, BEHAVIOURS, " (known: " + ", ".join(BEHAVIOURS) + ")")
+        raise FuzzyDWAError(f"behaviour '{behaviour}' is IR-SIM's own or unknown; fuzzydwa's "
+                            f"simulator runs fuzzydwa's planners only{hint}", "--behaviours")
+    return planner
+
+
+def run_layout(scenario: Mapping[str, Any], planner: str, seed: int,
+               source: str = "<irsim layout>") -> tuple[str, int]:
+    """One episode of a scenario mapping (:func:`world_scenario`'s) with IR-SIM's outcome rule.
+
+    The first contact ends the episode as ``collision``; ``arrived`` is within the goal
+    tolerance; otherwise ``timeout`` at the time limit. Returns the outcome and the steps run.
+
+    Raises:
+        FuzzyDWAError: an invalid scenario or planner.
+    """
+    from fuzzydwa.scenario.build import Scenario
+    from fuzzydwa.scenario.schema import parse_scenario
+    from fuzzydwa.sim.simulator import Simulator
+
+    sc = Scenario(parse_scenario(dict(scenario), source), source)
+    plan = sc.planner(planner)
+    run = Simulator(sc.setup(seed)).start()
+    plan.reset(run.problem)
+    while not run.done:
+        run.advance(plan.plan(run.observe()))
+        if run.collisions:
+            return "collision", run.step
+    return ("arrived" if run.reached else "timeout"), run.step
 
 
 def _behaviour_class(name: str, planner: str) -> type[PlannerBehaviour]:
