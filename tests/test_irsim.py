@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fuzzydwa.errors import FuzzyDWAError
@@ -127,6 +128,11 @@ def test_world_scenario_places_orca_people_where_irsim_places_its_rvo_obstacles(
                                            {"rect": [7.5, 2.5, 8.5, 3.5]}]
         layouts[seed] = placed
     assert layouts[0] != layouts[1]  # the seed lays the world out, as in IR-SIM
+    import yaml
+
+    example = yaml.safe_load((WORLDS / "rvo-fuzzydwa.yaml").read_text())  # seed 0's, in mm
+    starts = [p["motion"]["start"] for p in example["obstacles"]["dynamic"]]
+    np.testing.assert_allclose(starts, layouts[0], atol=6e-4)
 
 
 def test_run_ours_reaches_the_goal_among_orca_people() -> None:
