@@ -256,9 +256,11 @@ def run_command(scenario: str, planner_name: str | None, seed: int | None,
         write_scenario_episode(mcap_path, source, episode, robot=robot)
         click.echo(f"wrote {mcap_path}")
     if plot_path is not None:
+        from fuzzydwa.sim.simulator import replay_crowd
         from fuzzydwa.viz.plots import plot_episode, save_png
 
         setup = source.setup(episode.seed)
+        replay_crowd(setup, episode)  # people who react walk as they did in the run
         save_png(plot_episode(episode, setup.world, setup.goal_xy,
                               robot_radius_m=setup.robot.radius_m), plot_path)
         click.echo(f"wrote {plot_path}")

@@ -172,3 +172,26 @@ def test_topic_recorder_output_validates(tmp_path: Path) -> None:
         rec.write("/cmd_vel", Twist(), 0.1 * k + 0.05)
     rec.close()
     assert _validate(tmp_path / "topics.mcap") == {"/odom": 5, "/scan": 5, "/cmd_vel": 5}
+
+
+def test_run_mcap_shows_people_where_they_walked(tmp_path: Path) -> None:
+    # run --mcap rebuilds the setup; ORCA people must be where the run had them
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from fuzzydwa.export.mcap import write_scenario_episode
+
+    f = tmp_path / "people.yaml"
+    f.write_text("name: people\nmap: {size_m: [12, 6], resolution_m: 0.1, border: true}\n"
+                 "start: {x: 1.0, y: 3.0, theta_deg: 0}\ngoal: {x: 11.0, y: 3.0}\n"
+                 "obstacles:\n  dynamic:\n    - {shape: disc, size_m: 0.3, motion: {type: orca, "
+                 "start: [10, 2.7], goal: [2, 2.7]}}\ntime_limit_s: 5\n")
+    sc = load_scenario(f)
+    episode, _ = simulate(sc, "fuzzy-dwa", 0)
+    out = write_scenario_episode(tmp_path / "people.mcap", sc, episode)
+    with out.open("rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        xs = [ros.markers[1].pose.position.x for _, _, _, ros in
+              reader.iter_decoded_messages(topics=["/obstacles"])]
+    np.testing.assert_allclose(xs, episode.obstacle_positions[:, 0, 0])
+    assert xs[-1] < 9.0  # walked west from x = 10

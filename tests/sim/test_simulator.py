@@ -356,3 +356,37 @@ def test_routes_and_critic_terms_in_the_records():
     assert dwa.routes is None  # aims at the goal: no route
     assert dwa.critic_terms == {"heading": "heading", "clearance": "dist",
                                 "velocity": "velocity"}
+
+
+PEOPLE = """name: people-replay
+map: {size_m: [12, 6], resolution_m: 0.1, border: true}
+start: {x: 1.0, y: 3.0, theta_deg: 0}
+goal: {x: 11.0, y: 3.0}
+obstacles:
+  dynamic:
+    - {shape: disc, size_m: 0.3, motion: {type: orca, start: [10, 2.7], goal: [2, 2.7]}}
+    - {shape: disc, size_m: 0.3, motion: {type: sfm, start: [10, 4.0], goal: [2, 4.0]}}
+    - {shape: disc, size_m: 0.2,
+       motion: {type: back_and_forth, a: [6, 1], b: [6, 5], speed_mps: 0.5}}
+time_limit_s: 6
+"""
+
+
+def test_a_rebuilt_setup_replays_the_runs_people(tmp_path) -> None:
+    # people who react walk where the robot went; a setup rebuilt from the seed (figures,
+    # MCAP) has them at their starts until replay_crowd walks them again
+    from fuzzydwa.scenario.build import load_scenario
+    from fuzzydwa.sim.simulator import replay_crowd
+    from fuzzydwa.study.run import simulate
+
+    f = tmp_path / "people.yaml"
+    f.write_text(PEOPLE)
+    sc = load_scenario(f)
+    ep, _ = simulate(sc, "fuzzy-dwa", 0)
+    ts = ep.series["t"]
+    rebuilt = sc.setup(0)
+    before = np.array([rebuilt.world.obstacles_at(t).position for t in ts])
+    assert np.abs(before[-1, :2] - ep.obstacle_positions[-1, :2]).max() > 1.0  # at the starts
+    replay_crowd(rebuilt, ep)
+    after = np.array([rebuilt.world.obstacles_at(t).position for t in ts])
+    np.testing.assert_array_equal(after, ep.obstacle_positions)

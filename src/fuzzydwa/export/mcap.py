@@ -747,11 +747,15 @@ def write_scenario_episode(path: str | Path, scenario: Any, episode: Episode,
     """Write an episode of ``scenario`` (a reference or a loaded scenario) to ``path``.
 
     The setup is rebuilt from the episode's seed (setups are a pure function of the seed), with
-    ``robot`` (a :class:`~fuzzydwa.config.RobotConfig`) replacing the scenario's as in the run.
+    ``robot`` (a :class:`~fuzzydwa.config.RobotConfig`) replacing the scenario's as in the run;
+    people who react walk again along the episode's robot path
+    (:func:`~fuzzydwa.sim.simulator.replay_crowd`).
     """
     from fuzzydwa.scenario.build import load_scenario, with_robot
+    from fuzzydwa.sim.simulator import replay_crowd
 
     sc = load_scenario(scenario) if isinstance(scenario, str | Path) else scenario
     setup = with_robot(sc, robot).setup(episode.seed)
+    replay_crowd(setup, episode)
     write_episode_mcap(path, episode, setup)
     return Path(path)

@@ -39,13 +39,14 @@ from fuzzydwa.sim.episode import (
     compute_metrics,
 )
 from fuzzydwa.sim.realism import IDEAL, Actuator, ObstaclePerception, PoseModel, RealismConfig
+from fuzzydwa.world.crowd import Crowd
 from fuzzydwa.world.footprint import footprint_of
 from fuzzydwa.world.lidar import Scan, lidar_preset
 from fuzzydwa.world.sensor import RangeSensor
 from fuzzydwa.world.world import ObstacleState, World
 
 __all__ = ["Simulator", "SimRun", "SimSetup", "STATE_KEYS", "DECISION_KEYS",
-           "planner_critic_terms", "exact_clearance_m"]
+           "planner_critic_terms", "exact_clearance_m", "replay_crowd"]
 
 STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
 """Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
@@ -477,9 +478,8 @@ class SimRun:
         self.t = self.step * dt
         crowd = s.world.crowd
         if crowd is not None:  # the people decide from the state at their instants, then walk
-            xy0, xy1 = np.array([x0, y0]), np.array([x, y])
-            crowd.advance(t0, xy0, self._robot_vxy, self.t, xy1, s.robot.radius_m)
-            self._robot_vxy = (xy1 - xy0) / dt
+            self._robot_vxy = _people_step(crowd, t0, (x0, y0), self._robot_vxy, self.t, (x, y),
+                                           s.robot.radius_m, dt)
         terms = decision.terms
         if terms:
             self._term_names = tuple([ts.name for ts in terms])
@@ -618,6 +618,41 @@ class SimRun:
         mode = series["mode"][1:]
         out["watchdog_time_s"] = float(np.sum(mode == MODE_CODES["watchdog"]) * self.dt)
         return out
+
+
+def _people_step(crowd: Crowd, t0: float, xy0: tuple[float, float], robot_vxy: np.ndarray,
+                 t1: float, xy1: tuple[float, float], radius_m: float, dt: float) -> np.ndarray:
+    """Advance the people over one robot step from ``xy0`` at ``t0`` to ``xy1`` at ``t1``.
+
+    Returns the robot's velocity the people see at the next step (this step's displacement
+    over ``dt``).
+    """
+    a, b = np.array(xy0, dtype=float), np.array(xy1, dtype=float)
+    crowd.advance(t0, a, robot_vxy, t1, b, radius_m)
+    return (b - a) / dt
+
+
+def replay_crowd(setup: SimSetup, episode: Episode) -> None:
+    """Walk ``setup``'s people again along ``episode``'s recorded robot path, in place.
+
+    A setup is a pure function of its seed except for the people who react (the world's
+    :class:`~fuzzydwa.world.crowd.Crowd`): their track is written by the run as the robot
+    moves, so in a setup rebuilt for a figure or a log they would stand at their starts. This
+    steps the crowd on the recorded robot states exactly as :meth:`SimRun.advance` did, so
+    ``setup.world.obstacles_at(t)`` gives the run's people. Nothing without people.
+    """
+    world = setup.world
+    crowd = world.crowd
+    if crowd is None:
+        return
+    world.reset_crowd()
+    s = episode.series
+    t, x, y = (np.asarray(s[k], dtype=float) for k in ("t", "x", "y"))
+    dt = setup.window.dt_s
+    vxy = np.zeros(2)
+    for k in range(1, len(t)):
+        vxy = _people_step(crowd, float(t[k - 1]), (float(x[k - 1]), float(y[k - 1])), vxy,
+                           float(t[k]), (float(x[k]), float(y[k])), setup.robot.radius_m, dt)
 
 
 def _perception_log(told: list[tuple[Observation, np.ndarray | None]]) -> PerceptionLog:
