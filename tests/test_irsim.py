@@ -81,7 +81,7 @@ def test_the_behaviour_plans_without_a_back_up_on_irsims_robot() -> None:
     env.step()
     beh = env.robot.obj_behavior._invoke_func  # the PlannerBehaviour IR-SIM built
     env.end(0)
-    from fuzzydwa.planning.recovery import RecoveringPlanner
+    from fuzzydwa.planning.wrappers.recovery import RecoveringPlanner
 
     layer = beh.core.planner
     while not isinstance(layer, RecoveringPlanner):

@@ -148,7 +148,7 @@ def reverse_limited(recovery: Mapping[str, Any], v_min: float) -> dict[str, Any]
     stand still until it times out, so it leaves the behaviours there; with ``vel_min[0] < 0``
     it reverses at most at ``-vel_min[0]``.
     """
-    from fuzzydwa.planning.recovery import RecoveryConfig
+    from fuzzydwa.planning.wrappers.recovery import RecoveryConfig
 
     out = dict(recovery)
     reverse = max(0.0, -float(v_min))
