@@ -219,7 +219,9 @@ def test_a_detour_is_due_once_per_place_the_robot_has_waited_at():
         xy = (0.0, 0.0) if t < 7.0 else (1.0, 0.0)
         lanes.observe(t, seen, xy)
         if lanes.detour_due(2.0):
+            assert lanes.detour_due(2.0)  # a query: asking again changes nothing
             due.append(round(t, 1))
+            lanes.mark_detour_tried()
     assert due == [2.0, 9.0]
     assert not LaneMemory(penalty=0.0).detour_due(0.0)
 

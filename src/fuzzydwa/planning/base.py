@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Protocol
 
 import numpy as np
@@ -21,6 +22,7 @@ from fuzzydwa.world.world import ObstacleState
 
 __all__ = [
     "PlanStatus",
+    "MODE_CODES",
     "Problem",
     "Observation",
     "TermScore",
@@ -28,6 +30,8 @@ __all__ = [
     "nominal_decision",
     "term_scores",
     "Planner",
+    "PlannerBase",
+    "planner_hooks",
     "PlannerLayer",
 ]
 
@@ -43,6 +47,14 @@ class PlanStatus(enum.Enum):
     """No sample of the window is admissible: the robot brakes."""
     NO_GLOBAL_PATH = "no_global_path"
     """The global planner found no path: the robot brakes."""
+
+
+MODE_CODES: Mapping[str, int] = MappingProxyType(
+    {"nominal": 0, "rotate": 1, "backup": 2, "replan": 3, "wait": 4, "watchdog": 5})
+"""Numeric code of each :attr:`Decision.mode` in the recorded ``mode`` series: the planner
+itself (``nominal``), a recovery behaviour (:mod:`fuzzydwa.planning.recovery`) or the
+compensation layer's stop on stale sensor data (``watchdog``,
+:mod:`fuzzydwa.planning.compensation`). A mode not listed is recorded as -1."""
 
 
 @dataclass(frozen=True)
@@ -136,9 +148,9 @@ class Decision:
         best_index: index of the chosen sample, or -1.
         info: planner-specific scalars for records, by name (e.g. the fuzzy inputs
             ``dist_goal``, ``dist_obstacle``; recorded as ``input_<name>``).
-        mode: what produced the command: ``"nominal"`` (the planner) or a recovery behaviour
+        mode: what produced the command: ``"nominal"`` (the planner), a recovery behaviour
             (``"rotate"``, ``"backup"``, ``"replan"``, ``"wait"``; see
-            :mod:`fuzzydwa.planning.recovery`).
+            :mod:`fuzzydwa.planning.recovery`) or ``"watchdog"``; one of :data:`MODE_CODES`.
         reverse_mps: largest reverse speed this command may use (m/s); 0 outside a back-up
             recovery, so the simulator keeps the robot's own ``v_min_mps`` then.
         rollouts: the evaluated samples of the window, only when the planner was asked to
@@ -166,6 +178,20 @@ class Decision:
     # Episode viewer (fuzzydwa.viz.viewer): recorded only on request; never compared.
     rollouts: tuple[NDArray[np.float32], NDArray[np.float32]] | None = field(
         default=None, compare=False, repr=False)
+
+    @property
+    def mode_code(self) -> int:
+        """The code of :attr:`mode` in :data:`MODE_CODES` (-1 for a mode not listed)."""
+        return MODE_CODES.get(self.mode, -1)
+
+    @property
+    def reverse_floor_mps(self) -> float:
+        """How fast this command may reverse beyond the robot's own ``v_min_mps`` (m/s, >= 0).
+
+        :attr:`reverse_mps`, never negative: what the simulator and the compensation layer
+        clamp the command with (:meth:`fuzzydwa.robot.RobotModel.clamp`'s ``reverse_mps``).
+        """
+        return max(0.0, float(self.reverse_mps))
 
 
 def term_scores(names: tuple[str, ...], raw: list[float], normalised: list[float],
@@ -204,7 +230,13 @@ def nominal_decision(command: tuple[float, float], status: PlanStatus,
 
 
 class Planner(Protocol):
-    """A local planner."""
+    """A local planner.
+
+    Required: ``name``, :meth:`reset`, :meth:`plan`, :attr:`global_path`, :attr:`subgoals`.
+    The other members are optional; :class:`PlannerBase` holds their defaults (a planner that
+    derives from it overrides what it offers), and a caller reaches them through
+    :func:`planner_hooks`, so a planner with only the required members works everywhere.
+    """
 
     name: str
 
@@ -223,23 +255,78 @@ class Planner(Protocol):
         """Key sub-goals ``(m, 2)`` in use, if any."""
 
 
-class PlannerLayer:
+class PlannerBase:
+    """The planner contract's optional members, with their defaults.
+
+    Each default is what a planner without the feature means: no sub-goal index, no route to
+    replan, no judgement of contact of its own and no named critics. A planner derives from
+    this class and overrides what it offers; :func:`planner_hooks` gives these defaults for a
+    planner that does not derive from it.
+    """
+
+    @property
+    def subgoal_index(self) -> int | None:
+        """The index (in ``subgoals``) of the key sub-goal the planner heads for (default: None)."""
+        return None
+
+    @property
+    def can_replan(self) -> bool:
+        """Whether :meth:`replan_route` can plan a route (default: False, no route)."""
+        return False
+
+    def replan_route(self, obs: Observation, margin_m: float) -> bool:
+        """Plan the route again from the robot, with A* inflated by radius + ``margin_m``.
+
+        The recovery layer's ``replan`` behaviour; True when a route was planned (default:
+        False, no route).
+        """
+        return False
+
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]
+                             ) -> bool | None:
+        """Whether ``command``'s braking continuation keeps out of contact, as the planner judges.
+
+        The recovery layer checks every command of its behaviours with it. Default: None, no
+        judgement of its own (the layer then checks with the moving obstacles held).
+        """
+        return None
+
+    critics: tuple[Any, ...] = ()
+    """The planner's named critics (each with a ``name``), for records (default: none)."""
+
+    term_names: tuple[str, ...] = ()
+    """The names of the terms its decisions break down into, in order (default: none)."""
+
+
+_DEFAULTS = PlannerBase()
+
+
+def planner_hooks(planner: object) -> PlannerBase:
+    """``planner``'s optional members: the planner itself, or :class:`PlannerBase`'s defaults.
+
+    The one place a planner that does not derive from :class:`PlannerBase` (a test's, a
+    user's with only the required members) gets the defaults.
+    """
+    return planner if isinstance(planner, PlannerBase) else _DEFAULTS
+
+
+class PlannerLayer(PlannerBase):
     """A planner wrapped by a layer (recovery, compensation): what every layer delegates.
 
-    The wrapped planner is ``inner``; the layer takes its ``name``, its ``global_path``,
-    ``subgoals`` and ``subgoal_index``, and any attribute the layer does not define
-    (``follower``, ``controller``, ...).
+    The wrapped planner is ``inner``; the layer takes its ``name``, ``critics`` and
+    ``term_names`` and, explicitly, every other member of the planner contract it does not
+    change itself: ``global_path``, ``subgoals`` and the optional ones of
+    :class:`PlannerBase` (the inner planner's or their defaults).
+    What is particular to one planner (its ``follower``, ``controller``, ...) is reached
+    through ``inner``.
     """
 
     def __init__(self, inner: Any) -> None:
         self.inner: Any = inner
         self.name: str = inner.name
-
-    def __getattr__(self, item: str) -> object:
-        # Only called for attributes not found on the layer: the inner planner's.
-        if item == "inner":
-            raise AttributeError(item)
-        return getattr(self.inner, item)
+        hooks = planner_hooks(inner)
+        self.critics = hooks.critics  # (a planner's parts are fixed once it is built)
+        self.term_names = hooks.term_names
 
     @property
     def global_path(self) -> FloatArray | None:
@@ -254,4 +341,19 @@ class PlannerLayer:
     @property
     def subgoal_index(self) -> int | None:
         """The index of the key sub-goal the wrapped planner heads for, if it says."""
-        return getattr(self.inner, "subgoal_index", None)
+        return planner_hooks(self.inner).subgoal_index
+
+    @property
+    def can_replan(self) -> bool:
+        """Whether the wrapped planner has a route to replan."""
+        return planner_hooks(self.inner).can_replan
+
+    def replan_route(self, obs: Observation, margin_m: float) -> bool:
+        """The wrapped planner's :meth:`~PlannerBase.replan_route`."""
+        return planner_hooks(self.inner).replan_route(obs, margin_m)
+
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]
+                             ) -> bool | None:
+        """The wrapped planner's judgement of ``command`` (None: it has none)."""
+        return planner_hooks(self.inner).keeps_out_of_contact(obs, command)
+

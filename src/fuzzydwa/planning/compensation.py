@@ -415,8 +415,8 @@ class LatencyEstimator:
 class CompensatingPlanner(PlannerLayer):
     """Any planner behind the pose filter, obstacle filter, latency compensation and watchdog.
 
-    Attributes the layer does not define are the wrapped planner's (``inner``,
-    :class:`~fuzzydwa.planning.base.PlannerLayer`).
+    The layer offers the planner contract (:class:`~fuzzydwa.planning.base.PlannerLayer`);
+    anything else of the wrapped planner is ``inner``'s.
 
     Args:
         inner: the planner to wrap (the recovery layer with its planner, usually).
@@ -532,7 +532,7 @@ class CompensatingPlanner(PlannerLayer):
             est = self.estimate = self.compensate(obs)
             decision = self.inner.plan(est)
         cmd = (float(decision.command[0]), float(decision.command[1]))
-        reverse = max(0.0, float(decision.reverse_mps))
+        reverse = decision.reverse_floor_mps
         self._issued.append((obs.time_s, cmd, reverse))
         self._latency.issued(cmd, reverse)
         return decision

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.base import Observation
-from fuzzydwa.planning.parts import CRITICS, Cycle, FusedTerm
+from fuzzydwa.planning.parts import CRITICS, CriticHooks, Cycle, FusedTerm
 from fuzzydwa.world.grid import DistanceField, bilinear_low_at, edge_distance
 from fuzzydwa.world.obstacles import surface_distance
 from fuzzydwa.world.world import ObstacleState
@@ -416,8 +416,11 @@ def critic_term(critic: object) -> str:
     return str(term) if term else str(getattr(critic, "name", ""))
 
 
-class CriticBase:
-    """Convenience base of the built-in critics: a name, no preparation, no rejection.
+class CriticBase(CriticHooks):
+    """Convenience base of the built-in critics: a name, and the defaults of the hooks.
+
+    The hooks' defaults are :class:`~fuzzydwa.planning.parts.CriticHooks`' (no episode state,
+    preparation, rejection, debrief or compiled term).
 
     Args:
         robot, window: the planner's configs.
@@ -440,20 +443,9 @@ class CriticBase:
         if not self.name:
             raise PlannerError("a critic needs a non-empty name", "critic")
 
-    def prepare(self, cycle: Cycle) -> None:
-        """Nothing to prepare."""
-
     def score(self, cycle: Cycle) -> FloatArray:  # pragma: no cover - abstract
         """Raw ``(B,)`` scores (each critic's own)."""
         raise NotImplementedError
-
-    def reject(self, cycle: Cycle) -> NDArray[np.bool_] | None:
-        """Rejects nothing."""
-        return None
-
-    def fused_term(self) -> FusedTerm | None:
-        """This critic's compiled term for the fused cycle (None: it has none)."""
-        return None
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"

@@ -90,8 +90,7 @@ from fuzzydwa.planning.critics import (
     passable_heading_term_kernel,
     velocity_term_kernel,
 )
-from fuzzydwa.planning.lanes import LaneMemory
-from fuzzydwa.planning.parts import FusedTerm
+from fuzzydwa.planning.parts import Critic, FusedTerm, SampleScale
 from fuzzydwa.planning.scoring import scaled_argmax, weighted_total
 from fuzzydwa.planning.window import (
     Prediction,
@@ -136,25 +135,23 @@ _U = 2.0 ** -53
 """Unit roundoff of float64."""
 
 
-def fused_terms(critics: Sequence[object]) -> tuple[FusedTerm, ...] | None:
+def fused_terms(critics: Sequence[Critic]) -> tuple[FusedTerm, ...] | None:
     """The compiled terms of ``critics``, or None when any of them has none.
 
-    A critic's ``fused_term()`` is trusted only while the class that defines it also defines
-    the ``score``, ``prepare`` and ``reject`` the critic uses: a subclass that overrides one of
-    them (a user's variant of a built-in critic) runs through the generic path.
+    A critic's ``fused_term()`` (:class:`~fuzzydwa.planning.parts.Critic`) is trusted only
+    while the class that defines it also defines the ``score``, ``prepare`` and ``reject`` the
+    critic uses: a subclass that overrides one of them (a user's variant of a built-in critic)
+    runs through the generic path.
     """
     out = []
     for c in critics:
-        fn = getattr(c, "fused_term", None)
-        if fn is None:
-            return None
         owner = next((k for k in type(c).__mro__ if "fused_term" in vars(k)), None)
         if owner is None:
             return None
         for method in ("score", "prepare", "reject"):
             if getattr(type(c), method, None) is not getattr(owner, method, None):
                 return None
-        term = fn()
+        term = c.fused_term()
         if term is None:
             return None
         out.append(term)
@@ -1528,11 +1525,12 @@ class FusedCycle:
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...], *,
-            lanes: LaneMemory | None = None) -> Decision | None:
+            scales: Sequence[SampleScale] = ()) -> Decision | None:
         """The cycle's decision, or None where the generic path must decide (fallback).
 
-        ``lanes``: the planner's lane memory; its factor of each sample's end point multiplies
-        the margin factor (both bounds of a banded one), as the generic path's ``scale``.
+        ``scales``: the planner's sample scales; their factors of each sample's end point
+        multiply the margin factor (both bounds of a banded one), in order, as the generic
+        path's ``scale``.
         """
         phases = self._phases
         if phases is None:
@@ -1615,11 +1613,13 @@ class FusedCycle:
                 views = self._atan_views[b] = (ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b],
                                                bear[:nb, :b])
             np.arctan2(views[0], views[1], out=views[2])
-        lane = None if lanes is None else lanes.factor(ws[_EX, :b], ws[_EY, :b],
-                                                        self.robot.radius_m)
-        if lane is not None:
-            ws[_FACTOR, :b] *= lane
-            ws[_FHI, :b] *= lane
+        factors = []  # each scale's, applied in turn (the generic path's order)
+        for sc in scales:
+            f = sc.factor(ws[_EX, :b], ws[_EY, :b], self.robot.radius_m)
+            if f is not None:
+                factors.append(f)
+                ws[_FACTOR, :b] *= f
+                ws[_FHI, :b] *= f
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
         if self._sectors and field is not self._sec_of:
@@ -1638,8 +1638,9 @@ class FusedCycle:
             rows = self._need[:-2 - best].copy()
             _exact_band(x0, y0, th0, self._p, counts[_R_N], values, ox, oy, res, obs_xy,
                         size, square, rows, ws)
-            if lane is not None:  # the exact margin factors, times the lanes' again
-                ws[_FACTOR, rows] *= lane[rows]
+            for f in factors:  # the exact margin factors, times the scales' again
+                ws[_FACTOR, rows] *= f[rows]
+            if factors:
                 ws[_FHI, rows] = ws[_FACTOR, rows]
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None

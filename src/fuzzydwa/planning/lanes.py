@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import validate_values
 from fuzzydwa.errors import ConfigError, PlannerError
+from fuzzydwa.planning.base import Observation, Problem
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.world import ObstacleState
 
@@ -50,6 +51,9 @@ FloatArray = NDArray[np.float64]
 
 class LaneMemory:
     """Where each sensed moving obstacle has been, and the score factor it gives samples.
+
+    A sample scale (:class:`~fuzzydwa.planning.parts.SampleScale`: :meth:`reset`,
+    :meth:`update`, :meth:`factor`), the first of a planner's built with ``lane_*``.
 
     Args:
         penalty: how much of a sample's total is taken at most, for an end point on a lane
@@ -85,8 +89,10 @@ class LaneMemory:
         self.patience_s = float(patience_s)
         self.reset()
 
-    def reset(self) -> None:
-        """Forget every trail."""
+    name = "lanes"
+
+    def reset(self, problem: Problem | None = None) -> None:
+        """Forget every trail (at the start of an episode)."""
         self._last: dict[int, float] = {}
         self._t = np.empty(0)
         self._xys = np.empty((0, 3))  # x, y, size per kept point
@@ -108,16 +114,19 @@ class LaneMemory:
         return 0.0 if a is None else max(self._now - a[2], 0.0)
 
     def detour_due(self, after_s: float) -> bool:
-        """True once per place the robot waits at, when it has waited there ``after_s``.
+        """Whether the robot has waited ``after_s`` at its place, and no detour was tried there.
 
         The planner's cue to look for a route around the lanes (:meth:`blocked_cells`) before
-        the patience lets it cross one.
+        the patience lets it cross one; a query only: :meth:`mark_detour_tried` records that
+        one was tried (so it is due once per waiting place).
         """
         a = self._anchor
-        if a is None or self.penalty <= 0 or self.waiting_s < after_s or a == self._detoured:
-            return False
-        self._detoured = a
-        return True
+        return not (a is None or self.penalty <= 0 or self.waiting_s < after_s
+                    or a == self._detoured)
+
+    def mark_detour_tried(self) -> None:
+        """Record that a detour was looked for at the place the robot waits at now."""
+        self._detoured = self._anchor
 
     def blocked_cells(self, grid: OccupancyGrid, clearance_m: float,
                       free: tuple[tuple[float, float, float], ...] = (),
@@ -152,6 +161,10 @@ class LaneMemory:
     def points(self) -> FloatArray:
         """The kept points ``(N, 3)``: centre x, y and the obstacle's size (m)."""
         return self._xys
+
+    def update(self, obs: Observation) -> None:
+        """See a planning cycle: :meth:`observe` its obstacles, with the robot's position."""
+        self.observe(obs.time_s, obs.obstacles, (obs.pose[0], obs.pose[1]))
 
     def observe(self, t: float, obstacles: ObstacleState,
                 xy: tuple[float, float] | None = None) -> None:

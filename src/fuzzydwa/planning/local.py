@@ -14,6 +14,7 @@ file::
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -31,9 +32,12 @@ from fuzzydwa.planning.parts import (
     TARGETS,
     WEIGHTINGS,
     Critic,
+    CriticHooks,
     Cycle,
+    SampleScale,
     TargetPolicy,
     WeightPolicy,
+    missing_members,
 )
 from fuzzydwa.planning.prediction import ConstantVelocityPredictor, Predictor, build_predictor
 from fuzzydwa.planning.scoring import score
@@ -79,7 +83,11 @@ class SampledLocalPlanner(TargetingRoute):
         record_rollouts: attach every evaluated sample (thinned path, score) to each
             :class:`Decision` (``Decision.rollouts``, for the episode viewer); off by default.
         lanes: remember where moving obstacles have been and rank samples whose rollout ends
-            there lower (:mod:`fuzzydwa.planning.lanes`); None, off.
+            there lower (:mod:`fuzzydwa.planning.lanes`); None, off. The lane memory is the
+            first of the planner's sample scales, and what its route detours keep clear of.
+        scales: further sample scales (:class:`~fuzzydwa.planning.parts.SampleScale`): each
+            one's factor of a sample's end point multiplies the window's safety-margin factor,
+            in order.
         lane_detour_ratio: with lanes and a target policy that has a route: when the route
             ahead crosses a lane, take a route around the lanes that is at most this many times
             as long as the rest of the route in use, plus a metre (0: never; see
@@ -93,7 +101,15 @@ class SampledLocalPlanner(TargetingRoute):
     When every critic has a compiled term (the built-in ones do) the cycle runs fused
     (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
     ``fuse = False`` (an attribute) runs the named parts every cycle instead; so do a critic
-    without a kernel and ``record_rollouts``.
+    without a kernel (the planner warns once, naming it: that path is several times slower)
+    and ``record_rollouts``.
+
+    Every part must fulfil its contract (:class:`~fuzzydwa.planning.parts.Critic`,
+    :class:`~fuzzydwa.planning.parts.WeightPolicy`,
+    :class:`~fuzzydwa.planning.parts.TargetPolicy`, ``SampleScale``), optional members
+    included (their base classes in :mod:`fuzzydwa.planning.parts` hold the defaults); a part
+    that lacks one is refused when the planner is assembled. Each episode resets every part;
+    each cycle ends with every critic's ``debrief`` of the decision.
     """
 
     def __init__(self, *, name: str, robot: RobotConfig, window: WindowConfig,
@@ -103,22 +119,28 @@ class SampledLocalPlanner(TargetingRoute):
                  prediction: str | Mapping[str, Any] | Predictor = "constant-velocity",
                  rest_horizon_s: float = 0.0, lanes: LaneMemory | None = None,
                  lane_detour_ratio: float = 0.0, lane_detour_every_s: float = 2.0,
-                 lane_detour_ahead_s: float = 0.0) -> None:
+                 lane_detour_ahead_s: float = 0.0, scales: Sequence[SampleScale] = ()) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
         self.robot = robot
         self.window = window
         self.critics = tuple(critics)
-        self.critic_names = tuple(c.name for c in self.critics)
         if not self.critics:
             raise PlannerError("a planner needs at least one critic", name)
+        for i, c in enumerate(self.critics):
+            _fulfils(c, Critic, f"critic {i}", "derive it from "
+                     "fuzzydwa.planning.parts.CriticHooks or planning.critics.CriticBase", name)
+        self.critic_names = tuple(c.name for c in self.critics)
+        self.term_names = self.critic_names
         if len(set(self.critic_names)) != len(self.critic_names):
             raise PlannerError(f"critic names must differ, got {list(self.critic_names)}", name)
+        _fulfils(weighting, WeightPolicy, "weighting",
+                 "derive it from fuzzydwa.planning.parts.WeightPolicyBase", name)
+        _fulfils(targeting, TargetPolicy, "target",
+                 "derive it from fuzzydwa.planning.parts.TargetPolicyBase", name)
         self.weighting = weighting
-        bind = getattr(weighting, "bind", None)
-        if bind is not None:
-            bind(self.critic_names)
+        weighting.bind(self.critic_names)
         self.targeting = targeting
         self.predict_obstacles = bool(predict_obstacles)
         self.predictor = build_predictor(
@@ -130,6 +152,15 @@ class SampledLocalPlanner(TargetingRoute):
         self.rest_horizon_s = float(rest_horizon_s)
         self.record_rollouts = bool(record_rollouts)
         self.lanes = lanes
+        for i, sc in enumerate(scales):
+            _fulfils(sc, SampleScale, f"scale {i}", "see fuzzydwa.planning.parts.SampleScale",
+                     name)
+        self.scales: tuple[SampleScale, ...] = ((lanes,) if lanes is not None else ()) \
+            + tuple(scales)
+        # the critics that learn from decisions (the hook's default learns nothing)
+        self._debriefed = tuple(c for c in self.critics
+                                if type(c).debrief is not CriticHooks.debrief)
+        self._warned_slow = False
         validate_values({"lane_detour_ratio": lane_detour_ratio,
                          "lane_detour_every_s": lane_detour_every_s,
                          "lane_detour_ahead_s": lane_detour_ahead_s}, name,
@@ -145,11 +176,6 @@ class SampledLocalPlanner(TargetingRoute):
         self._fused: FusedCycle | None = None
         self._fused_key: tuple[Any, ...] = ()
 
-    @property
-    def term_names(self) -> tuple[str, ...]:
-        """The critics' names, in record order."""
-        return self.critic_names
-
     def critic(self, name: str) -> Critic:
         """The critic named ``name``."""
         for c in self.critics:
@@ -159,13 +185,15 @@ class SampledLocalPlanner(TargetingRoute):
                            self.name)
 
     def reset(self, problem: Problem) -> None:
-        """Start an episode: the policies reset (a route is planned)."""
+        """Start an episode: every part resets (the policies: a route is planned)."""
         self._problem = problem
         self.targeting.reset(problem)
         self.weighting.reset(problem)
+        for c in self.critics:
+            c.reset(problem)
         self.predictor.reset()
-        if self.lanes is not None:
-            self.lanes.reset()
+        for sc in self.scales:
+            sc.reset(problem)
         self.detours = 0
         self._detour_checked_s = 0.0
 
@@ -204,27 +232,29 @@ class SampledLocalPlanner(TargetingRoute):
         periodic = obs.time_s - self._detour_checked_s >= self.lane_detour_every_s - 1e-9
         if periodic:
             self._detour_checked_s = obs.time_s
-        # detour_due has a side effect (once per waiting place): ask it every cycle.
-        return lanes.detour_due(lanes.patience_s) or periodic
+        waited = lanes.detour_due(lanes.patience_s)
+        if waited:  # once per waiting place, whether or not the periodic check is due too
+            lanes.mark_detour_tried()
+        return waited or periodic
 
     def _detour(self, obs: Observation) -> bool:
         """A route around the lanes from here, taken when the route ahead crosses one."""
-        detour = getattr(self.targeting, "detour", None)
-        if self.lanes is None or self.lane_detour_ratio <= 0 or detour is None:
+        if self.lanes is None or self.lane_detour_ratio <= 0:
             return False
-        return bool(detour(obs, self.lanes, self.lane_detour_ratio,
-                           self.lane_detour_ahead_s))
+        return bool(self.targeting.detour(obs, self.lanes, self.lane_detour_ratio,
+                                          self.lane_detour_ahead_s))
 
     def plan(self, obs: Observation) -> Decision:
         """Sample the window, score every admissible rollout, return the best command."""
         _ = self.problem
         if self.predict_obstacles:
             self.predictor.observe(obs.time_s, obs.obstacles)
+        scales = self.scales
+        for sc in scales:
+            sc.update(obs)
         lanes = self.lanes
-        if lanes is not None:
-            lanes.observe(obs.time_s, obs.obstacles, (obs.pose[0], obs.pose[1]))
-            if self._detour_due(obs, lanes) and self._detour(obs):
-                self.detours += 1
+        if lanes is not None and self._detour_due(obs, lanes) and self._detour(obs):
+            self.detours += 1
         fused = self._fused_cycle() if self.fuse and not self.record_rollouts else None
         if fused is None:
             batch = self._batch(obs)
@@ -232,11 +262,21 @@ class SampledLocalPlanner(TargetingRoute):
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple([float(by_name[n]) for n in self.critic_names])
         if fused is not None:
-            decision = fused.run(obs, target, weights, info, self.critic_names, lanes=lanes)
+            decision = fused.run(obs, target, weights, info, self.critic_names, scales=scales)
             if decision is not None:
+                for c in self._debriefed:
+                    c.debrief(decision)
                 return decision
             # Cycles the fused path hands back (the fallback): the parts, from scratch.
             batch = self._batch(obs)
+        decision = self._decide(obs, batch, target, weights, info)
+        for c in self._debriefed:
+            c.debrief(decision)
+        return decision
+
+    def _decide(self, obs: Observation, batch: RolloutBatch, target: tuple[float, float],
+                weights: tuple[float, ...], info: Mapping[str, float]) -> Decision:
+        """The cycle's decision by the named parts (the critics, the scales, the scoring)."""
         cycle = Cycle(obs, batch, target, self.robot, self.window)
         for c in self.critics:
             c.prepare(cycle)
@@ -250,11 +290,12 @@ class SampledLocalPlanner(TargetingRoute):
                 if newly.any():
                     rejected[c.name] = rejected.get(c.name, 0) + int(newly.sum())
                     admissible = admissible & ~newly
-        scale = batch.margin_factor
-        lane = None if lanes is None else lanes.factor(
-            batch.rollouts[:, -1, 0], batch.rollouts[:, -1, 1], self.robot.radius_m)
-        if lane is not None:
-            scale = scale * lane
+        scale = batch.margin_factor  # the window's own scale, then the planner's, in order
+        for sc in self.scales:
+            f = sc.factor(batch.rollouts[:, -1, 0], batch.rollouts[:, -1, 1],
+                          self.robot.radius_m)
+            if f is not None:
+                scale = scale * f
         best, total, breakdown = score(terms, weights, admissible, scale)
         # Episode viewer: the evaluated samples, only on request.
         rollouts = _thinned_rollouts(batch.rollouts, total) if self.record_rollouts else None
@@ -297,11 +338,26 @@ class SampledLocalPlanner(TargetingRoute):
             key = (self.robot, self.window, self.critics, prediction, self.dynamic_margin_m,
                    self.rest_horizon_s)
             terms = fused_terms(self.critics)
+            if terms is None and not self._warned_slow:
+                self._warned_slow = True
+                slow = [c.name for c in self.critics if fused_terms((c,)) is None]
+                warnings.warn(f"planner '{self.name}': critic(s) {', '.join(slow)} have no "
+                              f"compiled term (fused_term), so every cycle runs the named "
+                              f"parts, several times slower than the fused cycle",
+                              RuntimeWarning, stacklevel=4)
             self._fused = None if terms is None else FusedCycle(
                 self.robot, self.window, terms, predict=prediction,
                 dynamic_margin_m=self.dynamic_margin_m, rest_horizon_s=self.rest_horizon_s)
             self._fused_key = key
         return self._fused
+
+
+def _fulfils(part: object, contract: type, what: str, hint: str, where: str) -> None:
+    """Refuse ``part`` unless it has every member of ``contract`` (optional ones included)."""
+    missing = missing_members(part, contract)
+    if missing:
+        raise PlannerError(f"{what} ({type(part).__name__}) lacks {', '.join(missing)} of the "
+                           f"{contract.__name__} contract; {hint}", where)
 
 
 # --- Episode viewer: recording the evaluated rollouts (off unless asked for) ----------------

@@ -20,14 +20,14 @@ import math
 from typing import Any
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
-from fuzzydwa.planning.base import Decision, Observation, PlanStatus, Problem
+from fuzzydwa.planning.base import Decision, Observation, PlannerBase, PlanStatus, Problem
 from fuzzydwa.planning.parts import PLANNERS
 from fuzzydwa.robot import robot_model
 
 __all__ = ["OrcaPlanner"]
 
 
-class OrcaPlanner:
+class OrcaPlanner(PlannerBase):
     """ORCA for the robot (see the module notes).
 
     Args:
@@ -37,7 +37,6 @@ class OrcaPlanner:
     """
 
     name = "orca"
-    term_names: tuple[str, ...] = ()
 
     def __init__(self, *, robot: RobotConfig, window: WindowConfig, safety_space: float = 0.0,
                  neighbor_dist: float = 10.0, max_neighbors: int = 10,

@@ -57,7 +57,14 @@ from numpy.typing import NDArray
 from fuzzydwa.config import validate_finite
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.fields import field_problem
-from fuzzydwa.planning.base import Decision, Observation, PlannerLayer, PlanStatus, Problem
+from fuzzydwa.planning.base import (
+    MODE_CODES,
+    Decision,
+    Observation,
+    PlannerLayer,
+    PlanStatus,
+    Problem,
+)
 from fuzzydwa.planning.critics import passable_sectors, wrap_angle
 from fuzzydwa.planning.window import brake_command, continuation_check
 
@@ -71,10 +78,8 @@ FloatArray = NDArray[np.float64]
 RECOVERY_BEHAVIOURS = ("rotate", "backup", "replan", "wait")
 """Recovery behaviour names, in their default order."""
 
-MODE_CODES: Mapping[str, int] = MappingProxyType(
-    {"nominal": 0, "rotate": 1, "backup": 2, "replan": 3, "wait": 4, "watchdog": 5})
-"""Numeric code of each mode in the recorded ``mode`` series (``watchdog``: the compensation
-layer stopped the robot on stale sensor data, :mod:`fuzzydwa.planning.compensation`)."""
+# MODE_CODES (the recorded code of each behaviour's Decision.mode) belongs to the Decision
+# contract (fuzzydwa.planning.base); it is re-exported here, where the behaviours are.
 
 
 @dataclass(frozen=True)
@@ -183,8 +188,10 @@ class RecoveringPlanner(PlannerLayer):
     """Any planner inside the stuck detector and the recovery behaviours (module docstring).
 
     The wrapped planner is asked every cycle, also while a behaviour drives, so its own state
-    (sub-goal index, first-cycle weights, route) follows the robot. Attributes the layer does
-    not define are the wrapped planner's (``follower``, ``controller``, ...).
+    (sub-goal index, first-cycle weights, route) follows the robot. The layer offers the
+    planner contract (:class:`~fuzzydwa.planning.base.PlannerLayer`: the wrapped planner's
+    route, replanning, contact judgement and critics); anything else of the wrapped planner
+    is ``inner``'s.
 
     Args:
         inner: the planner to wrap.
@@ -396,12 +403,13 @@ class RecoveringPlanner(PlannerLayer):
     def safe(self, obs: Observation, command: tuple[float, float]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.
 
-        Judged by the wrapped planner when it offers ``keeps_out_of_contact`` (the sampled
-        planners: their own prediction and margins); otherwise with the moving obstacles held.
+        Judged by the wrapped planner's ``keeps_out_of_contact`` (the sampled planners: their
+        own prediction and margins); where it has no judgement (None, the default), with the
+        moving obstacles held.
         """
-        judge = getattr(self.inner, "keeps_out_of_contact", None)
-        if judge is not None:
-            return bool(judge(obs, command))
+        judged = self.keeps_out_of_contact(obs, command)
+        if judged is not None:
+            return bool(judged)
         p = self.problem
         check = continuation_check(obs.pose, np.asarray([command], dtype=float),
                                    obs.known_grid.distance, obs.obstacles, p.robot, p.window,
@@ -527,13 +535,12 @@ class _Replan(_Behaviour):
     def step(self, obs: Observation, decision: Decision
              ) -> tuple[tuple[float, float], float] | None:
         layer = self.layer
-        # A planner offers the behaviour by saying it has a route (SampledLocalPlanner.can_replan)
-        replan = layer.inner.replan_route if getattr(layer.inner, "can_replan", False) else None
-        if self.done or replan is None or not layer.config.replan_inflations_m:
+        # A planner offers the behaviour by saying it has a route (PlannerBase.can_replan)
+        if self.done or not layer.can_replan or not layer.config.replan_inflations_m:
             return None
         margins = layer.config.replan_inflations_m
         for i in range(len(margins)):
-            if replan(obs, margins[(layer.replans + i) % len(margins)]):
+            if layer.replan_route(obs, margins[(layer.replans + i) % len(margins)]):
                 break
         layer.replans += 1
         self.done = True

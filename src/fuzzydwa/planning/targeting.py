@@ -8,23 +8,21 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
-from fuzzydwa.planning.base import Observation, Problem
+from fuzzydwa.planning.base import Observation, PlannerBase, Problem
 from fuzzydwa.planning.following import FollowerConfig, RouteFollower
 from fuzzydwa.planning.lanes import LaneMemory
-from fuzzydwa.planning.parts import TARGETS
+from fuzzydwa.planning.parts import TARGETS, TargetPolicy, TargetPolicyBase
 
 __all__ = ["TargetingRoute", "GoalTarget", "RouteTarget"]
 
 FloatArray = NDArray[np.float64]
 
 
-class TargetingRoute:
+class TargetingRoute(PlannerBase):
     """What a planner that aims by a target policy (its ``targeting``) says of its route.
 
     Shared by :class:`~fuzzydwa.planning.local.SampledLocalPlanner` and the MPPI planner: the
@@ -32,7 +30,7 @@ class TargetingRoute:
     recovery layer's ``replan`` (a policy without a route has none).
     """
 
-    targeting: Any
+    targeting: TargetPolicy
 
     @property
     def global_path(self) -> NDArray[np.float64] | None:
@@ -47,22 +45,21 @@ class TargetingRoute:
     @property
     def subgoal_index(self) -> int | None:
         """The index of the sub-goal the target policy heads for, if it says."""
-        return getattr(self.targeting, "subgoal_index", None)
+        return self.targeting.subgoal_index
 
     @property
     def can_replan(self) -> bool:
         """Whether the target policy has a route to replan."""
-        return getattr(self.targeting, "replan", None) is not None
+        return self.targeting.can_replan
 
     def replan_route(self, obs: Observation, margin_m: float) -> bool:
         """Replan the route with A* inflated by radius + ``margin_m`` (False: no route)."""
-        replan = getattr(self.targeting, "replan", None)
-        return False if replan is None else bool(replan(obs, margin_m))
+        return self.targeting.can_replan and bool(self.targeting.replan(obs, margin_m))
 
 
 @TARGETS.register("goal")
-class GoalTarget:
-    """Aim straight at the goal; no global path."""
+class GoalTarget(TargetPolicyBase):
+    """Aim straight at the goal; no global path (the route members are the defaults)."""
 
     def __init__(self, *, robot: RobotConfig, window: WindowConfig) -> None:
         pass
@@ -74,19 +71,9 @@ class GoalTarget:
         """The goal."""
         return obs.goal_xy
 
-    @property
-    def global_path(self) -> FloatArray | None:
-        """No global path."""
-        return None
-
-    @property
-    def subgoals(self) -> FloatArray | None:
-        """No sub-goals."""
-        return None
-
 
 @TARGETS.register("route")
-class RouteTarget:
+class RouteTarget(TargetPolicyBase):
     """Follow the key sub-goals of an A* route (see :class:`FollowerConfig` for the settings).
 
     Args:
@@ -127,6 +114,11 @@ class RouteTarget:
         xy = (obs.pose[0], obs.pose[1])
         self.follower.update(obs.known_grid, obs.map_version, xy)
         return self.follower.target(xy)
+
+    @property
+    def can_replan(self) -> bool:
+        """A route to replan."""
+        return True
 
     def replan(self, obs: Observation, margin_m: float) -> bool:
         """Plan the route again from the robot with A* inflated by radius + ``margin_m``."""

@@ -18,7 +18,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.fuzzy import INPUT_NAMES, OUTPUT_NAMES, FuzzyWeightController
 from fuzzydwa.planning.base import Observation, Problem
-from fuzzydwa.planning.parts import WEIGHTINGS
+from fuzzydwa.planning.parts import WEIGHTINGS, WeightPolicyBase
 from fuzzydwa.planning.window import current_clearance
 from fuzzydwa.world.footprint import footprint_of
 
@@ -41,7 +41,7 @@ def check_weights(values: Sequence[float], names: Sequence[str], where: str
 
 
 @WEIGHTINGS.register("fixed")
-class FixedWeights:
+class FixedWeights(WeightPolicyBase):
     """Constant weights.
 
     Args:
@@ -74,9 +74,6 @@ class FixedWeights:
         """The weights in critic order."""
         return tuple(self.by_name.values())
 
-    def reset(self, problem: Problem) -> None:
-        """Nothing to reset."""
-
     def weights(self, obs: Observation, target: tuple[float, float],
                 critics: tuple[str, ...]) -> tuple[dict[str, float], Mapping[str, float]]:
         """The fixed weights; nothing to record."""
@@ -84,7 +81,7 @@ class FixedWeights:
 
 
 @WEIGHTINGS.register("fuzzy")
-class FuzzyWeights:
+class FuzzyWeights(WeightPolicyBase):
     """The paper's fuzzy weights (section 3.1).
 
     Inputs each cycle: the distance from the robot to the target, and the footprint clearance

@@ -261,7 +261,8 @@ class Scenario:
         footprint is clear, at most 100 draws) and shifts each moving obstacle's phase.
 
         Raises:
-            ScenarioError: start or goal inside an obstacle or outside the map.
+            ScenarioError: start or goal inside an obstacle or outside the map, or the goal
+                unreachable on the known map (:meth:`SimSetup.check_reachable`).
         """
         s = self.spec
         seed = s.seed if seed is None else int(seed)
@@ -293,8 +294,10 @@ class Scenario:
         except ConfigError as exc:
             raise ScenarioError(exc.message, exc.where) from None
         try:
-            return SimSetup(world, robot, window, sensor, (x, y, th), (s.goal.x, s.goal.y),
-                            s.time_limit_s, s.name, seed, realism)
+            setup = SimSetup(world, robot, window, sensor, (x, y, th), (s.goal.x, s.goal.y),
+                             s.time_limit_s, s.name, seed, realism)
+            setup.check_reachable()
+            return setup
         except ScenarioError as exc:
             key = "goal" if exc.message.startswith("goal") else "start"
             raise ScenarioError(exc.message, self.where(key)) from None

@@ -26,8 +26,15 @@ from fuzzydwa.config import RobotConfig, SensorConfig, WindowConfig
 from fuzzydwa.errors import ScenarioError
 from fuzzydwa.perception.pipeline import LidarPerception, lidar_with
 from fuzzydwa.perception.tracking import match_tracks
-from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
-from fuzzydwa.planning.recovery import MODE_CODES
+from fuzzydwa.planning.base import (
+    MODE_CODES,
+    Decision,
+    Observation,
+    Planner,
+    PlanStatus,
+    Problem,
+    planner_hooks,
+)
 from fuzzydwa.planning.window import current_clearance
 from fuzzydwa.robot import robot_model
 from fuzzydwa.sim.episode import (
@@ -51,7 +58,7 @@ STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
 """Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
 DECISION_KEYS = ("target_x", "target_y", "compute_ms", "n_admissible", "status_ok", "mode")
 """Series of what the planner decided in the cycle that led to each instant (``mode``: the code
-of :data:`fuzzydwa.planning.recovery.MODE_CODES`, 0 = the planner itself drove)."""
+of :data:`fuzzydwa.planning.base.MODE_CODES`, 0 = the planner itself drove)."""
 
 FloatArray = NDArray[np.float64]
 
@@ -112,10 +119,23 @@ class SimSetup:
         if float(self.world.true.distance.lookup(gxy)[0]) < r:
             raise ScenarioError(f"goal {tuple(self.goal_xy)} is inside an obstacle "
                                 f"(the footprint of radius {r} m overlaps it)", self.name)
-        # Reachability on the known map, with the most lenient inflation the global planners
-        # fall back to (half the footprint radius), so only a truly closed-off goal is refused.
+
+    def check_reachable(self) -> None:
+        """Refuse a goal that no route reaches from the start on the known map.
+
+        Searched with A* on the known map with the most lenient inflation the global planners
+        fall back to (half the footprint's inscribed radius), so only a truly closed-off goal
+        is refused. Not part of constructing a setup (that only checks the values): whoever
+        builds setups from input that may be closed off calls it (a scenario file's
+        ``setup``); sources that sample reachable pairs need not.
+
+        Raises:
+            ScenarioError: the goal is unreachable.
+        """
         from fuzzydwa.planning.astar import plan_path
 
+        fp = footprint_of(self.robot)
+        r = self.robot.radius_m if fp.is_disc else fp.inradius_m
         route = plan_path(self.world.known, self.start_pose[:2], self.goal_xy, inflate_m=0.5 * r)
         if not route.found:
             raise ScenarioError(f"goal {tuple(self.goal_xy)} is unreachable from start "
@@ -160,8 +180,7 @@ class Simulator:
             ms = (self._clock() - t0) * 1e3
             sim.hold(planner)
             sim.advance(decision, compute_ms=ms)
-        return sim.episode(getattr(planner, "name", type(planner).__name__),
-                           planner.global_path, planner.subgoals,
+        return sim.episode(planner.name, planner.global_path, planner.subgoals,
                            critic_terms=planner_critic_terms(planner))
 
 
@@ -255,6 +274,7 @@ class SimRun:
         self.fresh = True
         # per cycle: what the planner was told (tracks and scan points), for the viewer
         self._told: list[tuple[Observation, np.ndarray | None]] = []
+        self._last_points: np.ndarray | None = None  # the lidar's points of the last observation
         self._est: list[tuple[float, float, float]] = []
         # per cycle: squared position and velocity errors of the reported obstacles, count,
         # obstacles missed, false reports
@@ -402,7 +422,7 @@ class SimRun:
             now = moving[1] if moving is not None and moving[0] == self.t else None
             sensed = self._sensor.sense_dynamic(np.array([x, y]), self.t, now)
         self._last_obs = obs
-        self._told.append((obs, getattr(self, "_last_points", None)))
+        self._told.append((obs, self._last_points))
         # the localiser's estimate (map frame), for the pose error; kept through lost data
         if estimate is None:
             estimate = self._est[-1] if self._est else obs.pose
@@ -411,7 +431,7 @@ class SimRun:
                                              by_index=self._lidar is None))
         return obs
 
-    def hold(self, planner: object) -> None:
+    def hold(self, planner: Planner) -> None:
         """Record the route ``planner`` holds in this cycle (call after its ``plan``).
 
         Its ``global_path``, ``subgoals`` and, when it has one, ``subgoal_index`` (the key
@@ -420,9 +440,9 @@ class SimRun:
         the cycle from which it was held; nothing is stored for a planner without a route.
         Reads only: the run is the same with or without it.
         """
-        path = getattr(planner, "global_path", None)
-        subgoals = getattr(planner, "subgoals", None)
-        index = getattr(planner, "subgoal_index", None)
+        path = planner.global_path
+        subgoals = planner.subgoals
+        index = planner_hooks(planner).subgoal_index
         self._held = -1 if index is None else int(index)
         if path is None:
             return
@@ -462,13 +482,12 @@ class SimRun:
             cmd = decision.command
             if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
                 cmd = (0.0, 0.0)
-            act.command(self.t, (float(cmd[0]), float(cmd[1])),
-                        max(0.0, float(decision.reverse_mps)))
+            act.command(self.t, (float(cmd[0]), float(cmd[1])), decision.reverse_floor_mps)
             (x, y, th), (v, w), ds, dth = act.run(self.t, dt, self.pose, self.velocity)
             self._pose_model.advance(ds, dth, dt)
         else:
             v, w = model.clamp(decision.command, self.velocity, dt,
-                               reverse_mps=max(0.0, float(decision.reverse_mps)))
+                               reverse_mps=decision.reverse_floor_mps)
             x, y, th = model.step(self.pose, (v, w), dt)
         x0, y0, _ = self.pose
         t0 = self.t
@@ -487,7 +506,7 @@ class SimRun:
         target = decision.target_xy
         self._decisions.append([
             target[0], target[1], compute_ms, float(decision.n_admissible),
-            float(decision.status is PlanStatus.OK), float(MODE_CODES.get(decision.mode, -1))])
+            float(decision.status is PlanStatus.OK), float(decision.mode_code)])
         # weights and inputs by name: the names once per distinct set (see _named_keys), the
         # values as they come
         weights, info = decision.weights, decision.info
@@ -704,7 +723,7 @@ def planner_critic_terms(planner: object) -> dict[str, str]:
     """
     from fuzzydwa.planning.critics import critic_term
 
-    critics = getattr(planner, "critics", None)
+    critics = planner_hooks(planner).critics
     if not critics:
         return {}
     try:

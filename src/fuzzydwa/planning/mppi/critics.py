@@ -35,7 +35,7 @@ from fuzzydwa.planning.mppi.models import (
     OmniMotionModel,
 )
 from fuzzydwa.planning.mppi.utils import CostGrid, find_closest_path_pt
-from fuzzydwa.planning.parts import CRITICS, Cycle
+from fuzzydwa.planning.parts import CRITICS, CriticHooks, Cycle
 
 __all__ = ["CriticData", "MppiCritic", "ConstraintCritic", "CostCritic", "GoalCritic",
            "GoalAngleCritic", "PathAlignCritic", "PathFollowCritic", "PathAngleCritic",
@@ -170,7 +170,7 @@ def _flag(value: object, name: str, where: str) -> bool:
     return bool(value)
 
 
-class MppiCritic:
+class MppiCritic(CriticHooks):
     """Base of the MPPI critics: a name, Nav2's ``enabled``, ``cost_weight``, ``cost_power``.
 
     Args:
