@@ -254,6 +254,7 @@ class CrowdSource:
 
     kind = "crowd"
     spec_model = CrowdSourceSpec
+    reference_forms: tuple[str, ...] = ()  # (named as crowd:TARGET)
 
     @classmethod
     def reference(cls, target: str, text: str, base_dir: Path) -> dict[str, Any]:

@@ -62,6 +62,7 @@ from fuzzydwa.planning.base import Planner
 from fuzzydwa.planning.factory import make_planner
 from fuzzydwa.scenario.build import (
     REFERENCES,
+    ScenarioBase,
     ScenarioLike,
     ScenarioView,
     is_reference,
@@ -96,6 +97,9 @@ class Source(Protocol):
 
     kind: str
     label: str
+    reference_forms: tuple[str, ...]
+    """How a source of the kind is referenced (``barn:DIR/world_NNN.npy``, ...; empty: as
+    ``KIND:TARGET``)."""
 
     def worlds(self) -> list[str]:
         """World identifiers, in order (files are checked here)."""
@@ -108,7 +112,7 @@ DEFAULT_PLANNER = "fuzzy-dwa"
 """The planner a source scenario builds when none is named."""
 
 
-class SourceScenario:
+class SourceScenario(ScenarioBase):
     """Base of the scenarios sources build: configs, planners and the extra-metrics hook.
 
     Args:
@@ -168,10 +172,6 @@ class SourceScenario:
 
     def _forget_robot(self) -> None:
         """Drop what was cached for the old robot (subclasses that cache such things)."""
-
-    def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
-        """Source-specific metrics of a finished run (none here)."""
-        return {}
 
     def _dynamic(self, dyn: DynamicFields, rng: np.random.Generator, start: tuple[float, float],
                  goal: tuple[float, float], grid: OccupancyGrid | None = None, **kwargs: Any
@@ -349,7 +349,7 @@ def reference_forms() -> list[str]:
     """
     out: list[str] = []
     for kind in SOURCE_KINDS.names():
-        forms = getattr(SOURCE_KINDS.get(kind), "reference_forms", ())
+        forms = SOURCE_KINDS.get(kind).reference_forms
         out += [f for f in forms if f.startswith(f"{kind}:")] or [f"{kind}:TARGET"]
     return out
 

@@ -53,12 +53,15 @@ from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.experiments.results import CompareResult
 from fuzzydwa.experiments.verdict import N_BOOT, SUBJECT, compute_verdict, scenario_kind
+from fuzzydwa.planning.base import innermost
+from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.weighting import FixedWeights, FuzzyWeights
 from fuzzydwa.scenario.build import (
     ScenarioLike,
     ScenarioView,
     is_reference,
     load_scenario,
+    scenario_hooks,
     with_realism,
     with_robot,
 )
@@ -111,8 +114,8 @@ def weights_label(planner: Any) -> str:
     Reads the planner that will run (through the recovery layer); empty for a planner without
     a weight policy.
     """
-    inner = getattr(planner, "inner", planner)
-    w = getattr(inner, "weighting", None)
+    inner = innermost(planner)
+    w = inner.weighting if isinstance(inner, SampledLocalPlanner) else None
     if isinstance(w, FixedWeights) and w.by_name:
         if tuple(w.by_name) == ("heading", "clearance", "velocity"):
             return "α, β, γ = " + ", ".join(f"{v:g}" for v in w.by_name.values())
@@ -235,7 +238,7 @@ def compare(scenario: str | Path | ScenarioLike,
     sc: ScenarioLike = load_scenario(scenario) if isinstance(scenario, str | Path) else scenario
     sc = with_realism(with_robot(sc, robot), realism)
     names = _planner_list(planners)
-    own = getattr(sc, "default_seeds", None)
+    own = scenario_hooks(sc).default_seeds
     if seeds is not None and own:
         raise ConfigError("the reference names its own seeds (?seeds=...): give them there or "
                           "with --seeds, not both", "seeds")

@@ -75,7 +75,13 @@ from fuzzydwa.errors import ConfigError, ScenarioError
 from fuzzydwa.gym.ranges import range_readings
 from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
 from fuzzydwa.registry import suggest
-from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_realism, with_robot
+from fuzzydwa.scenario.build import (
+    ScenarioLike,
+    load_scenario,
+    scenario_hooks,
+    with_realism,
+    with_robot,
+)
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimRun, SimSetup, Simulator, planner_critic_terms
 
@@ -331,11 +337,10 @@ class NavigationEnv(gym.Env[ObsDict, NDArray[np.float32]]):
         if p is None:
             ep = sim.episode("agent")
         else:
-            ep = sim.episode(getattr(p, "name", type(p).__name__), p.global_path, p.subgoals,
+            ep = sim.episode(p.name, p.global_path, p.subgoals,
                              critic_terms=planner_critic_terms(p))
-        extra = getattr(self.scenario, "extra_metrics", None)
-        if extra is not None:  # source-specific metrics, e.g. the BARN score
-            ep.metrics.update(extra(ep.metrics))
+        # source-specific metrics, e.g. the BARN score
+        ep.metrics.update(scenario_hooks(self.scenario).extra_metrics(ep.metrics))
         return ep
 
     def _distance(self) -> float:

@@ -33,6 +33,7 @@ __all__ = [
     "PlannerBase",
     "planner_hooks",
     "PlannerLayer",
+    "innermost",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -308,6 +309,13 @@ def planner_hooks(planner: object) -> PlannerBase:
     user's with only the required members) gets the defaults.
     """
     return planner if isinstance(planner, PlannerBase) else _DEFAULTS
+
+
+def innermost(planner: object) -> object:
+    """The planner inside every layer around ``planner`` (``planner`` itself when bare)."""
+    while isinstance(planner, PlannerLayer):
+        planner = planner.inner
+    return planner
 
 
 class PlannerLayer(PlannerBase):

@@ -42,8 +42,9 @@ from fuzzydwa.world.obstacles import (
 )
 from fuzzydwa.world.world import World
 
-__all__ = ["Scenario", "ScenarioLike", "ScenarioView", "load_scenario", "bundled_scenarios",
-           "make_config", "make_robot", "with_robot", "with_realism", "RealismView"]
+__all__ = ["Scenario", "ScenarioLike", "ScenarioBase", "scenario_hooks", "ScenarioView",
+           "load_scenario", "bundled_scenarios", "make_config", "make_robot", "with_robot",
+           "with_realism", "RealismView"]
 
 _BUNDLED = "fuzzydwa.scenario.bundled"
 
@@ -111,7 +112,12 @@ def _check_fields(cls: type[Any], values: Mapping[str, Any], section: str,
 
 
 class ScenarioLike(Protocol):
-    """What a runnable scenario offers (the interface of ``Scenario``)."""
+    """What a runnable scenario offers (the interface of ``Scenario``).
+
+    Required: ``name``, ``robot``, ``window``, :meth:`setup`, :meth:`planner`. The optional
+    members (``default_seeds``, ``extra_metrics``, ``with_robot``) have their defaults in
+    :class:`ScenarioBase`; callers reach them through :func:`scenario_hooks`.
+    """
 
     @property
     def name(self) -> str:
@@ -131,6 +137,39 @@ class ScenarioLike(Protocol):
     def planner(self, name: str | None = None, overrides: dict[str, Any] | None = None
                 ) -> Planner:
         """A planner for this scenario."""
+
+
+class ScenarioBase:
+    """The optional members of a scenario (:class:`ScenarioLike`), with their defaults."""
+
+    default_seeds: tuple[int, ...] | None = None
+    """The seeds the scenario's reference names (``?seeds=0-9``), run when none are given
+    (default: None, the caller's own count)."""
+
+    def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
+        """Source-specific metrics of a finished run, from its metrics (default: none)."""
+        return {}
+
+    def with_robot(self, robot: RobotConfig) -> ScenarioBase:
+        """This scenario with another robot (default: refused, see :func:`with_robot`).
+
+        Raises:
+            ScenarioError: the scenario cannot change its robot.
+        """
+        raise ScenarioError(f"cannot change the robot of {type(self).__name__} (it does not "
+                            f"implement with_robot)", str(getattr(self, "name", "?")))
+
+
+_SCENARIO_DEFAULTS = ScenarioBase()
+
+
+def scenario_hooks(scenario: object) -> ScenarioBase:
+    """``scenario``'s optional members: the scenario itself, or :class:`ScenarioBase`'s defaults.
+
+    The one place a scenario that does not derive from :class:`ScenarioBase` (a user's, with
+    only the required members) gets the defaults.
+    """
+    return scenario if isinstance(scenario, ScenarioBase) else _SCENARIO_DEFAULTS
 
 
 def _shape(s: ShapeSpec) -> StaticShape:
@@ -173,7 +212,7 @@ def _grid_of(source: str, resolution_m: float, origin_xy_m: tuple[float, float],
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Scenario(ScenarioBase):
     """A validated scenario, ready to build setups (one per seed) and planners.
 
     Attributes:
@@ -355,29 +394,34 @@ def with_robot(scenario: _S, robot: RobotConfig | None) -> _S:
     ``with_robot`` method.
 
     Raises:
-        ScenarioError: the scenario object has no ``with_robot`` method.
+        ScenarioError: the scenario cannot change its robot (it does not derive from
+            :class:`ScenarioBase` or does not implement ``with_robot``).
     """
     if robot is None:
         return scenario
-    method = getattr(scenario, "with_robot", None)
-    if method is None:
-        raise ScenarioError(f"cannot change the robot of {type(scenario).__name__} "
-                            f"(it has no with_robot method)", str(getattr(scenario, "name", "?")))
-    out: _S = method(robot)
+    if not isinstance(scenario, ScenarioBase):
+        raise ScenarioError(f"cannot change the robot of {type(scenario).__name__} (it does "
+                            f"not implement with_robot)", type(scenario).__name__)
+    out: _S = scenario.with_robot(robot)  # type: ignore[assignment]
     return out
 
 
-class ScenarioView:
+class ScenarioView(ScenarioBase):
     """A scenario seen through one change: all else is the inner scenario's.
 
     Subclasses override what they change (the time limit of a campaign source's setups, the
     planners of ``compare --record-rollouts``, ...); ``with_robot`` changes the inner scenario's
-    robot and keeps the change, and any other attribute (``extra_metrics``, ...) is the inner
-    scenario's.
+    robot and keeps the change; the scenario contract's other members (``extra_metrics``,
+    ``default_seeds``) are the inner scenario's, and so is any other attribute.
     """
 
     def __init__(self, inner: ScenarioLike) -> None:
         self.inner = inner
+        self.default_seeds = scenario_hooks(inner).default_seeds
+
+    def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
+        """The inner scenario's extra metrics."""
+        return scenario_hooks(self.inner).extra_metrics(metrics)
 
     @property
     def name(self) -> str:

@@ -20,7 +20,7 @@ from typing import Any
 
 import fuzzydwa
 from fuzzydwa.config import RobotConfig
-from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_robot
+from fuzzydwa.scenario.build import ScenarioLike, load_scenario, scenario_hooks, with_robot
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimSetup, Simulator
 from fuzzydwa.study.records import RunRecord, error_text, stable_hash
@@ -47,9 +47,8 @@ def simulate(scenario: ScenarioLike, planner: str | None, seed: int | None,
     setup = scenario.setup(seed) if setup is None else setup
     plan = scenario.planner(planner, dict(params or {}))
     episode = Simulator(setup, record_obstacles=record_obstacles).run(plan)
-    extra = getattr(scenario, "extra_metrics", None)
-    if extra is not None:  # source-specific metrics, e.g. the BARN score
-        episode.metrics.update(extra(episode.metrics))
+    # source-specific metrics, e.g. the BARN score
+    episode.metrics.update(scenario_hooks(scenario).extra_metrics(episode.metrics))
     return episode, setup
 
 
