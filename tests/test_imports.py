@@ -104,3 +104,25 @@ def test_the_graph_sees_lazy_and_relative_imports():
 
 def test_the_package_has_no_import_cycle():
     assert cycles(import_graph()) == []
+
+
+def _reach(graph: dict[str, set[str]], start: str) -> set[str]:
+    seen, todo = set(), [start]
+    while todo:
+        for w in graph[todo.pop()]:
+            if w not in seen:
+                seen.add(w)
+                todo.append(w)
+    return seen
+
+
+def test_the_simulator_does_not_import_the_recovery_layer():
+    # The simulator records Decision.mode through the Decision contract's MODE_CODES; the
+    # recovery layer is a planner's, above it. (Found by name: the planning package's layout
+    # may nest it.)
+    g = import_graph()
+    sim = next(m for m in g if m.endswith("sim.simulator"))
+    recovery = [m for m in g if m.startswith("fuzzydwa.planning") and m.endswith(".recovery")]
+    assert recovery
+    assert not _reach(g, sim) & set(recovery)
+    assert _reach({"a": {"b"}, "b": {"c"}, "c": set()}, "a") == {"b", "c"}

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 import zlib
 
 import numpy as np
@@ -490,3 +491,31 @@ def test_the_robot_models_declared_motion_decides_the_fast_path() -> None:
             ROBOT_MODELS.remove(name)
     assert seen == {"test-renamed": "unicycle", "test-slipping": None, "test-undeclared": None}
     assert fused.fused_motion(robot_model(RobotConfig())) == "unicycle"
+
+
+def test_a_critic_without_a_kernel_makes_its_planner_warn_once() -> None:
+    robot, win = RobotConfig(), WindowConfig()
+    CRITICS.add("test-quiet", _Quiet)
+    try:
+        mixed = sampled_planner(robot=robot, window=win, name="mixed",
+                                critics=["heading", "clearance", "test-quiet"],
+                                weights=[0.5, 0.3, 0.2])
+    finally:
+        CRITICS.remove("test-quiet")
+    grid = _world(np.random.default_rng(1))
+    pose, goal = (2.0, 2.0, 0.3), (9.0, 9.0)
+    mixed.reset(Problem(pose, goal, grid, robot, win))
+    obs = Observation(0.0, pose, (0.3, 0.0), grid, 0, ObstacleState.empty(), goal)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        for _ in range(3):
+            mixed.plan(obs)
+    said = [str(w.message) for w in seen if issubclass(w.category, RuntimeWarning)]
+    assert len(said) == 1 and "'mixed'" in said[0] and "quiet" in said[0]
+    assert "heading" not in said[0]  # only the critic without a kernel is named
+    quiet = sampled_planner(robot=robot, window=win)  # every critic fused: no word
+    quiet.reset(Problem(pose, goal, grid, robot, win))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        quiet.plan(obs)
+    assert not [w for w in seen if issubclass(w.category, RuntimeWarning)]

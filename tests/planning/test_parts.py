@@ -14,9 +14,17 @@ from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.planning import make_planner
 from fuzzydwa.planning.base import Observation, PlanStatus, Problem
-from fuzzydwa.planning.critics import CriticBase
+from fuzzydwa.planning.critics import CriticBase, HeadingCritic
 from fuzzydwa.planning.local import SampledLocalPlanner
-from fuzzydwa.planning.parts import CRITICS, PLANNERS, TARGETS, WEIGHTINGS, Critic, Cycle
+from fuzzydwa.planning.parts import (
+    CRITICS,
+    PLANNERS,
+    TARGETS,
+    WEIGHTINGS,
+    Critic,
+    Cycle,
+    TargetPolicyBase,
+)
 from fuzzydwa.planning.window import evaluate_window
 from fuzzydwa.registry import Registry, suggest
 from fuzzydwa.scenario.build import load_scenario
@@ -296,3 +304,121 @@ def test_critics_of_the_same_term_share_a_canonical_name_across_planners():
     assert planner_critic_terms(both) == {"heading": "heading",
                                           "passable-heading": "passable-heading",
                                           "clearance": "dist"}
+
+
+# -- declared contracts: every part's optional members ------------------------------------
+
+class _Debriefed(HeadingCritic):
+    """The heading critic, also told of every episode and every decision (its kernel kept)."""
+
+    def __init__(self, **kw) -> None:
+        super().__init__(**kw)
+        self.resets: list[Problem] = []
+        self.decisions: list[object] = []
+
+    def reset(self, problem: Problem) -> None:
+        self.resets.append(problem)
+
+    def debrief(self, decision) -> None:
+        self.decisions.append(decision)
+
+
+@pytest.mark.parametrize("fuse", [True, False])
+def test_a_critic_is_reset_every_episode_and_debriefed_every_cycle(fuse: bool) -> None:
+    base = make_planner("sampled", ROBOT, WINDOW)
+    critic = _Debriefed(robot=ROBOT, window=WINDOW)
+    planner = SampledLocalPlanner(name="told", robot=ROBOT, window=WINDOW,
+                                  critics=[critic, *base.critics[1:]],
+                                  weighting=base.weighting, targeting=base.targeting)
+    planner.fuse = fuse
+    assert planner._fused_cycle() is not None  # reset and debrief keep the kernel
+    occ = np.zeros((80, 100), dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    known = OccupancyGrid(occ, 0.1)
+    pose, goal = (1.0, 1.5, 0.6), (9.0, 1.5)
+    problem = Problem(pose, goal, known, ROBOT, WINDOW)
+    planner.reset(problem)
+    got = [planner.plan(Observation(0.1 * t, pose, (0.4, 0.05), known, 0,
+                                    ObstacleState.empty(), goal)) for t in range(3)]
+    assert critic.resets == [problem]
+    assert len(critic.decisions) == 3
+    assert all(a is b for a, b in zip(critic.decisions, got, strict=True))
+    planner.reset(problem)
+    assert len(critic.resets) == 2
+
+
+class _Bare:
+    """A critic with only the members the protocol had before its hooks were declared."""
+
+    name = "bare"
+
+    def prepare(self, cycle: Cycle) -> None:
+        pass
+
+    def score(self, cycle: Cycle) -> np.ndarray:
+        return np.zeros(len(cycle.batch))
+
+    def reject(self, cycle: Cycle) -> None:
+        return None
+
+
+def test_a_part_without_the_contracts_hooks_is_refused_by_name() -> None:
+    base = make_planner("sampled", ROBOT, WINDOW)
+    with pytest.raises(PlannerError, match=r"critic 1 \(_Bare\) lacks debrief, fused_term, "
+                                           r"reset of the Critic contract"):
+        SampledLocalPlanner(name="p", robot=ROBOT, window=WINDOW,
+                            critics=[base.critics[0], _Bare()], weighting=base.weighting,
+                            targeting=base.targeting)
+    with pytest.raises(PlannerError, match="target .* lacks .*can_replan"):
+        SampledLocalPlanner(name="p", robot=ROBOT, window=WINDOW, critics=base.critics,
+                            weighting=base.weighting, targeting=object())
+    # the bases give the defaults: a target policy of one's own that aims at the goal
+    class Aim(TargetPolicyBase):
+        def reset(self, problem: Problem) -> None:
+            pass
+
+        def target(self, obs: Observation) -> tuple[float, float]:
+            return obs.goal_xy
+
+    p = SampledLocalPlanner(name="p", robot=ROBOT, window=WINDOW, critics=base.critics,
+                            weighting=base.weighting, targeting=Aim())
+    assert not p.can_replan and p.subgoal_index is None and p.global_path is None
+    assert _one_decision(p).command == _one_decision(base).command
+
+
+class _PreferRight:
+    """A sample scale of one's own: every end point but the rightmost counts a fifth."""
+
+    name = "prefer-right"
+
+    def __init__(self) -> None:
+        self.resets = self.updates = 0
+
+    def reset(self, problem: Problem | None = None) -> None:
+        self.resets += 1
+
+    def update(self, obs: Observation) -> None:
+        self.updates += 1
+
+    def factor(self, ex: np.ndarray, ey: np.ndarray, radius_m: float) -> np.ndarray:
+        return np.where(ey <= ey.min() + 1e-9, 1.0, 0.2)
+
+
+@pytest.mark.parametrize("fuse", [True, False])
+def test_a_sample_scale_ranks_samples_alike_in_both_paths(fuse: bool) -> None:
+    base = make_planner("sampled", ROBOT, WINDOW)
+    plain = _one_decision(base)
+    scale = _PreferRight()
+    scaled = SampledLocalPlanner(name="s", robot=ROBOT, window=WINDOW, critics=base.critics,
+                                 weighting=base.weighting, targeting=base.targeting,
+                                 scales=[scale])
+    scaled.fuse = fuse
+    d = _one_decision(scaled)
+    assert scale.resets == scale.updates == 1
+    assert d.command != plain.command  # the scale changed the choice ...
+    assert d.n_admissible == plain.n_admissible  # ... and rejected nothing
+    other = SampledLocalPlanner(name="s", robot=ROBOT, window=WINDOW, critics=base.critics,
+                                weighting=base.weighting, targeting=base.targeting,
+                                scales=[_PreferRight()])
+    other.fuse = not fuse
+    assert _one_decision(other) == d  # the fused cycle and the parts agree

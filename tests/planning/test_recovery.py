@@ -453,3 +453,42 @@ def test_the_in_order_detector_is_the_general_one() -> None:
             if fast and rng.random() < 0.5:
                 layer._clear_history()
     assert verdicts == {None, "no progress", "oscillation"}
+
+
+# -- the layer's contract: explicit members, no attribute forwarding -----------------------
+
+def test_the_layer_offers_the_planner_contract_without_forwarding_attributes():
+    assert all("__getattr__" not in vars(k) for k in type.mro(RecoveringPlanner))
+    grid = _room()
+    start, goal = (1.0, 1.0, 0.0), (5.0, 5.0)
+    inner = astar_dwa_planner(robot=ROBOT, window=WINDOW)
+    layer = _layer(inner, grid, start, goal)
+    assert layer.name == inner.name
+    assert layer.global_path is inner.global_path and layer.subgoals is inner.subgoals
+    assert layer.subgoal_index == inner.subgoal_index == 0
+    assert layer.can_replan and layer.critics == inner.critics
+    assert layer.term_names == inner.term_names == ("heading", "clearance", "velocity")
+    obs = _obs(0.0, start, grid, goal)
+    assert layer.keeps_out_of_contact(obs, (0.0, 0.0)) is True
+    with pytest.raises(AttributeError):
+        _ = layer.targeting  # the inner planner's own parts are inner's
+    assert layer.inner.targeting is inner.targeting
+
+
+def test_a_planner_with_only_the_required_members_runs_inside_the_layer():
+    # Fixed has name, reset, plan, global_path and subgoals: the optional members are
+    # PlannerBase's defaults through the layer, and the behaviours that need them do without.
+    grid = _room()
+    start, goal = (1.0, 1.0, 0.0), (5.0, 5.0)
+    layer = _layer(Fixed(), grid, start, goal)
+    assert layer.subgoal_index is None and not layer.can_replan
+    assert layer.critics == () and layer.term_names == ()
+    obs = _obs(0.0, start, grid, goal)
+    assert layer.keeps_out_of_contact(obs, (0.0, 0.0)) is None  # no judgement of its own
+    assert layer.safe(obs, (0.0, 0.0))  # the layer's own check, obstacles held
+    assert not layer.replan_route(obs, 0.1)
+    setup = SimSetup(World.static(grid), ROBOT, WINDOW, SensorConfig(), start, goal, 20.0)
+    ep = Simulator(setup).run(with_recovery(Fixed(), RecoveryConfig()))
+    assert ep.metrics["recoveries"] >= 1  # stuck at the start: the behaviours ran
+    modes = set(np.unique(ep.series["mode"]).astype(int))
+    assert modes <= set(MODE_CODES.values()) and MODE_CODES["replan"] not in modes

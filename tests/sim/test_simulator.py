@@ -356,3 +356,23 @@ def test_routes_and_critic_terms_in_the_records():
     assert dwa.routes is None  # aims at the goal: no route
     assert dwa.critic_terms == {"heading": "heading", "clearance": "dist",
                                 "velocity": "velocity"}
+
+
+def test_a_setup_searches_no_route_until_asked():
+    # A wall closes the goal off: building the setup checks values only; the reachability
+    # search (A*) is its own explicit step (a scenario file's setup takes it).
+    occ = _room(10.0, 6.0).occupied.copy()
+    occ[:, 45:55] = True
+    world = World.static(OccupancyGrid(occ, 0.1))
+    setup = _setup(world, (1.0, 3.0, 0.0), (9.0, 3.0), 10.0)
+    with pytest.raises(ScenarioError, match="unreachable"):
+        setup.check_reachable()
+    _setup(World.static(_room(10.0, 6.0)), (1.0, 3.0, 0.0), (9.0, 3.0), 10.0).check_reachable()
+
+
+def test_a_planner_with_only_the_required_members_is_simulated():
+    planner = FixedCommand((0.2, 0.0))  # name, reset, plan, global_path, subgoals: no more
+    setup = _setup(World.static(_room(6.0, 4.0)), (1.0, 2.0, 0.0), (5.0, 2.0), 2.0)
+    ep = Simulator(setup).run(planner)
+    assert ep.planner == "fixed" and ep.global_path is None and ep.term_names == ()
+    assert len(planner.seen) == 20 and np.all(ep.series["mode"] == 0)
