@@ -114,10 +114,10 @@ def test_make_planner_wraps_only_when_asked_and_delegates():
     a = make_planner("astar-dwa", RobotConfig(), WindowConfig(),
                      {"recovery": {"stuck_time_s": 2.0}})
     assert a.inner.name == "astar-dwa"
-    assert a.targeting is a.inner.targeting
+    assert a.can_replan and a.global_path is a.inner.global_path  # the planner contract
     assert a.config.stuck_time_s == 2.0
-    with pytest.raises(AttributeError):
-        _ = a.no_such_attribute
+    with pytest.raises(AttributeError):  # the inner planner's own parts stay inner's
+        _ = a.targeting
     with pytest.raises(PlannerError, match="unknown key"):
         make_planner("dwa", RobotConfig(), WindowConfig(), {"recovery": {"bogus": 1}})
 
