@@ -421,10 +421,11 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
                 (x0, y0, th0, _, _, p, steps, _, _, field, ox, oy, res, obs_xy, size, square) \
                     = a[:16]
                 ws, out = a[-4], a[-2]
+                wk = fused._views.py_func(ws)  # the workspace's named rows
                 b = int(out[fused._R_B])
                 if b <= 0:
                     continue
-                cmds = np.column_stack([ws[fused._V, :b], ws[fused._W, :b]])
+                cmds = np.column_stack([wk.v[:b], wk.w[:b]])
                 roll = _rollout_kernel(x0, y0, th0, cmds, p[fused._P_DT], steps)
                 r_s, r_d, _ = window_mod._clearance_kernel(
                     roll[..., 0], roll[..., 1], roll[..., 2], field, ox, oy, res,
@@ -432,15 +433,15 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
                     p[fused._P_DYN], 0, 0.0, np.zeros((0, 3)), np.zeros((0, 3)),
                     np.zeros((0, 2)), np.inf, np.inf)
                 cap = p[fused._P_CAP]
-                assert np.array_equal(np.clip(ws[fused._MC, :b], 0.0, cap),
+                assert np.array_equal(np.clip(wk.mc[:b], 0.0, cap),
                                       np.clip(np.minimum(r_s, r_d), 0.0, cap))
-                chained_rows += int(np.sum(np.diff(ws[fused._V, :b]) == 0.0))
+                chained_rows += int(np.sum(np.diff(wk.v[:b]) == 0.0))
                 n = int(out[fused._R_N])
                 e_s, e_d, _ = _braking_disc_kernel(
                     x0, y0, th0, cmds, p[fused._P_DT], n, p[fused._P_AV], p[fused._P_AW],
                     field, ox, oy, res, fused._prefix(obs_xy, n), size, square,
                     p[fused._P_RADIUS], p[fused._P_DYN], -np.inf, -np.inf)
-                low_s, low_d = ws[fused._RLS, :b], ws[fused._RLD, :b]
+                low_s, low_d = wk.rls[:b], wk.rld[:b]
                 assert np.all(low_s <= e_s) and np.all(low_d <= e_d)
                 floors += int(np.sum(np.isfinite(low_s)))
     assert chained_rows > 1000 and floors > 1000

@@ -63,6 +63,7 @@ from __future__ import annotations
 import math
 import types
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -184,14 +185,81 @@ def fused_motion(model: object) -> str | None:
 # Phase 1: window, rollouts, clearance, continuations, tiers
 # ---------------------------------------------------------------------------------------------
 
-# Rows of the float workspace ``ws`` (columns: candidates, the brake command last).
-(_V, _W, _MC, _EX, _EY, _ETH, _CMS, _CMD, _FACTOR, _LOS, _HIS, _LOD, _HID, _FHI, _BAND,
- _DYT, _DYM, _DXT, _DXM, _RLS, _RLD, _CERT) = range(22)
+class Workspace(NamedTuple):
+    """Named views of the float workspace, one value per candidate of the cycle.
+
+    The storage is one ``(22, columns)`` array (columns: candidates, the brake command last),
+    which is what crosses into compiled code; each compiled phase names its rows with
+    :func:`_views` (the only place the row order is written). Blocks of neighbouring rows a
+    kernel reads together have views of their own.
+    """
+
+    v: FloatArray
+    """Linear speed of each candidate command (m/s)."""
+    w: FloatArray
+    """Turn rate of each candidate command (rad/s)."""
+    mc: FloatArray
+    """Rollout clearance (the clipped minimum over its steps, m)."""
+    ex: FloatArray
+    """x of the rollout's end point (m)."""
+    ey: FloatArray
+    """y of the rollout's end point (m)."""
+    eth: FloatArray
+    """Heading at the rollout's end (rad)."""
+    cms: FloatArray
+    """Braking continuation's clearance to the static map (m)."""
+    cmd: FloatArray
+    """Braking continuation's clearance to the moving obstacles (m)."""
+    factor: FloatArray
+    """Safety-margin factor (times the planner's sample scales once they are applied)."""
+    los: FloatArray
+    """Lower bound of ``cms`` (continuation bounds, :func:`_bounds_block`)."""
+    his: FloatArray
+    """Upper bound of ``cms``."""
+    lod: FloatArray
+    """Lower bound of ``cmd``."""
+    hid: FloatArray
+    """Upper bound of ``cmd``."""
+    fhi: FloatArray
+    """Upper bound of ``factor`` (equal to it where it is exact)."""
+    band: FloatArray
+    """1 where the margin factor is only bounded (its exact value computed if it can win)."""
+    dyt: FloatArray
+    """Target's y less the end point's: arctan2's first operand for the target's bearing."""
+    dym: FloatArray
+    """End point's y less the robot's: arctan2's first operand for the end point's bearing."""
+    dxt: FloatArray
+    """Target's x less the end point's (second operand of the target's bearing)."""
+    dxm: FloatArray
+    """End point's x less the robot's (second operand of the end point's bearing)."""
+    rls: FloatArray
+    """Lower bound the rollout gives on its continuation's static clearance
+    (:func:`_continuation_floor`)."""
+    rld: FloatArray
+    """Lower bound the rollout gives on its continuation's moving clearance."""
+    cert: FloatArray
+    """1 where ``rls``/``rld`` already decide the continuation's tests (no bounds run)."""
+    vw: FloatArray
+    """``(2, columns)``: rows ``v``, ``w`` (the commands, as :func:`_bounds_block` reads them)."""
+    bounds: FloatArray
+    """``(4, columns)``: rows ``los``, ``his``, ``lod``, ``hid``."""
+    dy: FloatArray
+    """``(2, columns)``: rows ``dyt``, ``dym`` (NumPy's arctan2 of both bearings, one call)."""
+    dx: FloatArray
+    """``(2, columns)``: rows ``dxt``, ``dxm``."""
+
+
 _ROWS = 22
-# _RLS, _RLD: lower bounds the rollout gives on its braking continuation's values (see
-# _continuation_floor); _CERT: 1 where they decide its tests (no bounds run).
-# (_DYT, _DYM) and (_DXT, _DXM): the arguments of NumPy's arctan2 for the bearings of the target
-# from each end point and of each end point from the robot; _score_phase gets the two results.
+
+
+@numba.njit(cache=True, inline="always")
+def _views(ws: FloatArray) -> Workspace:
+    """The named views of the workspace storage ``ws`` (:class:`Workspace`)."""
+    return Workspace(ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9],
+                     ws[10], ws[11], ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18],
+                     ws[19], ws[20], ws[21], ws[0:2], ws[9:13], ws[15:17], ws[17:19])
+
+
 # Indices of the parameter vector ``p``.
 (_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
  _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND, _P_REST) = range(16)
@@ -543,7 +611,7 @@ def _continuation_floor(v: float, w: float, dt: float, steps: int, a_v: float, a
                         radius: float, rdm: float, field_round: float, edge: float, x0: float,
                         y0: float, floor_s: float, floor_d: float, held: bool, lip_r: float,
                         clamp_r: float, eps_c: float, slack_d: float) -> tuple[float, float]:
-    """Lower bounds on a sample's braking continuation from its rollout (``_RLS``, ``_RLD``).
+    """Lower bounds on a sample's braking continuation from its rollout (``rls``, ``rld``).
 
     ``floor_s`` bounds the field clamped at ``clamp_r`` from below at every step of the
     rollout and at the start, ``floor_d`` the nearest track's surface distance (tracks held
@@ -605,9 +673,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     own scratch (``idx`` ... ``py``), so ranges may run on different threads (within a range
     a sample uses bounds of the samples before it). ``flat`` is
     ``field.ravel()`` (C order), for the disc footprint's lookups. Each sample's rows
-    ``_RLS``, ``_RLD`` get the floors of its braking continuation (:func:`_continuation_floor`;
+    ``rls``, ``rld`` get the floors of its braking continuation (:func:`_continuation_floor`;
     ``eps_c`` bounds the continuation's rounding, see :func:`_continuation_error`).
     """
+    wk = _views(ws)
     fh, fw = field.shape
     radius = p[_P_RADIUS]
     rdm = radius + p[_P_DYN]
@@ -635,7 +704,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     edge0 = edge_distance(field, ox, oy, res, x0, y0)
     v_top = 0.0  # the fastest sample's speed
     for i in range(i_lo, i_hi):
-        v_top = max(v_top, abs(ws[_V, i]))
+        v_top = max(v_top, abs(wk.v[i]))
     # the start: the clamped field and the nearest surface there (the continuations' floors)
     low0 = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x0, y0, clamp_r)[1] - rnd_r
     e0 = np.inf
@@ -655,7 +724,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             nl = (rest + parts - 1) // parts
             blk_lo = i
             blk_hi = i + nl
-            _roll_lanes(ws[_V, i], col0, nl, x0, y0, dt, steps, rot, px, py)
+            _roll_lanes(wk.v[i], col0, nl, x0, y0, dt, steps, rot, px, py)
             # How far these rollouts' vertices (and the start) keep from the grid's edge, where
             # the field jumps (no certificate reaches across it): at least the start's edge
             # distance less the longest path, else the box of the vertices decides.
@@ -673,8 +742,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
                                min(by0 - oy, oy + fh * res - by1))
         lane = i - blk_lo
-        v = ws[_V, i]
-        w = ws[_W, i]
+        v = wk.v[i]
+        w = wk.w[i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
         m = 0
         for q in range(k):
@@ -868,7 +937,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
             # grid's edge, where the field jumps)
             chain_v = np.nan if near_edge else v
             prev_arg = arg
-        ws[_MC, i] = min(ms, md)
+        wk.mc[i] = min(ms, md)
         if kind == 0 and steps > 0:
             # Every step of the rollout has its clamped field at least the cut its lookups
             # kept, or was looked up; and every track in reach at least its cut, or was
@@ -881,19 +950,19 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                 floor_d = min(cut_d, e0)
                 if md < np.inf:  # (none measured: every track out of reach, beyond its cut)
                     floor_d = min(floor_d, md + rdm - 8.0 * _U * (abs(md) + rdm + 1.0))
-            ws[_RLS, i], ws[_RLD, i] = _continuation_floor(
+            wk.rls[i], wk.rld[i] = _continuation_floor(
                 v, w, dt, steps, a_v, a_w, radius, rdm, field_round, box_edge, x0, y0, floor_s,
                 floor_d, tk == 1 or k == 0, lip_r, clamp_r, eps_c, slack_d)
         else:
-            ws[_RLS, i] = -np.inf
-            ws[_RLD, i] = -np.inf
-        ws[_EX, i] = x
-        ws[_EY, i] = y
-        ws[_ETH, i] = unicycle_heading(th0, w, dt, steps - 1)
-        ws[_DYT, i] = ty - y
-        ws[_DXT, i] = tx - x
-        ws[_DYM, i] = y - y0
-        ws[_DXM, i] = x - x0
+            wk.rls[i] = -np.inf
+            wk.rld[i] = -np.inf
+        wk.ex[i] = x
+        wk.ey[i] = y
+        wk.eth[i] = unicycle_heading(th0, w, dt, steps - 1)
+        wk.dyt[i] = ty - y
+        wk.dxt[i] = tx - x
+        wk.dym[i] = y - y0
+        wk.dxm[i] = x - x0
 
 
 @numba.njit(cache=True)
@@ -910,6 +979,7 @@ def _continuation_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, 
     Each candidate's bounds decide its tests or set ``need`` (its exact continuation must be
     run). Candidates are independent, as in :func:`_rollout_range`.
     """
+    wk = _views(ws)
     a_v = p[_P_AV]
     a_w = p[_P_AW]
     radius = p[_P_RADIUS]
@@ -922,45 +992,45 @@ def _continuation_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, 
     # Candidates whose rollout's floors (_continuation_floor) already keep every step of the
     # continuation at least at the cuts: clear, outside the margin, for certain; no bounds.
     for i in range(i_lo, i_hi):
-        ws[_CERT, i] = 1.0 if ws[_RLS, i] >= hi_cut and ws[_RLD, i] >= hi_cut_d else 0.0
-    # every other candidate's bounds first, into rows _LOS ... _HID (one call for the block,
+        wk.cert[i] = 1.0 if wk.rls[i] >= hi_cut and wk.rld[i] >= hi_cut_d else 0.0
+    # every other candidate's bounds first, into the views los ... hid (one call for the block,
     # see _bounds_block), then the tests
-    _bounds_block(i_lo, i_hi, x0, y0, math.cos(th0), math.sin(th0), ws[_V:_W + 1], dt, n,
+    _bounds_block(i_lo, i_hi, x0, y0, math.cos(th0), math.sin(th0), wk.vw, dt, n,
                   a_v, a_w, field, ox, oy, res, obs_xy, obs_size, obs_square, gap, spr_c,
                   margin, idx, -1, track_step, eps, eps_d, lip, clamp, radius + hi_cut,
-                  rdm + hi_cut_d, field_round, budget_d, used_d, ws[_LOS:_HID + 1],
-                  ws[_CERT])
+                  rdm + hi_cut_d, field_round, budget_d, used_d, wk.bounds,
+                  wk.cert)
     for i in range(i_lo, i_hi):
         need[i] = False
-        if ws[_CERT, i] != 0.0:
-            ws[_LOS, i] = ws[_CMS, i] = ws[_RLS, i]
-            ws[_LOD, i] = ws[_CMD, i] = ws[_RLD, i]
-            ws[_HIS, i] = np.inf
-            ws[_HID, i] = np.inf
-            ws[_BAND, i] = 0.0
+        if wk.cert[i] != 0.0:
+            wk.los[i] = wk.cms[i] = wk.rls[i]
+            wk.lod[i] = wk.cmd[i] = wk.rld[i]
+            wk.his[i] = np.inf
+            wk.hid[i] = np.inf
+            wk.band[i] = 0.0
             continue
-        lo_s = ws[_LOS, i] - radius
-        hi_s = ws[_HIS, i] - radius
-        lo_d = ws[_LOD, i] - (radius + dyn)
-        hi_d = ws[_HID, i] - (radius + dyn)
-        ws[_LOS, i] = lo_s
-        ws[_HIS, i] = hi_s
-        ws[_LOD, i] = lo_d
-        ws[_HID, i] = hi_d
-        ws[_BAND, i] = 0.0
+        lo_s = wk.los[i] - radius
+        hi_s = wk.his[i] - radius
+        lo_d = wk.lod[i] - (radius + dyn)
+        hi_d = wk.hid[i] - (radius + dyn)
+        wk.los[i] = lo_s
+        wk.his[i] = hi_s
+        wk.lod[i] = lo_d
+        wk.hid[i] = hi_d
+        wk.band[i] = 0.0
         if hi_s < thr_s:  # touches the map for certain: no test can pass
-            ws[_CMS, i] = hi_s
-            ws[_CMD, i] = hi_d
+            wk.cms[i] = hi_s
+            wk.cmd[i] = hi_d
         elif lo_s >= hi_cut and (lo_d >= hi_cut_d or hi_d < thr_d):
-            ws[_CMS, i] = lo_s
-            ws[_CMD, i] = lo_d if lo_d >= hi_cut_d else hi_d
+            wk.cms[i] = lo_s
+            wk.cmd[i] = lo_d if lo_d >= hi_cut_d else hi_d
         elif margin > 0 and lo_s >= thr_s and lo_d >= thr_d and min(hi_s, hi_d) < margin:
             # Clear, and inside the margin, for certain: every test is decided; only the
             # margin factor needs the exact clearance, and only if this sample can win
             # (_score_phase asks, _exact_band answers).
-            ws[_CMS, i] = lo_s
-            ws[_CMD, i] = lo_d
-            ws[_BAND, i] = 1.0
+            wk.cms[i] = lo_s
+            wk.cmd[i] = lo_d
+            wk.band[i] = 1.0
         else:
             need[i] = True
 
@@ -1038,8 +1108,9 @@ def _evasion(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArr
     :func:`~fuzzydwa.planning.window.evasion_candidates` and
     :func:`~fuzzydwa.planning.window.merge_evasion`, as the reference's evaluate_window.
     """
+    wk = _views(ws)
     need = np.empty(nc, dtype=np.int64)
-    n_need = evasion_candidates(ws[_CMS, :nc], ws[_CMD, :nc], nc, thr_s, thr_d, need)
+    n_need = evasion_candidates(wk.cms[:nc], wk.cmd[:nc], nc, thr_s, thr_d, need)
     if n_need == 0:
         return
     dt = p[_P_DT]
@@ -1048,26 +1119,27 @@ def _evasion(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArr
     sub = np.empty((n_need, 2))
     acc = np.empty((n_need, 2))
     for r in range(n_need):
-        sub[r, 0] = ws[_V, need[r]]
-        sub[r, 1] = ws[_W, need[r]]
+        sub[r, 0] = wk.v[need[r]]
+        sub[r, 1] = wk.w[need[r]]
         acc[r, 0] = sub[r, 0] - vc
         acc[r, 1] = sub[r, 1] - wc
     e_ms, e_md, _ = _continuation_kernel(
         x0, y0, th0, sub, acc, hold, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX], dt, n_e, p[_P_AV],
         p[_P_AW], field, ox, oy, res, _prefix(obs_xy, n_e), obs_size, obs_square, p[_P_RADIUS],
         p[_P_DYN], thr_s, thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
-    merge_evasion(ws[_CMS], ws[_CMD], need, n_need, e_ms, e_md, thr_s, thr_d)
+    merge_evasion(wk.cms, wk.cmd, need, n_need, e_ms, e_md, thr_s, thr_d)
 
 
 @numba.njit(cache=True)
 def _classify(b: int, p: FloatArray, thr_s: float, thr_d: float, ws: FloatArray,
               ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
     """The tiers (window.tiers_kernel) and the margin factor (window.margin_factor)."""
+    wk = _views(ws)
     nc = b + 1
     margin = p[_P_MARGIN]
     contact = np.empty(nc, dtype=np.bool_)
     n_adm, n_contact, n_margin, tier = tiers_kernel(
-        ws[_CMS, :nc], ws[_CMD, :nc], ws[_V, :nc], nc, thr_s, thr_d, margin, p[_P_MSPEED], ok,
+        wk.cms[:nc], wk.cmd[:nc], wk.v[:nc], nc, thr_s, thr_d, margin, p[_P_MSPEED], ok,
         contact)
     out[_R_BRAKE_OK] = 1 if contact[b] else 0
     out[_R_NADM] = n_adm
@@ -1077,10 +1149,63 @@ def _classify(b: int, p: FloatArray, thr_s: float, thr_d: float, ws: FloatArray,
     if tier == 0:
         return
     for i in range(b):
-        ws[_FACTOR, i] = margin_factor(min(ws[_CMS, i], ws[_CMD, i]), margin)
-        ws[_FHI, i] = ws[_FACTOR, i]
-        if ws[_BAND, i] != 0.0:  # the factor lies between these (the bounds' clearances)
-            ws[_FHI, i] = margin_factor(min(ws[_HIS, i], ws[_HID, i]), margin)
+        wk.factor[i] = margin_factor(min(wk.cms[i], wk.cmd[i]), margin)
+        wk.fhi[i] = wk.factor[i]
+        if wk.band[i] != 0.0:  # the factor lies between these (the bounds' clearances)
+            wk.fhi[i] = margin_factor(min(wk.his[i], wk.hid[i]), margin)
+
+
+@numba.njit(cache=True)
+def _candidates(axis_v: FloatArray, axis_w: FloatArray, nv: int, nw: int, vc: float,
+                wc: float, dt: float, a_v: float, a_w: float, ws: FloatArray
+                ) -> tuple[float, float]:
+    """The candidates' commands, and their largest ``|v|`` and ``|w|``.
+
+    The window's samples row by row of ``v``, then the arc-keeping brake
+    (:func:`~fuzzydwa.robot.arc_brake`).
+    """
+    wk = _views(ws)
+    b = nv * nw
+    for i in range(nv):
+        for j in range(nw):
+            wk.v[i * nw + j] = axis_v[i]
+            wk.w[i * nw + j] = axis_w[j]
+    wk.v[b], wk.w[b] = arc_brake(vc, wc, dt, a_v, a_w)
+    v_abs = 0.0
+    w_abs = 0.0
+    for i in range(b + 1):
+        v_abs = max(v_abs, abs(wk.v[i]))
+        w_abs = max(w_abs, abs(wk.w[i]))
+    return v_abs, w_abs
+
+
+@numba.njit(cache=True)
+def _no_rollout(i: int, ws: FloatArray) -> None:
+    """Candidate ``i`` has no rollout (the brake): no floors for its continuation."""
+    wk = _views(ws)
+    wk.rls[i] = -np.inf
+    wk.rld[i] = -np.inf
+
+
+@numba.njit(cache=True)
+def _commands(nc: int, ws: FloatArray) -> FloatArray:
+    """The first ``nc`` candidates' commands ``(nc, 2)``."""
+    wk = _views(ws)
+    cmds = np.empty((nc, 2))
+    for i in range(nc):
+        cmds[i, 0] = wk.v[i]
+        cmds[i, 1] = wk.w[i]
+    return cmds
+
+
+@numba.njit(cache=True)
+def _exact_continuations(nc: int, e_ms: FloatArray, e_md: FloatArray, ws: FloatArray) -> None:
+    """The exact continuation values of the first ``nc`` candidates (no bands)."""
+    wk = _views(ws)
+    for i in range(nc):
+        wk.cms[i] = e_ms[i]
+        wk.cmd[i] = e_md[i]
+        wk.band[i] = 0.0
 
 
 def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
@@ -1094,7 +1219,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
                   ok: NDArray[np.bool_], out: NDArray[np.int64], threads: int) -> None:
     """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
 
-    Writes the candidates and their per-sample values into ``ws`` (rows ``_V`` ...), the
+    Writes the candidates and their per-sample values into ``ws`` (:class:`Workspace`), the
     admissible mask into ``ok`` and the counts into ``out``. ``out[_R_B]`` is the number of
     samples B, or ``-needed`` columns when ``ws`` is too small (nothing else is written then).
     """
@@ -1115,21 +1240,11 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
         out[_R_B] = -(b + 1)
         return
     out[_R_B] = b
-    for i in range(nv):
-        for j in range(nw):
-            ws[_V, i * nw + j] = axis_v[i]
-            ws[_W, i * nw + j] = axis_w[j]
-    # the arc-keeping brake (robot.arc_brake), the last candidate
-    ws[_V, b], ws[_W, b] = arc_brake(vc, wc, dt, a_v, a_w)
+    v_abs, w_abs = _candidates(axis_v, axis_w, nv, nw, vc, wc, dt, a_v, a_w, ws)
     nc = b + 1
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     # -- tracks that can reach a rollout / a continuation within what matters ------------------
-    v_abs = 0.0
-    w_abs = 0.0
-    for i in range(nc):
-        v_abs = max(v_abs, abs(ws[_V, i]))
-        w_abs = max(w_abs, abs(ws[_W, i]))
     # the longest stop: the largest of the samples' max(|v| / a_v, |w| / a_w), two divisions
     # in all (a correctly rounded quotient by a positive number is monotone in the dividend:
     # the same float as the largest of the quotients)
@@ -1186,8 +1301,7 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     n_exact = 0
     exact_rows = np.empty(nc, dtype=np.int64)
     if kind == 0:
-        ws[_RLS, b] = -np.inf  # the brake has no rollout
-        ws[_RLD, b] = -np.inf
+        _no_rollout(b, ws)  # the brake's
         eps_d = 2.0 * eps + 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + 1.0
                                          + _largest(obs_xy))
         need = np.empty(nc, dtype=np.bool_)
@@ -1213,18 +1327,11 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
             _exact_braking(x0, y0, th0, p, n, field, ox, oy, res, obs_xy, obs_size,
                            obs_square, exact_rows[:n_exact], ws)
     else:
-        cmds = np.empty((nc, 2))
-        for i in range(nc):
-            cmds[i, 0] = ws[_V, i]
-            cmds[i, 1] = ws[_W, i]
         e_ms, e_md, _ = _continuation_kernel(
-            x0, y0, th0, cmds, np.zeros((nc, 2)), 1, v_min, v_max, w_max, dt, n, a_v, a_w,
-            field, ox, oy, res, _prefix(obs_xy, n), obs_size, obs_square, radius, dyn, thr_s,
-            thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
-        for i in range(nc):
-            ws[_CMS, i] = e_ms[i]
-            ws[_CMD, i] = e_md[i]
-            ws[_BAND, i] = 0.0
+            x0, y0, th0, _commands(nc, ws), np.zeros((nc, 2)), 1, v_min, v_max, w_max, dt, n,
+            a_v, a_w, field, ox, oy, res, _prefix(obs_xy, n), obs_size, obs_square, radius,
+            dyn, thr_s, thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
+        _exact_continuations(nc, e_ms, e_md, ws)
         n_exact = nc
     out[_R_NEXACT] = n_exact
     out[_R_N] = n
@@ -1257,21 +1364,22 @@ def _exact_braking(x0: float, y0: float, th0: float, p: FloatArray, n: int, fiel
                    ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                    obs_square: NDArray[np.bool_], rows: NDArray[np.int64], ws: FloatArray
                    ) -> None:
-    """The exact braking continuations of the candidates ``rows`` into ``_CMS``, ``_CMD``.
+    """The exact braking continuations of the candidates ``rows`` into ``cms``, ``cmd``.
 
     :func:`fuzzydwa.robot._braking_disc_kernel` (the reference's), ``n`` steps.
     """
+    wk = _views(ws)
     m = rows.shape[0]
     sub = np.empty((m, 2))
     for r in range(m):
-        sub[r, 0] = ws[_V, rows[r]]
-        sub[r, 1] = ws[_W, rows[r]]
+        sub[r, 0] = wk.v[rows[r]]
+        sub[r, 1] = wk.w[rows[r]]
     e_ms, e_md, _ = _braking_disc_kernel(x0, y0, th0, sub, p[_P_DT], n, p[_P_AV], p[_P_AW],
                                          field, ox, oy, res, _prefix(obs_xy, n), obs_size,
                                          obs_square, p[_P_RADIUS], p[_P_DYN], -np.inf, -np.inf)
     for r in range(m):
-        ws[_CMS, rows[r]] = e_ms[r]
-        ws[_CMD, rows[r]] = e_md[r]
+        wk.cms[rows[r]] = e_ms[r]
+        wk.cmd[rows[r]] = e_md[r]
 
 
 @numba.njit(cache=True)
@@ -1279,14 +1387,15 @@ def _exact_band(x0: float, y0: float, th0: float, p: FloatArray, n: int, field: 
                 ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                 obs_square: NDArray[np.bool_], rows: NDArray[np.int64], ws: FloatArray) -> None:
     """The exact margin factor of the samples ``rows`` (see :func:`_score_phase`)."""
+    wk = _views(ws)
     _exact_braking(x0, y0, th0, p, n, field, ox, oy, res, obs_xy, obs_size, obs_square, rows,
                    ws)
     margin = p[_P_MARGIN]
     for r in range(rows.shape[0]):
         i = rows[r]
-        ws[_FACTOR, i] = margin_factor(min(ws[_CMS, i], ws[_CMD, i]), margin)
-        ws[_FHI, i] = ws[_FACTOR, i]
-        ws[_BAND, i] = 0.0
+        wk.factor[i] = margin_factor(min(wk.cms[i], wk.cmd[i]), margin)
+        wk.fhi[i] = wk.factor[i]
+        wk.band[i] = 0.0
 
 
 @numba.njit(cache=True, inline="always")
@@ -1348,26 +1457,28 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
     """Phase 2 of a fused cycle; returns the best index, -1 or ``-2 - count``.
 
     Every term, then :func:`~fuzzydwa.planning.scoring.score`'s normalisation, weights,
-    margin factor and argmax. Samples whose margin factor is only bounded (``_BAND``) are
+    margin factor and argmax. Samples whose margin factor is only bounded (``band``) are
     compared by their bounds: those whose best possible total reaches the best certain one
     could win, and their indices are written to ``need`` (``-2 - count`` returned) for
     :func:`_exact_band`; the others cannot, whatever their exact factor. The best sample's raw
     and normalised terms are written to ``best_terms``. ``bearings`` are NumPy's arctan2 of
-    the ``_DY*`` / ``_DX*`` rows; ``sec`` the passable sectors' certificate (lip, clamp, slack).
+    the workspace's ``dy`` / ``dx`` rows; ``sec`` the passable sectors' certificate (lip,
+    clamp, slack).
     """
+    wk = _views(ws)
     nt = kinds.shape[0]
     bearing_t = bearings[0, :b]
     bearing_m = bearings[1, :b]
-    v = ws[_V, :b]
-    w = ws[_W, :b]
+    v = wk.v[:b]
+    w = wk.w[:b]
     for t in range(nt):
         kd = kinds[t]
         row = raw[t, :b]
         pr = params[t]
         if kd == KIND_HEADING:
-            heading_term_kernel(bearing_t, ws[_ETH, :b], row)
+            heading_term_kernel(bearing_t, wk.eth[:b], row)
         elif kd == KIND_CLEARANCE:
-            clearance_term_kernel(ws[_MC, :b], pr[0], row)
+            clearance_term_kernel(wk.mc[:b], pr[0], row)
         elif kd == KIND_VELOCITY:
             velocity_term_kernel(v, row)
         elif kd == KIND_PASSABLE_HEADING:
@@ -1375,10 +1486,10 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
             sectors = _sectors_kernel(x0, y0, field, ox, oy, res, obs_pos, obs_size,
                                       obs_square, int(pr[2]), pr[0], pr[3], max(res, 0.05),
                                       sec[0], sec[1], sec[2])
-            passable_heading_term_kernel(bearing_t, bearing_m, ws[_EX, :b], ws[_EY, :b],
-                                         ws[_ETH, :b], x0, y0, sectors, pr[0], pr[1], row)
+            passable_heading_term_kernel(bearing_t, bearing_m, wk.ex[:b], wk.ey[:b],
+                                         wk.eth[:b], x0, y0, sectors, pr[0], pr[1], row)
         elif kd == KIND_DIST:
-            dist_term_kernel(ws[_MC, :b], ws[_EX, :b], ws[_EY, :b], x0, y0, tx, ty, pr[0],
+            dist_term_kernel(wk.mc[:b], wk.ex[:b], wk.ey[:b], x0, y0, tx, ty, pr[0],
                              pr[1], pr[2], pr[3], row)
         else:  # KIND_NEW_VELOCITY
             # the heading after the critic's step, as the rollouts have it
@@ -1394,15 +1505,15 @@ def _score_phase(b: int, kinds: NDArray[np.int64], params: FloatArray, weights: 
     floor = -np.inf
     for i in range(b):
         if ok[i]:
-            floor = max(floor, total[i] * ws[_FACTOR, i])
+            floor = max(floor, total[i] * wk.factor[i])
     count = 0
     for i in range(b):
-        if ok[i] and ws[_BAND, i] != 0.0 and total[i] * ws[_FHI, i] >= floor:
+        if ok[i] and wk.band[i] != 0.0 and total[i] * wk.fhi[i] >= floor:
             need[count] = i
             count += 1
     if count:
         return -2 - count
-    best = scaled_argmax(total, ws[_FACTOR], ok, b)
+    best = scaled_argmax(total, wk.factor, ok, b)
     for t in range(nt):
         best_terms[0, t] = raw[t, best]
         best_terms[1, t] = norm[t, best]
@@ -1512,6 +1623,7 @@ class FusedCycle:
 
     def _grow(self, columns: int) -> None:
         self._ws = np.zeros((_ROWS, columns))
+        self._wk = _views.py_func(self._ws)  # (the same views, for the steps here)
         self._ok = np.zeros(columns, dtype=bool)
         nt = len(self.terms)
         self._raw = np.zeros((nt, columns))
@@ -1589,6 +1701,7 @@ class FusedCycle:
         counts = out.tolist()  # (one conversion, not a NumPy scalar per count)
         b = counts[_R_B]
         ws = self._ws
+        wk = self._wk
         rejected: dict[str, int] = {}
         if counts[_R_NONE]:
             if b:
@@ -1602,7 +1715,7 @@ class FusedCycle:
         if n_adm == 0:
             if not counts[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
-            brake = (float(ws[_V, b]), float(ws[_W, b]))
+            brake = (float(wk.v[b]), float(wk.w[b]))
             return nominal_decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
                                     rejected, -1, info, names)
         bear = self._bear
@@ -1610,16 +1723,16 @@ class FusedCycle:
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
             views = self._atan_views.get(b)
             if views is None:
-                views = self._atan_views[b] = (ws[_DYT:_DYT + nb, :b], ws[_DXT:_DXT + nb, :b],
+                views = self._atan_views[b] = (wk.dy[:nb, :b], wk.dx[:nb, :b],
                                                bear[:nb, :b])
             np.arctan2(views[0], views[1], out=views[2])
         factors = []  # each scale's, applied in turn (the generic path's order)
         for sc in scales:
-            f = sc.factor(ws[_EX, :b], ws[_EY, :b], self.robot.radius_m)
+            f = sc.factor(wk.ex[:b], wk.ey[:b], self.robot.radius_m)
             if f is not None:
                 factors.append(f)
-                ws[_FACTOR, :b] *= f
-                ws[_FHI, :b] *= f
+                wk.factor[:b] *= f
+                wk.fhi[:b] *= f
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
         if self._sectors and field is not self._sec_of:
@@ -1639,13 +1752,13 @@ class FusedCycle:
             _exact_band(x0, y0, th0, self._p, counts[_R_N], values, ox, oy, res, obs_xy,
                         size, square, rows, ws)
             for f in factors:  # the exact margin factors, times the scales' again
-                ws[_FACTOR, rows] *= f[rows]
+                wk.factor[rows] *= f[rows]
             if factors:
-                ws[_FHI, rows] = ws[_FACTOR, rows]
+                wk.fhi[rows] = wk.factor[rows]
         if best < 0:  # pragma: no cover - phase 1 found an admissible sample
             return None
         raw, nrm = self._best_terms.tolist()
         breakdown = term_scores(names, raw, nrm, weights)
-        return nominal_decision((float(ws[_V, best]), float(ws[_W, best])), PlanStatus.OK,
+        return nominal_decision((float(wk.v[best]), float(wk.w[best])), PlanStatus.OK,
                                 target, weights, breakdown, b, n_adm, rejected,
                                 best, info, names)
