@@ -62,7 +62,7 @@ class PlannerPolicy:
         self.params = dict(params or {})
         self.planner: Planner = inner.scenario.planner(planner, dict(self.params))
         """The planner (built at once, so a bad name or parameter fails here)."""
-        self.name: str = getattr(self.planner, "name", planner or type(self.planner).__name__)
+        self.name: str = self.planner.name
         self.decision: Decision | None = None
         """The last decision."""
         self._clock = clock
