@@ -655,6 +655,125 @@ def _continuation_floor(v: float, w: float, dt: float, steps: int, a_v: float, a
     return floor_s, -np.inf
 
 
+@numba.njit(cache=True, inline="always")
+def _lane_block(i: int, i_hi: int, nw: int, v: float, x0: float, y0: float, dt: float,
+                steps: int, rot: FloatArray, px: FloatArray, py: FloatArray, edge0: float,
+                v_top: float, ox: float, oy: float, res: float, fw: int, fh: int
+                ) -> tuple[int, float]:
+    """Roll out the block of lanes that starts at sample ``i``; ``(its end, its edge room)``.
+
+    A block is the next samples of one row of the window (one ``v``, consecutive columns of
+    the heading table), the rest of the row in blocks of even length (LLVM's vector path
+    wants at least about 20 lanes; 81 -> 27, 27, 27 rather than 32, 32, 17). The edge room is
+    how far these rollouts' vertices (and the start) keep from the grid's edge, where the
+    field jumps (no certificate reaches across it): at least the start's edge distance less
+    the longest path, else the box of the vertices decides.
+    """
+    col0 = i % nw
+    rest = min(i_hi - i, nw - col0)
+    parts = (rest + _LANES - 1) // _LANES
+    nl = (rest + parts - 1) // parts
+    _roll_lanes(v, col0, nl, x0, y0, dt, steps, rot, px, py)
+    box_edge = edge0 - v_top * dt * steps * (1.0 + 1e-9) \
+        - 1e-9 * (1.0 + abs(x0) + abs(y0))
+    if not box_edge > 1e-6 * (1.0 + abs(x0) + abs(y0)):
+        bx0 = bx1 = x0
+        by0 = by1 = y0
+        for j in range(steps):
+            for q in range(nl):
+                bx0 = min(bx0, px[j * _LANES + q])
+                bx1 = max(bx1, px[j * _LANES + q])
+                by0 = min(by0, py[j * _LANES + q])
+                by1 = max(by1, py[j * _LANES + q])
+        box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
+                       min(by0 - oy, oy + fh * res - by1))
+    return i + nl, box_edge
+
+
+@numba.njit(cache=True, inline="always")
+def _tracks_in_reach(k: int, gap: FloatArray, spr_r: FloatArray, reach: float, cap: float,
+                     idx: NDArray[np.int64]) -> int:
+    """How many tracks a rollout of path ``reach`` can come within ``cap`` of (into ``idx``)."""
+    m = 0
+    for q in range(k):
+        if gap[q] - reach - spr_r[q] < cap:
+            idx[m] = q
+            m += 1
+    return m
+
+
+@numba.njit(cache=True, inline="always")
+def _track_budgets(m: int, step: float, track_step: FloatArray, idx: NDArray[np.int64],
+                   budget_d: FloatArray, used_d: FloatArray) -> None:
+    """Per track in reach: due at once, and one over the most a step changes its distance.
+
+    Into ``budget_d`` and ``used_d`` (inf: neither the track nor the robot moves).
+    """
+    for r in range(m):
+        budget_d[r] = 0.0
+        span = step + track_step[idx[r]]
+        used_d[r] = 1.0 / span if span > 0.0 else np.inf
+
+
+@numba.njit(cache=True, inline="always")
+def _nearest_track(x: float, y: float, jj: int, m: int, idx: NDArray[np.int64],
+                   obs_xy: FloatArray, obs_size: FloatArray, obs_square: NDArray[np.bool_]
+                   ) -> float:
+    """The nearest surface of the tracks ``idx[:m]`` at their step ``jj`` (inf: none)."""
+    dd = np.inf
+    for r in range(m):
+        q = idx[r]
+        e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                             obs_square[q])
+        if e < dd:
+            dd = e
+    return dd
+
+
+@numba.njit(cache=True, inline="always")
+def _polygon_step(x: float, y: float, pth: float, jj: int, ms: float, md: float, m: int,
+                  idx: NDArray[np.int64], field: FloatArray, ox: float, oy: float, res: float,
+                  kind: int, radius: float, inradius: float, rdm: float, outline: FloatArray,
+                  interior: FloatArray, vertices: FloatArray, inv_lip_r: float,
+                  clamp_r: float, obs_xy: FloatArray, obs_size: FloatArray,
+                  obs_square: NDArray[np.bool_]) -> tuple[float, float]:
+    """A polygon footprint's step at ``(x, y, pth)``: the running minima ``(ms, md)``.
+
+    With its reach to the map and to the tracks in reach (no bounds: every step is looked up).
+    """
+    d = static_reach(field, ox, oy, res, x, y, pth, kind, radius, inradius, outline, interior,
+                     1.0 / inv_lip_r, clamp_r)
+    d -= radius
+    if d < ms:
+        ms = d
+    if m > 0:
+        dd = np.inf  # nearest_moving_reach over the tracks in reach
+        for r in range(m):
+            q = idx[r]
+            e = moving_reach(x, y, pth, obs_xy[q, jj, 0], obs_xy[q, jj, 1], obs_size[q],
+                             obs_square[q], kind, radius, vertices)
+            if e < dd:
+                dd = e
+        dd -= rdm
+        if dd < md:
+            md = dd
+    return ms, md
+
+
+@numba.njit(cache=True, inline="always")
+def _end_point(i: int, x: float, y: float, th: float, x0: float, y0: float, tx: float,
+               ty: float, ws: FloatArray) -> None:
+    """Sample ``i``'s rollout end ``(x, y, th)``, and its bearings' arctan2 operands."""
+    wk = _views(ws)
+    wk.ex[i] = x
+    wk.ey[i] = y
+    wk.eth[i] = th
+    wk.dyt[i] = ty - y
+    wk.dxt[i] = tx - x
+    wk.dym[i] = y - y0
+    wk.dxm[i] = x - x0
+
+
 @numba.njit(cache=True)
 def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: float,
                    steps: int, p: FloatArray, field: FloatArray,
@@ -714,42 +833,14 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
     blk_lo = blk_hi = i_lo
     for i in range(i_lo, i_hi):
         if i == blk_hi:
-            # a block of lanes: the next samples of one row of the window (one v,
-            # consecutive columns of the heading table)
-            col0 = i % nw
-            rest = min(i_hi - i, nw - col0)
-            # the rest of the row in blocks of even length (LLVM's vector path wants at
-            # least about 20 lanes; 81 -> 27, 27, 27 rather than 32, 32, 17)
-            parts = (rest + _LANES - 1) // _LANES
-            nl = (rest + parts - 1) // parts
             blk_lo = i
-            blk_hi = i + nl
-            _roll_lanes(wk.v[i], col0, nl, x0, y0, dt, steps, rot, px, py)
-            # How far these rollouts' vertices (and the start) keep from the grid's edge, where
-            # the field jumps (no certificate reaches across it): at least the start's edge
-            # distance less the longest path, else the box of the vertices decides.
-            box_edge = edge0 - v_top * dt * steps * (1.0 + 1e-9) \
-                - 1e-9 * (1.0 + abs(x0) + abs(y0))
-            if not box_edge > 1e-6 * (1.0 + abs(x0) + abs(y0)):
-                bx0 = bx1 = x0
-                by0 = by1 = y0
-                for j in range(steps):
-                    for q in range(nl):
-                        bx0 = min(bx0, px[j * _LANES + q])
-                        bx1 = max(bx1, px[j * _LANES + q])
-                        by0 = min(by0, py[j * _LANES + q])
-                        by1 = max(by1, py[j * _LANES + q])
-                box_edge = min(min(bx0 - ox, ox + fw * res - bx1),
-                               min(by0 - oy, oy + fh * res - by1))
+            blk_hi, box_edge = _lane_block(i, i_hi, nw, wk.v[i], x0, y0, dt, steps, rot, px, py,
+                                           edge0, v_top, ox, oy, res, fw, fh)
         lane = i - blk_lo
         v = wk.v[i]
         w = wk.w[i]
         reach = abs(v) * dt * steps * (1.0 + 1e-9)
-        m = 0
-        for q in range(k):
-            if gap[q] - reach - spr_r[q] < cap:
-                idx[m] = q
-                m += 1
+        m = _tracks_in_reach(k, gap, spr_r, reach, cap, idx)
         x = x0
         y = y0
         ms = np.inf
@@ -767,10 +858,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
         near_edge = not (box_edge > 1e-6 * (1.0 + abs(x0) + abs(y0)))
         # Per track in reach: the step at which it is next due for a lookup (budget_d) and
         # one over the most a step changes its distance (used_d), see below.
-        for r in range(m):
-            budget_d[r] = 0.0
-            span = step + track_step[idx[r]]
-            used_d[r] = 1.0 / span if span > 0.0 else np.inf  # inf: neither moves
+        _track_budgets(m, step, track_step, idx, budget_d, used_d)
         next_due = 0
         # The static clearance through bounds carried from earlier samples of the row?
         chained = kind == 0 and steps > 0 and not near_edge and v == chain_v
@@ -850,15 +938,8 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                         cut = _cut(ms, cap, radius)
                 prev_arg = arg
             if m > 0:
-                jj = steps - 1 if tk > 1 else 0
-                dd = np.inf
-                for r in range(m):
-                    q = idx[r]
-                    e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
-                                         obs_size[q], obs_square[q])
-                    if e < dd:
-                        dd = e
-                md = dd - rdm
+                md = _nearest_track(x, y, steps - 1 if tk > 1 else 0, m, idx, obs_xy,
+                                    obs_size, obs_square) - rdm
         for j in range(steps if not (chained and m == 0) else 0):
             x = px[j * _LANES + lane]
             y = py[j * _LANES + lane]
@@ -915,23 +996,10 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
                     if dd < md:
                         md = dd
             else:
-                pth = unicycle_heading(th0, w, dt, j)
-                d = static_reach(field, ox, oy, res, x, y, pth, kind, radius, inradius,
-                                 outline, interior, 1.0 / inv_lip_r, clamp_r)
-                d -= radius
-                if d < ms:
-                    ms = d
-                if m > 0:
-                    dd = np.inf  # nearest_moving_reach over the tracks in reach
-                    for r in range(m):
-                        q = idx[r]
-                        e = moving_reach(x, y, pth, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
-                                         obs_size[q], obs_square[q], kind, radius, vertices)
-                        if e < dd:
-                            dd = e
-                    dd -= rdm
-                    if dd < md:
-                        md = dd
+                ms, md = _polygon_step(x, y, unicycle_heading(th0, w, dt, j), jj, ms, md, m,
+                                       idx, field, ox, oy, res, kind, radius, inradius, rdm,
+                                       outline, interior, vertices, inv_lip_r, clamp_r,
+                                       obs_xy, obs_size, obs_square)
         if kind == 0 and steps > 0 and (whole or not chained):
             # this sample's bounds start a chain for the next one of its row (none beside the
             # grid's edge, where the field jumps)
@@ -956,13 +1024,7 @@ def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: f
         else:
             wk.rls[i] = -np.inf
             wk.rld[i] = -np.inf
-        wk.ex[i] = x
-        wk.ey[i] = y
-        wk.eth[i] = unicycle_heading(th0, w, dt, steps - 1)
-        wk.dyt[i] = ty - y
-        wk.dxt[i] = tx - x
-        wk.dym[i] = y - y0
-        wk.dxm[i] = x - x0
+        _end_point(i, x, y, unicycle_heading(th0, w, dt, steps - 1), x0, y0, tx, ty, ws)
 
 
 @numba.njit(cache=True)
