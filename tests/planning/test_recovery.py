@@ -349,7 +349,7 @@ def test_replan_asks_the_planner_for_a_wider_route():
     assert "replan" in modes
     assert inner.targeting.follower.replans == replans0 + 1
     assert inner.targeting.follower.inflation_m == pytest.approx(ROBOT.radius_m + 0.3)
-    assert layer.targeting is inner.targeting
+    assert layer.global_path is inner.global_path  # the new route, through the layer
 
 
 def test_replan_is_skipped_for_a_planner_without_a_route():

@@ -11,6 +11,7 @@ import pytest
 
 from fuzzydwa.config import ROBOT_PRESETS, RobotConfig
 from fuzzydwa.errors import ConfigError, PlannerError, ScenarioError
+from fuzzydwa.planning.base import innermost
 from fuzzydwa.planning.compensation import CompensatingPlanner
 from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.recovery import RecoveringPlanner
@@ -111,7 +112,8 @@ def test_good_file_builds_what_it_says(tmp_path):
     assert not w.known.is_occupied_at((7.0, 3.0)) and w.true.is_occupied_at((7.0, 3.0))
     assert len(w.dynamic) == 1 and w.dynamic[0].size_m == 0.3
     np.testing.assert_allclose(w.obstacles_at(0.0).position, [[6.0, 1.0]])
-    assert sc.planner("dwa", {"weights": (0.1, 0.2, 0.7)}).weighting.values == (0.1, 0.2, 0.7)
+    dwa = innermost(sc.planner("dwa", {"weights": (0.1, 0.2, 0.7)}))  # inside its layers
+    assert dwa.weighting.values == (0.1, 0.2, 0.7)
 
 
 def test_seed_changes_start_jitter_and_obstacle_phase_deterministically():
@@ -430,7 +432,7 @@ def test_robot_preset_name(tmp_path):
     assert setup.robot.v_max_mps == 2.0 and setup.robot.radius_m == 0.25
     # The planner gets the same robot as the simulator.
     planner = sc.planner("dwa")
-    assert planner.inner.robot == setup.robot
+    assert innermost(planner).robot == setup.robot
 
 
 def test_robot_preset_with_overrides(tmp_path):
@@ -465,7 +467,7 @@ def test_with_robot_replaces_the_whole_robot_section(tmp_path):
     sc = load_scenario(p).with_robot(ROBOT_PRESETS["jackal"])
     setup = sc.setup()
     assert setup.robot == ROBOT_PRESETS["jackal"]   # not the file's radius 0.25 / v_max 0.8 mix
-    assert sc.planner("dwa").inner.robot == ROBOT_PRESETS["jackal"]
+    assert innermost(sc.planner("dwa")).robot == ROBOT_PRESETS["jackal"]
 
 
 # ---------------------------------------------------------------------------------------------
