@@ -242,9 +242,11 @@ class MppiPlanner(TargetingRoute):
 
     # -- the planner contract -------------------------------------------------------------
     def reset(self, problem: Problem) -> None:
-        """Start an episode: the route is planned, the optimiser reset."""
+        """Start an episode: the route is planned, the critics and the optimiser reset."""
         self._problem = problem
         self.targeting.reset(problem)
+        for c in self.critics:
+            c.reset(problem)
         self.optimizer.reset()
         self._route = None
 
