@@ -13,6 +13,7 @@ from fuzzydwa.campaign.generator import (
 )
 from fuzzydwa.campaign.sources import is_reference, load_reference
 from fuzzydwa.errors import MapError, ScenarioError
+from fuzzydwa.planning.base import innermost
 from fuzzydwa.scenario.build import load_scenario
 
 
@@ -256,7 +257,7 @@ def test_with_robot_rebuilds_setups_and_planners_of_source_scenarios():
     other = with_robot(sc, jackal)
     after = other.setup(0)
     assert after.robot == jackal and sc.setup(0).robot == before.robot   # the original stays
-    assert other.planner("dwa").inner.robot == jackal
+    assert innermost(other.planner("dwa")).robot == jackal
     # The moving obstacle is timed for the new robot's speed, as in a source with robot: jackal.
     direct = load_reference("random:0?size_m=8,8&min_separation_m=3&dynamic=1&robot=jackal")
     assert after.start_pose == direct.setup(0).start_pose

@@ -8,6 +8,7 @@ from fuzzydwa.campaign.spec import CampaignError, load_campaign_file
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.errors import ConfigError, FuzzyDWAError
 from fuzzydwa.fuzzy import FuzzyWeightController
+from fuzzydwa.planning.base import innermost
 from fuzzydwa.planning.factory import make_planner
 from fuzzydwa.planning.fuzzy_dwa import ImprovedTerms, improved_terms, load_controller
 from fuzzydwa.planning.local import SampledLocalPlanner
@@ -22,7 +23,9 @@ def tuned_doc(max_gamma=0.6, a=2.5):
 
 
 def bare(planner):
-    return planner if isinstance(planner, SampledLocalPlanner) else planner.inner
+    inner = innermost(planner)  # inside the recovery and compensation layers
+    assert isinstance(inner, SampledLocalPlanner)
+    return inner
 
 
 def test_the_files_planner_section_applies_unless_parameters_say_otherwise(tmp_path):
