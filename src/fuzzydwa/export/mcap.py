@@ -95,7 +95,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.errors import FuzzyDWAError
-from fuzzydwa.planning.recovery import MODE_CODES
+from fuzzydwa.planning.base import MODE_CODES
 from fuzzydwa.sim.episode import Episode, PerceptionLog, RouteLog
 from fuzzydwa.sim.simulator import SimSetup
 
