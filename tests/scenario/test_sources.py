@@ -9,6 +9,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 from campaign_testkit import BARN_DIR, MOVINGAI_DIR, ROS_DIR, need  # noqa: E402
 
 from fuzzydwa.errors import MapError, ScenarioError  # noqa: E402
+from fuzzydwa.planning.core.base import innermost
 from fuzzydwa.scenario import barn  # noqa: E402
 from fuzzydwa.scenario.build import load_scenario  # noqa: E402
 from fuzzydwa.scenario.generator import (  # noqa: E402
@@ -17,7 +18,7 @@ from fuzzydwa.scenario.generator import (  # noqa: E402
     generate_static,
     sample_start_goal,
 )
-from fuzzydwa.scenario.sources import is_reference, load_reference  # noqa: E402
+from fuzzydwa.scenario.sources import is_reference, load_reference
 
 
 def bfs_connected(grid, radius, a, b):
@@ -260,7 +261,7 @@ def test_with_robot_rebuilds_setups_and_planners_of_source_scenarios():
     other = with_robot(sc, jackal)
     after = other.setup(0)
     assert after.robot == jackal and sc.setup(0).robot == before.robot   # the original stays
-    assert other.planner("dwa").inner.robot == jackal
+    assert innermost(other.planner("dwa")).robot == jackal
     # The moving obstacle is timed for the new robot's speed, as in a source with robot: jackal.
     direct = load_reference("random:0?size_m=8,8&min_separation_m=3&dynamic=1&robot=jackal")
     assert after.start_pose == direct.setup(0).start_pose

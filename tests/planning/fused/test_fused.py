@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 import zlib
 
 import numpy as np
@@ -420,10 +421,11 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
                 (x0, y0, th0, _, _, p, steps, _, _, field, ox, oy, res, obs_xy, size, square) \
                     = a[:16]
                 ws, out = a[-4], a[-2]
+                wk = fused._views.py_func(ws)  # the workspace's named rows
                 b = int(out[fused._R_B])
                 if b <= 0:
                     continue
-                cmds = np.column_stack([ws[fused._V, :b], ws[fused._W, :b]])
+                cmds = np.column_stack([wk.v[:b], wk.w[:b]])
                 roll = _rollout_kernel(x0, y0, th0, cmds, p[fused._P_DT], steps)
                 r_s, r_d, _ = window_mod._clearance_kernel(
                     roll[..., 0], roll[..., 1], roll[..., 2], field, ox, oy, res,
@@ -431,15 +433,15 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
                     p[fused._P_DYN], 0, 0.0, np.zeros((0, 3)), np.zeros((0, 3)),
                     np.zeros((0, 2)), np.inf, np.inf)
                 cap = p[fused._P_CAP]
-                assert np.array_equal(np.clip(ws[fused._MC, :b], 0.0, cap),
+                assert np.array_equal(np.clip(wk.mc[:b], 0.0, cap),
                                       np.clip(np.minimum(r_s, r_d), 0.0, cap))
-                chained_rows += int(np.sum(np.diff(ws[fused._V, :b]) == 0.0))
+                chained_rows += int(np.sum(np.diff(wk.v[:b]) == 0.0))
                 n = int(out[fused._R_N])
                 e_s, e_d, _ = _braking_disc_kernel(
                     x0, y0, th0, cmds, p[fused._P_DT], n, p[fused._P_AV], p[fused._P_AW],
                     field, ox, oy, res, fused._prefix(obs_xy, n), size, square,
                     p[fused._P_RADIUS], p[fused._P_DYN], -np.inf, -np.inf)
-                low_s, low_d = ws[fused._RLS, :b], ws[fused._RLD, :b]
+                low_s, low_d = wk.rls[:b], wk.rld[:b]
                 assert np.all(low_s <= e_s) and np.all(low_d <= e_d)
                 floors += int(np.sum(np.isfinite(low_s)))
     assert chained_rows > 1000 and floors > 1000
@@ -490,3 +492,31 @@ def test_the_robot_models_declared_motion_decides_the_fast_path() -> None:
             ROBOT_MODELS.remove(name)
     assert seen == {"test-renamed": "unicycle", "test-slipping": None, "test-undeclared": None}
     assert fused.fused_motion(robot_model(RobotConfig())) == "unicycle"
+
+
+def test_a_critic_without_a_kernel_makes_its_planner_warn_once() -> None:
+    robot, win = RobotConfig(), WindowConfig()
+    CRITICS.add("test-quiet", _Quiet)
+    try:
+        mixed = sampled_planner(robot=robot, window=win, name="mixed",
+                                critics=["heading", "clearance", "test-quiet"],
+                                weights=[0.5, 0.3, 0.2])
+    finally:
+        CRITICS.remove("test-quiet")
+    grid = _world(np.random.default_rng(1))
+    pose, goal = (2.0, 2.0, 0.3), (9.0, 9.0)
+    mixed.reset(Problem(pose, goal, grid, robot, win))
+    obs = Observation(0.0, pose, (0.3, 0.0), grid, 0, ObstacleState.empty(), goal)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        for _ in range(3):
+            mixed.plan(obs)
+    said = [str(w.message) for w in seen if issubclass(w.category, RuntimeWarning)]
+    assert len(said) == 1 and "'mixed'" in said[0] and "quiet" in said[0]
+    assert "heading" not in said[0]  # only the critic without a kernel is named
+    quiet = sampled_planner(robot=robot, window=win)  # every critic fused: no word
+    quiet.reset(Problem(pose, goal, grid, robot, win))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        quiet.plan(obs)
+    assert not [w for w in seen if issubclass(w.category, RuntimeWarning)]

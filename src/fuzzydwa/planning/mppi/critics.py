@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
-from fuzzydwa.planning.core.parts import CRITICS, Cycle
+from fuzzydwa.planning.core.parts import CRITICS, CriticHooks, Cycle
 from fuzzydwa.planning.mppi import utils
 from fuzzydwa.planning.mppi.models import (
     AckermannMotionModel,
@@ -170,7 +170,7 @@ def _flag(value: object, name: str, where: str) -> bool:
     return bool(value)
 
 
-class MppiCritic:
+class MppiCritic(CriticHooks):
     """Base of the MPPI critics: a name, Nav2's ``enabled``, ``cost_weight``, ``cost_power``.
 
     Args:
