@@ -78,3 +78,44 @@ def test_random_source_worlds_have_moving_obstacles_in_free_space() -> None:
                 free += path_blocked_share(d.motion, setup.world.true, clearance) == 0.0
     assert periodic >= 24
     assert free >= 0.9 * periodic
+
+
+@pytest.mark.parametrize("kind", ["orca", "sfm"])
+def test_crossing_people_are_discs_whose_way_across_keeps_out_of_the_walls(kind: str) -> None:
+    pytest.importorskip("pyrvo")
+    from fuzzydwa.world.crowd import ReactiveMotion
+
+    grid = _walled()
+    start, goal = (2.0, 3.0), (8.0, 3.0)
+    for seed in range(4):
+        drawn = crossing_obstacles(np.random.default_rng(seed), start, goal, 3,
+                                   speed_mps=(0.5, 1.0), shape="square", motions=(kind,),
+                                   half_span_m=(1.0, 2.5), grid=grid)
+        for d in drawn:
+            m = d.motion
+            assert isinstance(m, ReactiveMotion) and m.policy == kind
+            assert not d.is_square  # a person is a disc, whatever the shape asked
+            assert 0.5 <= m.v_pref_mps <= 1.0
+            # start and goal on either side of the robot's line y = 3, the way clear of the wall
+            assert (m.start[1] - 3.0) * (m.goal[1] - 3.0) < 0
+            assert path_blocked_share(m, grid, d.size_m) == 0.0
+
+
+def test_random_source_people_walk_among_the_walls_without_entering_them() -> None:
+    pytest.importorskip("pyrvo")
+    from fuzzydwa.sim.simulator import Simulator
+    from fuzzydwa.world.crowd import OrcaMotion
+
+    sc = load_reference("random:2?size_m=10,10&density=0.08&dynamic=3&dynamic_motions=orca"
+                        "&dynamic_size_m=0.3")
+    setup = sc.setup(0)
+    assert setup.world.crowd is not None
+    assert all(isinstance(d.motion, OrcaMotion) for d in setup.world.dynamic)
+    episode = Simulator(setup, record_obstacles=True).run(sc.planner("fuzzy-dwa", {}))
+    walked = 0.0
+    for d in setup.world.dynamic:
+        track = d.motion.path(episode.metrics["time_s"])
+        walked += float(np.hypot(*(track[-1] - track[0])))
+        # the body never enters a wall (ORCA's obstacles are the map's cells, merged)
+        assert setup.world.true.distance.lookup(track).min() > d.size_m - 0.05
+    assert walked > 1.0  # they did walk

@@ -220,7 +220,10 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
     * ``constant_velocity``: one pass, timed to reach the crossing about when a robot at
       ``robot_speed_mps`` would (0.5 to 1.5 times that);
     * ``waypoint_loop``: a rhombus round the crossing (``half_span`` across the line, half that
-      along it), random phase.
+      along it), random phase;
+    * ``orca``, ``sfm``: a person walking from ``half_span`` on one side to as far on the other,
+      steering round the others, the robot and the walls (:mod:`fuzzydwa.world.crowd`); always
+      a disc.
 
     At time 0 every obstacle keeps ``keep_clear_m`` plus its size from the start. With ``grid``
     (the true static map) its path round the crossing (within the half span plus its size) also
@@ -260,6 +263,8 @@ def crossing_obstacles(rng: np.random.Generator, start_xy: Sequence[float],
         kind = str(motions[int(rng.integers(len(motions)))])
         model = MOTIONS.get(kind, "dynamic_motions")
         shp = shape if shape != "mixed" else ("square" if rng.uniform() < 0.5 else "disc")
+        if getattr(model, "policy", ""):
+            shp = "disc"  # a person (a reactive motion) is a disc whatever the shape asked
         sp = float(rng.uniform(*speed_mps)) if isinstance(speed_mps, tuple) else float(speed_mps)
         motion: Motion | None = None
         best: tuple[float, Motion] | None = None
@@ -303,17 +308,23 @@ def path_blocked_share(motion: Motion, grid: OccupancyGrid, clearance_m: float, 
     obstacle's radius, or a square's half diagonal). Only samples inside the map count (outside,
     the obstacle has left the world) and, with ``near = (centre, radius)``, only those within
     ``radius`` of ``centre`` (where a one-way pass meets the robot, not where it enters and
-    leaves the map).
+    leaves the map). A motion with a ``planned_path`` (a person who reacts,
+    :class:`~fuzzydwa.world.crowd.ReactiveMotion`, whose track is only known as it walks) is
+    judged on that way instead.
     """
-    speed = float(np.hypot(*np.asarray(motion.velocity_at(np.array(0.0)), dtype=float)))
-    if speed <= 0.0:
-        speed = 1.0
     h, w = grid.occupied.shape
     res = grid.resolution_m
     diag = math.hypot(w * res, h * res)
     n = int(math.ceil(2.0 * diag / (0.5 * res))) + 1
-    xy = np.asarray(motion.position(np.linspace(0.0, 2.0 * diag / speed, n)),
-                    dtype=float).reshape(-1, 2)
+    planned = getattr(motion, "planned_path", None)
+    if planned is not None:  # a person who reacts: the straight way it means to walk
+        xy = np.asarray(planned(n), dtype=float).reshape(-1, 2)
+    else:
+        speed = float(np.hypot(*np.asarray(motion.velocity_at(np.array(0.0)), dtype=float)))
+        if speed <= 0.0:
+            speed = 1.0
+        xy = np.asarray(motion.position(np.linspace(0.0, 2.0 * diag / speed, n)),
+                        dtype=float).reshape(-1, 2)
     ox, oy = grid.origin_xy_m
     keep = ((xy[:, 0] >= ox) & (xy[:, 0] <= ox + w * res)
             & (xy[:, 1] >= oy) & (xy[:, 1] <= oy + h * res))

@@ -115,7 +115,9 @@ class DynamicFields(_Strict):
         dynamic_shape: ``square``, ``disc`` or ``mixed`` (drawn per obstacle).
         dynamic_motions: motion models drawn from (uniformly): names of
             :data:`fuzzydwa.world.obstacles.MOTIONS` that can cross a line (default: the
-            built-in ones, :data:`~fuzzydwa.world.obstacles.DEFAULT_CROSSING_MOTIONS`).
+            built-in ones, :data:`~fuzzydwa.world.obstacles.DEFAULT_CROSSING_MOTIONS`);
+            ``orca`` and ``sfm`` are people who steer round each other, the robot and the
+            walls (:mod:`fuzzydwa.world.crowd`).
     """
 
     dynamic: Annotated[int, Field(ge=0, le=100)] = 0

@@ -27,6 +27,10 @@ Human policies (:data:`HUMAN_POLICIES`):
   one simulator per person and resets positions and velocities every step, which is a fresh
   simulator per person per step; so does this. Static cells of the map are obstacles of that
   simulator (merged into rectangles), so people avoid walls.
+
+Random sources draw people too (``dynamic_motions: [orca]`` or ``[sfm]``,
+:meth:`ReactiveMotion.crossing`): each walks across the robot's start-goal line among the
+map's walls, its straight way there kept out of them by the generator.
 * ``sfm``: the social force model of Helbing & Molnár (Phys. Rev. E 51, 1995) in the form of
   Helbing, Farkas & Vicsek (Nature 407, 2000): relaxation toward the preferred velocity
   (``tau`` 0.5 s) plus exponential body repulsion from the other people, the robot when
@@ -46,7 +50,14 @@ from numpy.typing import NDArray
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import Registry
 from fuzzydwa.world.grid import OccupancyGrid
-from fuzzydwa.world.obstacles import MOTIONS, DynamicObstacle, Motion, _as_number, _as_xy
+from fuzzydwa.world.obstacles import (
+    MOTIONS,
+    Crossing,
+    DynamicObstacle,
+    Motion,
+    _as_number,
+    _as_xy,
+)
 
 __all__ = ["ReactiveMotion", "OrcaMotion", "SocialForceMotion", "CrowdSettings", "Crowd",
            "HUMAN_POLICIES", "OrcaHumans", "SocialForceHumans", "point_segment_distance",
@@ -177,6 +188,23 @@ class ReactiveMotion(Motion):
     def shifted(self, dt_s: float) -> Motion:
         """The same person: a reactive walk has no phase to shift."""
         return self
+
+    @classmethod
+    def crossing(cls, rng: np.random.Generator, cross: Crossing) -> ReactiveMotion:
+        """A person walking across the start-goal line at ``cross`` (the random generator's).
+
+        From the half span on one side of the crossing to the half span on the other, at the
+        crossing's speed as its preferred speed (at least 0.1 m/s); it steers round the others,
+        the robot and the walls on the way (:class:`Crowd`) and stays at its goal.
+        """
+        c, n, half = cross.centre, cross.across, cross.half_span_m
+        start = (float(c[0] - half * n[0]), float(c[1] - half * n[1]))
+        goal = (float(c[0] + half * n[0]), float(c[1] + half * n[1]))
+        return cls(start, goal, max(float(cross.speed_mps), 0.1))
+
+    def planned_path(self, n: int) -> FloatArray:
+        """``n`` points of the straight way from start to goal, the way it means to walk."""
+        return np.linspace(self.start, self.goal, max(int(n), 2))
 
     def path(self, t_end_s: float) -> FloatArray:
         """The positions walked so far (the start alone before any step)."""
