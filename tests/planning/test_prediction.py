@@ -183,3 +183,81 @@ def test_history_searches_each_track_once_per_cycle_and_state(monkeypatch) -> No
     pred.predict(_state([m], 21.1), TIMES)
     assert len(searches) == 3
     assert pred.tracked_s(0) == pytest.approx(21.1) and pred.tracked_s(7) is None
+
+
+def _person(x: float, y: float, vx: float, vy: float) -> ObstacleState:
+    return ObstacleState(np.array([[x, y]]), np.array([[vx, vy]]), np.array([0.3]),
+                         np.array([False]), np.array([0]))
+
+
+def test_anticipation_ranks_ways_on_by_when_they_meet_a_predicted_person() -> None:
+    from fuzzydwa.planning.prediction import Anticipation
+
+    ant = Anticipation(horizon_s=3.0, penalty=1.0, growth_mps=0.0, margin_m=0.0)
+    # A person 2 m ahead walking toward the robot's line from the left at 1 m/s: it crosses
+    # x = 2 at t = 2 s. Ways on from (0, 0) facing +x, rollout of 1 s already walked.
+    person = _person(2.0, 2.0, 0.0, -1.0)
+    end = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, np.pi], [1.0, 0.0, 0.0]])
+    speed = np.array([1.0, 0.5, 1.0, 0.0])
+    f = ant.factor(end, speed, 1.0, person, ConstantVelocityPredictor(), 0.3)
+    assert f is not None
+    # at 1 m/s straight on the robot is at x = 2 when the person is (contact from t = 1.6 s,
+    # when the gap first falls under 0.6 m): a large penalty; going back (heading pi) never
+    # meets it, nor does standing at x = 1 (the person passes 1 m ahead, beyond the 0.6 m)
+    assert f[2] == 1.0 and f[3] == 1.0
+    assert 0.0 < f[0] < 0.8
+    # half speed reaches x = 2 only at t = 3 s, after the person has passed x = 2 (y < 0)
+    assert f[1] > f[0]
+    # contacts right after the rollout take the whole penalty; none past the horizon
+    close = _person(1.4, 0.0, 0.0, 0.0)
+    g = ant.factor(end[:1], speed[:1], 1.0, close, ConstantVelocityPredictor(), 0.3)
+    assert g is not None and g[0] == pytest.approx(0.0)
+    assert ant.factor(end, speed, 1.0, ObstacleState.empty(), ConstantVelocityPredictor(),
+                      0.3) is None
+
+
+def test_anticipation_grows_the_predicted_discs_with_time() -> None:
+    from fuzzydwa.planning.prediction import Anticipation
+
+    # a person standing 1.0 m beside the way on: clear (0.6 m reach) unless its disc grows
+    person = _person(2.0, 1.0, 0.0, 0.0)
+    end, speed = np.array([[1.0, 0.0, 0.0]]), np.array([1.0])
+    still = Anticipation(horizon_s=3.0, growth_mps=0.0, margin_m=0.0)
+    grown = Anticipation(horizon_s=3.0, growth_mps=0.25, margin_m=0.0)
+    assert still.factor(end, speed, 1.0, person, ConstantVelocityPredictor(), 0.3)[0] == 1.0
+    assert grown.factor(end, speed, 1.0, person, ConstantVelocityPredictor(), 0.3)[0] < 1.0
+
+
+@pytest.mark.parametrize("bad", [{"anticipation_s": -1.0}, {"anticipation_s": 3.0,
+                                                             "anticipation_penalty": 1.5},
+                                 {"anticipation_s": 3.0, "anticipation_growth_mps": -0.1}])
+def test_bad_anticipation_settings_are_one_line_errors(bad) -> None:
+    from fuzzydwa.config import RobotConfig, WindowConfig
+
+    with pytest.raises(FuzzyDWAError, match="anticipation"):
+        make_planner("fuzzy-dwa", RobotConfig(), WindowConfig(), bad)
+
+
+def test_the_fused_cycle_and_the_parts_decide_alike_with_anticipation() -> None:
+    from fuzzydwa.config import RobotConfig, WindowConfig
+    from fuzzydwa.planning.base import Observation, Problem
+    from fuzzydwa.world.grid import OccupancyGrid
+
+    grid = OccupancyGrid(np.zeros((100, 110), dtype=bool), 0.1)
+    robot, window = RobotConfig(v_max_mps=1.0, w_max_radps=3.0, a_v_mps2=10, a_w_radps2=30), \
+        WindowConfig(horizon_s=0.7, max_samples_v=11, max_samples_w=11)
+    pose, vel, goal = (2.0, 5.0, 0.0), (0.8, 0.0), (9.0, 5.0)
+    person = ObstacleState(np.array([[5.0, 7.5]]), np.array([[0.0, -1.0]]), np.array([0.3]),
+                           np.array([False]), np.array([0]))
+    out = {}
+    for ant in (0.0, 4.0):
+        for fuse in (True, False):
+            p = make_planner("fuzzy-dwa", robot, window, {"recovery": {"enabled": False},
+                                                          "anticipation_s": ant})
+            p.fuse = fuse
+            p.reset(Problem(pose, goal, grid, robot, window))
+            d = p.plan(Observation(0.0, pose, vel, grid, 0, person, goal))
+            out[ant, fuse] = (d.command, d.best_index)
+    assert out[4.0, True] == out[4.0, False]
+    assert out[0.0, True] == out[0.0, False]
+    assert out[4.0, True] != out[0.0, True]  # the person about to cross changes the choice

@@ -62,7 +62,7 @@ from __future__ import annotations
 
 import math
 import types
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numba
 import numpy as np
@@ -1528,11 +1528,15 @@ class FusedCycle:
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...], *,
-            lanes: LaneMemory | None = None) -> Decision | None:
+            lanes: LaneMemory | None = None,
+            anticipate: Callable[[FloatArray, FloatArray], FloatArray | None] | None = None
+            ) -> Decision | None:
         """The cycle's decision, or None where the generic path must decide (fallback).
 
         ``lanes``: the planner's lane memory; its factor of each sample's end point multiplies
         the margin factor (both bounds of a banded one), as the generic path's ``scale``.
+        ``anticipate``: a factor of each sample's end pose ``(B, 3)`` and speed ``(B,)``
+        applied the same way (the planner's :class:`~fuzzydwa.planning.prediction.Anticipation`).
         """
         phases = self._phases
         if phases is None:
@@ -1620,6 +1624,12 @@ class FusedCycle:
         if lane is not None:
             ws[_FACTOR, :b] *= lane
             ws[_FHI, :b] *= lane
+        if anticipate is not None:
+            ahead = anticipate(np.stack((ws[_EX, :b], ws[_EY, :b], ws[_ETH, :b]), axis=1),
+                               ws[_V, :b])
+            if ahead is not None:
+                ws[_FACTOR, :b] *= ahead
+                ws[_FHI, :b] *= ahead
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
         if self._sectors and field is not self._sec_of:

@@ -37,6 +37,7 @@ from fuzzydwa.planning.dwa import validate_weights
 from fuzzydwa.planning.lanes import lane_memory
 from fuzzydwa.planning.local import SampledLocalPlanner
 from fuzzydwa.planning.parts import PLANNERS
+from fuzzydwa.planning.prediction import anticipation
 from fuzzydwa.planning.settings import paper_params
 from fuzzydwa.planning.targeting import RouteTarget
 from fuzzydwa.planning.weighting import FuzzyWeights
@@ -167,7 +168,9 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       lane_patience_s: float = LANE_PATIENCE_S,
                       lane_detour_ratio: float = LANE_DETOUR_RATIO,
                       lane_detour_every_s: float = LANE_DETOUR_EVERY_S,
-                      lane_detour_ahead_s: float = LANE_DETOUR_AHEAD_S) -> SampledLocalPlanner:
+                      lane_detour_ahead_s: float = LANE_DETOUR_AHEAD_S,
+                      anticipation_s: float = 0.0, anticipation_penalty: float = 1.0,
+                      anticipation_growth_mps: float = 0.1) -> SampledLocalPlanner:
     """The paper's fuzzy dynamic window planner.
 
     Args:
@@ -214,6 +217,14 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
         lane_detour_every_s: how often the route is checked against the lanes (s).
         lane_detour_ahead_s: a detour keeps clear of each sensed moving obstacle's straight
             way ahead for this long (s).
+        anticipation_s: rank samples lower whose straight way on from the rollout's end meets
+            a predicted moving obstacle within this long from now (s; beyond the paper, 0:
+            off; :class:`~fuzzydwa.planning.prediction.Anticipation`). The crowd presets'
+            setting: people who do not see the robot walk through wherever it stands.
+        anticipation_penalty: the largest share of a sample's score taken for a way on that
+            meets one right after the rollout.
+        anticipation_growth_mps: how fast each predicted obstacle's disc grows with time
+            for that check (m/s), the prediction's uncertainty.
 
     Every key's unit, range and provenance (paper, reading or addition):
     :mod:`fuzzydwa.planning.settings` (``fuzzydwa planners --params fuzzy-dwa``).
@@ -227,7 +238,9 @@ def fuzzy_dwa_planner(*, robot: RobotConfig, window: WindowConfig,
                       lane_gap_m=lane_gap_m, lane_patience_s=lane_patience_s,
                       lane_detour_ratio=lane_detour_ratio,
                       lane_detour_every_s=lane_detour_every_s,
-                      lane_detour_ahead_s=lane_detour_ahead_s)
+                      lane_detour_ahead_s=lane_detour_ahead_s, anticipation_s=anticipation_s,
+                      anticipation_penalty=anticipation_penalty,
+                      anticipation_growth_mps=anticipation_growth_mps)
 
 
 _D = {k: p.default for k, p in inspect.signature(fuzzy_dwa_planner).parameters.items()}
@@ -279,7 +292,9 @@ def _fuzzy_dwa(name: str, robot: RobotConfig, window: WindowConfig,
                prediction: str | Mapping[str, Any], rest_horizon_s: float,
                lane_penalty: float, lane_gap_m: float, lane_patience_s: float,
                lane_detour_ratio: float, lane_detour_every_s: float,
-               lane_detour_ahead_s: float) -> SampledLocalPlanner:
+               lane_detour_ahead_s: float, anticipation_s: float = 0.0,
+               anticipation_penalty: float = 1.0, anticipation_growth_mps: float = 0.1
+               ) -> SampledLocalPlanner:
     settings: dict[str, Any] = {}
     if controller is None:
         ctrl = FuzzyWeightController.paper()
@@ -324,6 +339,8 @@ def _fuzzy_dwa(name: str, robot: RobotConfig, window: WindowConfig,
         lanes=lane_memory(lane_penalty, lane_gap_m, name, lane_patience_s),
         lane_detour_ratio=lane_detour_ratio, lane_detour_every_s=lane_detour_every_s,
         lane_detour_ahead_s=lane_detour_ahead_s,
+        anticipation=anticipation(anticipation_s, anticipation_penalty,
+                                  anticipation_growth_mps, name),
         # R1, the conflict radius: a rollout whose footprint comes within R1 - r of a moving
         # obstacle's predicted surface is in conflict with it (treated as contact).
         dynamic_margin_m=max(window.conflict_radius_m - robot.radius_m, 0.0))

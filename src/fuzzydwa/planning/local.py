@@ -14,7 +14,7 @@ file::
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -35,7 +35,12 @@ from fuzzydwa.planning.parts import (
     TargetPolicy,
     WeightPolicy,
 )
-from fuzzydwa.planning.prediction import ConstantVelocityPredictor, Predictor, build_predictor
+from fuzzydwa.planning.prediction import (
+    Anticipation,
+    ConstantVelocityPredictor,
+    Predictor,
+    build_predictor,
+)
 from fuzzydwa.planning.scoring import score
 from fuzzydwa.planning.targeting import TargetingRoute
 from fuzzydwa.planning.window import (
@@ -89,6 +94,9 @@ class SampledLocalPlanner(TargetingRoute):
         lane_detour_every_s: how often the route is checked against the lanes (s).
         lane_detour_ahead_s: the detour also keeps clear of each sensed moving obstacle's
             straight way ahead for this long at its velocity (s).
+        anticipation: rank samples whose straight way on from the rollout's end meets a
+            predicted moving obstacle soon lower
+            (:class:`~fuzzydwa.planning.prediction.Anticipation`); None, off.
 
     When every critic has a compiled term (the built-in ones do) the cycle runs fused
     (:mod:`fuzzydwa.planning.fused`): the same decision, computed in two compiled calls.
@@ -103,7 +111,8 @@ class SampledLocalPlanner(TargetingRoute):
                  prediction: str | Mapping[str, Any] | Predictor = "constant-velocity",
                  rest_horizon_s: float = 0.0, lanes: LaneMemory | None = None,
                  lane_detour_ratio: float = 0.0, lane_detour_every_s: float = 2.0,
-                 lane_detour_ahead_s: float = 0.0) -> None:
+                 lane_detour_ahead_s: float = 0.0,
+                 anticipation: Anticipation | None = None) -> None:
         if not isinstance(robot, RobotConfig) or not isinstance(window, WindowConfig):
             raise PlannerError("robot and window must be RobotConfig and WindowConfig", name)
         self.name = name
@@ -140,6 +149,7 @@ class SampledLocalPlanner(TargetingRoute):
         self.lane_detour_ahead_s = float(lane_detour_ahead_s)
         self.detours = 0
         self._detour_checked_s = 0.0
+        self.anticipation = anticipation
         self.fuse = True
         self._problem: Problem | None = None
         self._fused: FusedCycle | None = None
@@ -231,8 +241,10 @@ class SampledLocalPlanner(TargetingRoute):
         target = self.targeting.target(obs)
         by_name, info = self.weighting.weights(obs, target, self.critic_names)
         weights = tuple([float(by_name[n]) for n in self.critic_names])
+        anticipate = self._anticipate(obs)
         if fused is not None:
-            decision = fused.run(obs, target, weights, info, self.critic_names, lanes=lanes)
+            decision = fused.run(obs, target, weights, info, self.critic_names, lanes=lanes,
+                                 anticipate=anticipate)
             if decision is not None:
                 return decision
             # Cycles the fused path hands back (the fallback): the parts, from scratch.
@@ -255,6 +267,10 @@ class SampledLocalPlanner(TargetingRoute):
             batch.rollouts[:, -1, 0], batch.rollouts[:, -1, 1], self.robot.radius_m)
         if lane is not None:
             scale = scale * lane
+        ahead = None if anticipate is None else anticipate(batch.rollouts[:, -1, :3],
+                                                           batch.commands[:, 0])
+        if ahead is not None:
+            scale = scale * ahead
         best, total, breakdown = score(terms, weights, admissible, scale)
         # Episode viewer: the evaluated samples, only on request.
         rollouts = _thinned_rollouts(batch.rollouts, total) if self.record_rollouts else None
@@ -266,6 +282,20 @@ class SampledLocalPlanner(TargetingRoute):
         return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
+
+    def _anticipate(self, obs: Observation
+                    ) -> Callable[[FloatArray, FloatArray], FloatArray | None] | None:
+        """This cycle's anticipation factor of end poses and speeds, or None (off)."""
+        ant = self.anticipation
+        if ant is None or not self.predict_obstacles or not len(obs.obstacles):
+            return None
+        rollout_s = self.window.steps * self.window.dt_s
+        radius = self.robot.radius_m
+
+        def factor(end: FloatArray, speed: FloatArray) -> FloatArray | None:
+            return ant.factor(end, speed, rollout_s, obs.obstacles, self.predictor, radius)
+
+        return factor
 
     def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.

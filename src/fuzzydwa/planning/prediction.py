@@ -13,22 +13,28 @@ in a planner's parameters (``prediction: history``) and kept by the planner for 
   the same corners), for as long as the track covers; beyond that, and for obstacles seen
   doing nothing like it before, constant velocity. Constant-velocity prediction cannot foresee
   a reversal, and most contacts with shuttling obstacles follow one.
+
+Beyond the rollout horizon, :class:`Anticipation` ranks each sample by when going on straight
+from its rollout's end meets a predicted obstacle (a velocity-obstacle test over seconds, the
+predicted discs grown with time for the prediction's uncertainty): the crowd setting, where
+people who do not see the robot walk through wherever it stands (docs/performance.md, Issue 26).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzydwa.config import validate_values
-from fuzzydwa.errors import PlannerError
+from fuzzydwa.errors import FuzzyDWAError, PlannerError
 from fuzzydwa.registry import Registry
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["Predictor", "PREDICTORS", "ConstantVelocityPredictor", "HistoryPredictor",
-           "build_predictor"]
+           "build_predictor", "Anticipation", "anticipation"]
 
 FloatArray = NDArray[np.float64]
 
@@ -274,3 +280,80 @@ def build_predictor(spec: str | dict[str, Any] | Predictor, where: str) -> Predi
     raise PlannerError(f"prediction must be a name or a mapping, got {spec!r}", where)
 
 
+
+
+class Anticipation:
+    """A score factor for samples whose way on meets a predicted moving obstacle soon.
+
+    A short rollout (0.7 s for a robot turning at pi rad/s; a longer one curls into circles)
+    says nothing of the people about to walk where it ends: every sample's *way on*, straight
+    from its rollout's end point along its end heading at its speed (standing where it ends
+    for a stop), is checked against the predicted obstacles up to ``horizon_s`` from now, each
+    disc grown by ``margin_m + growth_mps * t`` (the prediction is less sure the further
+    ahead). A sample whose way on first touches one at time ``t`` has its total scaled by ::
+
+        factor = 1 - penalty * clip((horizon_s - t) / (horizon_s - T), 0, 1)
+
+    (``T`` the rollout horizon): full penalty for a contact right after the rollout, none for
+    one at the horizon or never. A factor, like the lanes' (:mod:`fuzzydwa.planning.lanes`), so
+    it only ranks: admissibility stays the window's braking and evasion checks.
+
+    Args:
+        horizon_s: how far ahead the ways on are checked (s, from now; > the rollout horizon).
+        penalty: the largest share of a sample's total taken (0 to 1).
+        growth_mps: how fast each predicted disc grows with time (m/s).
+        margin_m: clearance kept beyond both footprints at once (m).
+        step_s: time step of the check (s).
+    """
+
+    def __init__(self, horizon_s: float = 3.0, penalty: float = 1.0, growth_mps: float = 0.1,
+                 margin_m: float = 0.05, step_s: float = 0.1) -> None:
+        validate_values({"horizon_s": horizon_s, "penalty": penalty, "growth_mps": growth_mps,
+                         "margin_m": margin_m, "step_s": step_s}, "anticipation",
+                        positive=("horizon_s", "step_s"),
+                        non_negative=("penalty", "growth_mps", "margin_m"))
+        if penalty > 1:
+            raise PlannerError(f"penalty must be in [0, 1], got {penalty}", "anticipation")
+        self.horizon_s = float(horizon_s)
+        self.penalty = float(penalty)
+        self.growth_mps = float(growth_mps)
+        self.margin_m = float(margin_m)
+        self.step_s = float(step_s)
+
+    def factor(self, end: FloatArray, speed: FloatArray, rollout_s: float,
+               obstacles: ObstacleState, predictor: Predictor, radius_m: float
+               ) -> FloatArray | None:
+        """Each sample's factor ``(B,)`` from its end poses ``(B, 3)`` and speeds ``(B,)``.
+
+        None when nothing is sensed or the horizon ends with the rollout (no factor).
+        """
+        span = self.horizon_s - rollout_s
+        if not len(obstacles) or span <= 1e-9 or self.penalty == 0:
+            return None
+        s = self.step_s * np.arange(0, int(np.ceil(span / self.step_s - 1e-9)) + 1)
+        s = np.minimum(s, span)
+        t = rollout_s + s
+        centres = predictor.predict(obstacles, t)  # (K, S, 2)
+        size = np.where(obstacles.is_square, obstacles.size * math.sqrt(2.0), obstacles.size)
+        reach = radius_m + size[:, None] + self.margin_m + self.growth_mps * t[None, :]
+        ex, ey, eth = end[:, 0], end[:, 1], end[:, 2]
+        v = np.asarray(speed, dtype=float)
+        rx = ex[:, None] + (v * np.cos(eth))[:, None] * s[None, :]  # (B, S)
+        ry = ey[:, None] + (v * np.sin(eth))[:, None] * s[None, :]
+        dx = rx[:, None, :] - centres[None, :, :, 0]  # (B, K, S)
+        dy = ry[:, None, :] - centres[None, :, :, 1]
+        hit = (dx * dx + dy * dy < (reach * reach)[None, :, :]).any(axis=1)  # (B, S)
+        first = np.where(hit.any(axis=1), t[np.argmax(hit, axis=1)], np.inf)
+        late = np.clip((self.horizon_s - first) / span, 0.0, 1.0)
+        return np.asarray(1.0 - self.penalty * late)
+
+
+def anticipation(horizon_s: float, penalty: float, growth_mps: float, where: str
+                 ) -> Anticipation | None:
+    """The anticipation of a planner's settings, or None when ``horizon_s`` is 0 (off)."""
+    if horizon_s == 0:
+        return None
+    try:
+        return Anticipation(horizon_s, penalty, growth_mps)
+    except FuzzyDWAError as exc:
+        raise PlannerError(f"anticipation: {exc.message}", where) from None

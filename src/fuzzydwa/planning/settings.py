@@ -147,6 +147,17 @@ FUZZY_DWA_SETTINGS: tuple[Setting, ...] = (
     Setting("lane_detour_ahead_s", "s", ">= 0", "addition",
             "a detour also keeps clear of each moving obstacle's straight way ahead this long; "
             "612 development runs: 4.5 s 144 / 4 and 405 / 11, 0 s 136 / 8 and 406 / 26"),
+    Setting("anticipation_s", "s", ">= 0 (0: off)", "addition",
+            "rank samples lower whose straight way on from the rollout's end meets a "
+            "predicted moving obstacle within this long (planning.prediction.Anticipation); "
+            "off by default, the crowd campaigns' setting (CrowdNav's validation cases, "
+            f"{_PERF}, Issue 26)", paper=0.0),
+    Setting("anticipation_penalty", "-", "[0, 1]", "addition",
+            "share of a sample's score taken for a way on that meets a predicted obstacle "
+            "right after the rollout (none at anticipation_s)"),
+    Setting("anticipation_growth_mps", "m/s", ">= 0", "addition",
+            "how fast each predicted obstacle's disc grows with time in that check, the "
+            "prediction's uncertainty"),
     Setting("recovery", "-", "a mapping of its settings, or false", "addition",
             "stuck detection and recovery behaviours (rotate, back up, replan, wait; "
             f"planning.recovery; {_PERF}, Safety)", paper=False),
