@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -336,16 +337,35 @@ class Anticipation:
         centres = predictor.predict(obstacles, t)  # (K, S, 2)
         size = np.where(obstacles.is_square, obstacles.size * math.sqrt(2.0), obstacles.size)
         reach = radius_m + size[:, None] + self.margin_m + self.growth_mps * t[None, :]
-        ex, ey, eth = end[:, 0], end[:, 1], end[:, 2]
-        v = np.asarray(speed, dtype=float)
-        rx = ex[:, None] + (v * np.cos(eth))[:, None] * s[None, :]  # (B, S)
-        ry = ey[:, None] + (v * np.sin(eth))[:, None] * s[None, :]
-        dx = rx[:, None, :] - centres[None, :, :, 0]  # (B, K, S)
-        dy = ry[:, None, :] - centres[None, :, :, 1]
-        hit = (dx * dx + dy * dy < (reach * reach)[None, :, :]).any(axis=1)  # (B, S)
-        first = np.where(hit.any(axis=1), t[np.argmax(hit, axis=1)], np.inf)
-        late = np.clip((self.horizon_s - first) / span, 0.0, 1.0)
-        return np.asarray(1.0 - self.penalty * late)
+        out = np.empty(len(end))
+        _anticipation_kernel(np.ascontiguousarray(end, dtype=np.float64),
+                             np.ascontiguousarray(speed, dtype=np.float64), s, t,
+                             np.ascontiguousarray(centres, dtype=np.float64),
+                             np.ascontiguousarray(reach * reach), self.horizon_s, span,
+                             self.penalty, out)
+        return out
+
+
+@numba.njit(cache=True)
+def _anticipation_kernel(end: FloatArray, speed: FloatArray, s: FloatArray, t: FloatArray,
+                         centres: FloatArray, reach2: FloatArray, horizon_s: float, span: float,
+                         penalty: float, out: FloatArray) -> None:
+    """:meth:`Anticipation.factor`'s loop: each way on, step by step, to its first contact."""
+    for b in range(end.shape[0]):
+        ex, ey = end[b, 0], end[b, 1]
+        ux, uy = speed[b] * math.cos(end[b, 2]), speed[b] * math.sin(end[b, 2])
+        first = math.inf
+        for j in range(s.shape[0]):
+            rx, ry = ex + ux * s[j], ey + uy * s[j]
+            for k in range(centres.shape[0]):
+                dx, dy = rx - centres[k, j, 0], ry - centres[k, j, 1]
+                if dx * dx + dy * dy < reach2[k, j]:
+                    first = t[j]
+                    break
+            if first < math.inf:
+                break
+        late = min(max((horizon_s - first) / span, 0.0), 1.0) if first < math.inf else 0.0
+        out[b] = 1.0 - penalty * late
 
 
 def anticipation(horizon_s: float, penalty: float, growth_mps: float, where: str
