@@ -300,7 +300,8 @@ class Anticipation:
     it only ranks: admissibility stays the window's braking and evasion checks.
 
     Args:
-        horizon_s: how far ahead the ways on are checked (s, from now; > the rollout horizon).
+        horizon_s: how far ahead the ways on are checked (s, from now; no factor unless it
+            is longer than the rollout horizon).
         penalty: the largest share of a sample's total taken (0 to 1).
         growth_mps: how fast each predicted disc grows with time (m/s).
         margin_m: clearance kept beyond both footprints at once (m).
@@ -311,8 +312,8 @@ class Anticipation:
                  margin_m: float = 0.05, step_s: float = 0.1) -> None:
         validate_values({"horizon_s": horizon_s, "penalty": penalty, "growth_mps": growth_mps,
                          "margin_m": margin_m, "step_s": step_s}, "anticipation",
-                        positive=("horizon_s", "step_s"),
-                        non_negative=("penalty", "growth_mps", "margin_m"))
+                        positive=("step_s",),
+                        non_negative=("horizon_s", "penalty", "growth_mps", "margin_m"))
         if penalty > 1:
             raise PlannerError(f"penalty must be in [0, 1], got {penalty}", "anticipation")
         self.horizon_s = float(horizon_s)
@@ -370,10 +371,12 @@ def _anticipation_kernel(end: FloatArray, speed: FloatArray, s: FloatArray, t: F
 
 def anticipation(horizon_s: float, penalty: float, growth_mps: float, where: str
                  ) -> Anticipation | None:
-    """The anticipation of a planner's settings, or None when ``horizon_s`` is 0 (off)."""
-    if horizon_s == 0:
-        return None
+    """The anticipation of a planner's settings, or None when ``horizon_s`` is 0 (off).
+
+    Every setting is checked, off or not.
+    """
     try:
-        return Anticipation(horizon_s, penalty, growth_mps)
+        ant = Anticipation(horizon_s, penalty, growth_mps)
     except FuzzyDWAError as exc:
         raise PlannerError(f"anticipation: {exc.message}", where) from None
+    return None if ant.horizon_s == 0 else ant
