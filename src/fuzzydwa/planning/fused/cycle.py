@@ -62,7 +62,7 @@ from __future__ import annotations
 
 import math
 import types
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple
 
 import numba
@@ -1699,12 +1699,16 @@ class FusedCycle:
 
     def run(self, obs: Observation, target: tuple[float, float], weights: tuple[float, ...],
             info: Mapping[str, float], names: tuple[str, ...], *,
-            scales: Sequence[SampleScale] = ()) -> Decision | None:
+            scales: Sequence[SampleScale] = (),
+            anticipate: Callable[[FloatArray, FloatArray], FloatArray | None] | None = None
+            ) -> Decision | None:
         """The cycle's decision, or None where the generic path must decide (fallback).
 
         ``scales``: the planner's sample scales; their factors of each sample's end point
         multiply the margin factor (both bounds of a banded one), in order, as the generic
-        path's ``scale``.
+        path's ``scale``. ``anticipate``: a factor of each sample's end pose ``(B, 3)`` and
+        speed ``(B,)`` applied the same way after them (the planner's
+        :class:`~fuzzydwa.planning.core.prediction.Anticipation`).
         """
         phases = self._phases
         if phases is None:
@@ -1795,6 +1799,11 @@ class FusedCycle:
                 factors.append(f)
                 wk.factor[:b] *= f
                 wk.fhi[:b] *= f
+        if anticipate is not None:
+            ahead = anticipate(np.stack((wk.ex[:b], wk.ey[:b], wk.eth[:b]), axis=1), wk.v[:b])
+            if ahead is not None:
+                wk.factor[:b] *= ahead
+                wk.fhi[:b] *= ahead
         wts = np.asarray(weights, dtype=np.float64)
         vel = np.ascontiguousarray(ob.velocity, dtype=np.float64) if k else self._empty2
         if self._sectors and field is not self._sec_of:
