@@ -114,6 +114,18 @@ def test_the_limo_preset_is_its_datasheet_in_ackermann_mode():
                                                              d.safety_margin_m)
 
 
+def test_the_ridgeback_preset_is_its_datasheet_and_controller_limits():
+    from fuzzydwa.robot import Omni, robot_model
+    r = robot_preset("ridgeback")
+    assert isinstance(robot_model(r), Omni)
+    xs, ys = zip(*r.footprint, strict=True)
+    assert (max(xs) - min(xs), max(ys) - min(ys)) == pytest.approx((0.960, 0.793))
+    # ridgeback_control/config/control.yaml: x, y 1.1 m/s at 2.5 m/s^2; yaw 2.0 at 1.0
+    assert (r.v_min_mps, r.v_max_mps, r.vy_max_mps, r.a_v_mps2, r.a_vy_mps2) == (
+        -1.1, 1.1, 1.1, 2.5, 2.5)
+    assert (r.w_max_radps, r.a_w_radps2) == (2.0, 1.0)
+
+
 def test_unknown_robot_preset_suggests_and_names_the_place():
     with pytest.raises(ConfigError) as info:
         robot_preset("jackall", "--robot")
@@ -122,7 +134,7 @@ def test_unknown_robot_preset_suggests_and_names_the_place():
     assert "unknown robot preset 'jackall'" in err.message
     assert "did you mean 'jackal'" in err.message and "paper" in err.message
     with pytest.raises(ConfigError, match="known: crowdnav, crowdnav-holonomic, crowdnav-paper, "
-                       "jackal, jackal-rect, limo-ackermann, paper"):
+                       "jackal, jackal-rect, limo-ackermann, paper, ridgeback"):
         robot_preset("zzz")
 
 

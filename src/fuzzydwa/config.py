@@ -138,6 +138,10 @@ class RobotConfig:
         margin_speed_mps: speed cap while only motions inside the margin are left (m/s).
         min_turning_radius_m: the smallest turning radius (m) of a car-like robot
             (``model: ackermann``, which needs it > 0); 0, none (other models ignore it).
+        vy_max_mps: the sideways speed limit (m/s, symmetric) of an omnidirectional robot
+            (``model: omni``, which needs it > 0); 0, none (other models ignore it).
+        a_vy_mps2: its sideways acceleration and braking limit (m/s^2; ``model: omni`` needs
+            it > 0); 0, none.
     """
 
     v_min_mps: float = 0.0
@@ -151,11 +155,14 @@ class RobotConfig:
     footprint: tuple[tuple[float, float], ...] | None = None
     model: str = "diff-drive"
     min_turning_radius_m: float = 0.0
+    vy_max_mps: float = 0.0
+    a_vy_mps2: float = 0.0
 
     POSITIVE: ClassVar[tuple[str, ...]] = ("v_max_mps", "w_max_radps", "a_v_mps2", "a_w_radps2",
                                            "radius_m", "margin_speed_mps")
     """Fields that must be > 0 (every number must be finite)."""
-    NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("safety_margin_m", "min_turning_radius_m")
+    NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("safety_margin_m", "min_turning_radius_m",
+                                               "vy_max_mps", "a_vy_mps2")
     """Fields that must be >= 0."""
 
     def __post_init__(self) -> None:
@@ -187,6 +194,8 @@ class WindowConfig:
         w_resolution_radps: angular velocity sample spacing (rad/s); 1 deg/s.
         max_samples_v, max_samples_w: caps on the grid size per axis (the grid is thinned evenly
             when the window would hold more); keeps a cycle bounded for fast robots.
+        max_samples_vy: the cap of the sideways axis of an omnidirectional robot's window
+            (``model: omni``; sampled every ``v_resolution_mps`` like ``v``); 11.
         clearance_cap_m: d_max of the clearance term (m); 2.0.
         goal_tolerance_m: goal reached within this distance of the robot centre (m); 0.5.
         subgoal_radius_m: R2, switch to the next key sub-goal within this distance (m); 1.5.
@@ -204,6 +213,7 @@ class WindowConfig:
     w_resolution_radps: float = math.radians(1.0)
     max_samples_v: int = 101
     max_samples_w: int = 101
+    max_samples_vy: int = 11
     clearance_cap_m: float = 2.0
     goal_tolerance_m: float = 0.5
     subgoal_radius_m: float = 1.5
@@ -212,7 +222,8 @@ class WindowConfig:
 
     POSITIVE: ClassVar[tuple[str, ...]] = (
         "dt_s", "horizon_s", "v_resolution_mps", "w_resolution_radps", "clearance_cap_m",
-        "goal_tolerance_m", "subgoal_radius_m", "max_samples_v", "max_samples_w", "threads")
+        "goal_tolerance_m", "subgoal_radius_m", "max_samples_v", "max_samples_w", "max_samples_vy",
+        "threads")
     """Fields that must be > 0 (every number must be finite)."""
     NON_NEGATIVE: ClassVar[tuple[str, ...]] = ("conflict_radius_m",)
     """Fields that must be >= 0."""
@@ -278,6 +289,11 @@ LIMO_MIN_TURNING_RADIUS_M = 0.4
 
 _LIMO_V_MAX = 1.0  # no-load max. speed (m/s; LIMO user manual)
 
+RIDGEBACK_FOOTPRINT: tuple[tuple[float, float], ...] = (
+    (-0.480, -0.3965), (0.480, -0.3965), (0.480, 0.3965), (-0.480, 0.3965))
+"""The Clearpath Ridgeback's 0.960 x 0.793 m outline about its centre, x forward (Clearpath,
+Ridgeback user manual, System Specifications: 960 x 793 mm)."""
+
 ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
     "paper": RobotConfig(),
     "jackal": _JACKAL,
@@ -285,12 +301,19 @@ ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
     "jackal-rect": replace(_JACKAL, footprint=JACKAL_FOOTPRINT),
     "crowdnav": _CROWDNAV,
     "crowdnav-paper": replace(_CROWDNAV, a_v_mps2=0.2, a_w_radps2=math.radians(50.0)),
-    "crowdnav-holonomic": replace(_CROWDNAV, model="holonomic"),
+    # any velocity of at most v_pref at once, the heading kept (CrowdNav's holonomic robot)
+    "crowdnav-holonomic": replace(_CROWDNAV, model="omni", v_min_mps=-1.0, vy_max_mps=1.0,
+                                  a_vy_mps2=10.0),
 
     "limo-ackermann": RobotConfig(
         v_min_mps=0.0, v_max_mps=_LIMO_V_MAX,
         w_max_radps=_LIMO_V_MAX / LIMO_MIN_TURNING_RADIUS_M, footprint=LIMO_FOOTPRINT,
         model="ackermann", min_turning_radius_m=LIMO_MIN_TURNING_RADIUS_M),
+    # Clearpath's ridgeback_control/config/control.yaml: x and y 1.1 m/s at 2.5 m/s^2, yaw
+    # 2.0 rad/s at 1.0 rad/s^2
+    "ridgeback": RobotConfig(
+        v_min_mps=-1.1, v_max_mps=1.1, w_max_radps=2.0, a_v_mps2=2.5, a_w_radps2=1.0,
+        footprint=RIDGEBACK_FOOTPRINT, model="omni", vy_max_mps=1.1, a_vy_mps2=2.5),
 })
 """Named robots for scenario files (``robot: jackal``), campaign sources and ``--robot``.
 
@@ -311,8 +334,11 @@ ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
   ``a_w_radps2`` 10π).
 * ``crowdnav-paper``: the same robot with the paper robot's acceleration limits (0.2 m/s²,
   50°/s²; Sun et al. 2023, Table 2).
-* ``crowdnav-holonomic``: CrowdNav's holonomic robot (any velocity of at most v_pref, at once):
-  the ``holonomic`` model (:mod:`fuzzydwa.holonomic`), for the ``orca`` robot policy.
+* ``crowdnav-holonomic``: CrowdNav's holonomic robot (``crowd_sim/envs/utils/agent.py``: any
+  velocity of at most v_pref, at once, the heading kept), for the ``orca`` robot policy: the
+  ``omni`` model with 1 m/s both ways on both axes (``v_min_mps`` -1, ``vy_max_mps`` 1; the
+  policy keeps the speed within v_pref) and CrowdNav's lack of an acceleration limit as the
+  unicycle's (``a_vy_mps2`` 10 like ``a_v_mps2``: any change in one 0.1 s cycle).
 
 * ``limo-ackermann``: an AgileX LIMO in its Ackermann mode, a car-like robot (``model:
   ackermann``). From its datasheet (AgileX, LIMO user manual, "Tech specifications"): the
@@ -322,6 +348,13 @@ ROBOT_PRESETS: Mapping[str, RobotConfig] = MappingProxyType({
   no acceleration, steering-rate or reverse-speed limit: forward only (``v_min_mps`` 0) and the
   accelerations, safety margin and margin speed are :class:`RobotConfig`'s defaults (the
   paper robot's), not the LIMO's.
+* ``ridgeback``: a Clearpath Ridgeback, an omnidirectional (mecanum) base (``model: omni``).
+  Its 0.960 x 0.793 m outline (:data:`RIDGEBACK_FOOTPRINT`) and 1.1 m/s top speed from
+  Clearpath's Ridgeback user manual (System Specifications); the limits of each axis from
+  the velocity controller Clearpath ships for it (github.com/ridgeback/ridgeback,
+  ``ridgeback_control/config/control.yaml``): forward and sideways 1.1 m/s both ways at
+  2.5 m/s² (``v_min_mps`` -1.1: it drives backwards as well as forwards), yaw 2.0 rad/s at
+  1.0 rad/s². Safety margin and margin speed are :class:`RobotConfig`'s.
 """
 
 

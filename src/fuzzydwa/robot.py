@@ -15,6 +15,12 @@ that depends on how the robot moves:
 The planners' window, the recovery layer and the simulator call these and nothing else about
 motion, so another drive (an Ackermann car: commands (v, steering), a bicycle step, its own
 continuation kernel) is one new class registered under a new name.
+
+Commands and velocities are tuples in the model's own command space, named by its
+:attr:`~DiffDrive.command_axes`: ``(v, w)`` for ``diff-drive`` and ``ackermann``, ``(v, w, vy)``
+for ``omni`` (the sideways speed last, so every reader of ``v`` and ``w`` reads them where it
+always did); arrays of commands are ``(B, 2)`` or ``(B, 3)`` alike. A model with three axes takes
+a two-axis command as one with ``vy = 0`` (a recovery behaviour's rotation, say).
 """
 
 from __future__ import annotations
@@ -40,15 +46,16 @@ from fuzzydwa.world.footprint import (
 )
 from fuzzydwa.world.grid import bilinear_at
 
-__all__ = ["DiffDrive", "Ackermann", "ROBOT_MODELS", "robot_model", "unicycle_rollout",
+__all__ = ["DiffDrive", "Ackermann", "Omni", "ROBOT_MODELS", "robot_model", "unicycle_rollout",
            "reachable_window", "stop_time", "braking_factor", "arc_brake", "unicycle_heading",
-           "unicycle_step", "along", "turn", "rotate"]
+           "unicycle_step", "along", "turn", "rotate", "omni_step", "omni_stop_time",
+           "planar_speed"]
 
 FloatArray = NDArray[np.float64]
 
-ROBOT_MODELS: Registry[Any] = Registry("robot model", error=ConfigError,
-                                      builtin=("fuzzydwa.holonomic",))
-"""Robot model classes ``(config: RobotConfig)`` by name (``diff-drive``, ``holonomic``)."""
+ROBOT_MODELS: Registry[Any] = Registry("robot model", error=ConfigError)
+"""Robot model classes ``(config: RobotConfig)`` by name (``diff-drive``, ``ackermann``,
+``omni``)."""
 
 
 @numba.njit(cache=True, inline="always")
@@ -115,6 +122,31 @@ def unicycle_step(x: float, y: float, th: float, v: float, w: float, dt: float
     sine by rotation, :func:`rotate`).
     """
     return along(x, v, math.cos(th), dt), along(y, v, math.sin(th), dt), th + w * dt
+
+
+@numba.njit(cache=True, inline="always")
+def omni_step(x: float, y: float, th: float, v: float, w: float, vy: float, dt: float
+              ) -> tuple[float, float, float]:
+    """One explicit Euler step of an omnidirectional robot at body-frame ``(v, w, vy)``.
+
+    ``x += (v cos(theta) - vy sin(theta)) dt; y += (v sin(theta) + vy cos(theta)) dt;
+    theta += w dt``: the body-frame velocity turned into the world frame by the heading before
+    the step (:meth:`Omni.step`, its continuations; its rollouts advance the heading's cosine
+    and sine by rotation, :func:`rotate`).
+    """
+    c = math.cos(th)
+    s = math.sin(th)
+    return x + (v * c - vy * s) * dt, y + (v * s + vy * c) * dt, th + w * dt
+
+
+@numba.njit(cache=True, inline="always")
+def omni_stop_time(v: float, w: float, vy: float, a_v: float, a_w: float, a_vy: float
+                   ) -> float:
+    """``max(|v| / a_v, |w| / a_w, |vy| / a_vy)``: the brake of :meth:`Omni.brake` takes this long.
+
+    The three speeds reach zero together, at the rate of the one that takes longest.
+    """
+    return max(max(abs(v) / a_v, abs(w) / a_w), abs(vy) / a_vy)
 
 
 @numba.njit(cache=True, inline="always")
@@ -202,6 +234,9 @@ class DiffDrive:
     """The motion model of Nav2's MPPI that moves like this robot
     (:data:`fuzzydwa.planning.mppi.models.MOTION_MODELS`)."""
 
+    command_axes: tuple[str, ...] = ("v", "w")
+    """The components of a command and of a velocity, in order (the records' series)."""
+
     fused_motion: str | None = "unicycle"
     """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused`) this model moves
     by: ``"unicycle"``, its window, brake, rollouts and continuations built from this module's
@@ -219,17 +254,20 @@ class DiffDrive:
         """``commands`` ``(B, 2)`` as this robot can follow them (every one, for this model)."""
         return commands
 
-    def reachable(self, velocity: tuple[float, float], dt: float
-                  ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """``((v_lo, v_hi), (w_lo, w_hi))``: Vs ∩ Vd, the speeds one ``dt`` reaches."""
+    def reachable(self, velocity: tuple[float, ...], dt: float
+                  ) -> tuple[tuple[float, float], ...]:
+        """``((v_lo, v_hi), (w_lo, w_hi))``: Vs ∩ Vd, the speeds one ``dt`` reaches.
+
+        One range per axis of :attr:`command_axes`.
+        """
         r = self.config
         v_lo, v_hi, w_lo, w_hi = _reachable_window(
             float(velocity[0]), float(velocity[1]), float(dt), r.v_min_mps, r.v_max_mps,
             r.w_max_radps, r.a_v_mps2, r.a_w_radps2)
         return (v_lo, v_hi), (w_lo, w_hi)
 
-    def clamp(self, command: tuple[float, float], current: tuple[float, float], dt: float, *,
-              reverse_mps: float = 0.0) -> tuple[float, float]:
+    def clamp(self, command: tuple[float, ...], current: tuple[float, ...], dt: float, *,
+              reverse_mps: float = 0.0) -> tuple[float, ...]:
         """The command limited to the speed range and one step of acceleration.
 
         ``reverse_mps`` lowers the speed range's floor to ``-reverse_mps`` for this step (a
@@ -244,7 +282,7 @@ class DiffDrive:
             robot.v_max_mps, robot.w_max_radps, robot.a_v_mps2, robot.a_w_radps2)
         return min(max(v, v_lo), v_hi), min(max(w, w_lo), w_hi)
 
-    def step(self, pose: tuple[float, float, float], velocity: tuple[float, float], dt: float
+    def step(self, pose: tuple[float, float, float], velocity: tuple[float, ...], dt: float
              ) -> tuple[float, float, float]:
         """The pose after ``dt`` at ``velocity`` (explicit Euler, the paper's eqs. (1)-(2)).
 
@@ -253,7 +291,7 @@ class DiffDrive:
         return _unicycle_step(float(pose[0]), float(pose[1]), float(pose[2]),
                               float(velocity[0]), float(velocity[1]), float(dt))
 
-    def brake(self, velocity: tuple[float, float], dt: float) -> tuple[float, float]:
+    def brake(self, velocity: tuple[float, ...], dt: float) -> tuple[float, ...]:
         """One ``dt`` of braking that keeps the arc: ``v`` and ``w`` scaled down together.
 
         Both speeds reach zero at the same time, ``T = max(|v| / a_v, |w| / a_w)``, so their
@@ -349,8 +387,8 @@ class Ackermann(DiffDrive):
         out[:, 1] = np.clip(out[:, 1], -lim, lim)
         return out
 
-    def reachable(self, velocity: tuple[float, float], dt: float
-                  ) -> tuple[tuple[float, float], tuple[float, float]]:
+    def reachable(self, velocity: tuple[float, ...], dt: float
+                  ) -> tuple[tuple[float, float], ...]:
         """Vs ∩ Vd as :meth:`DiffDrive.reachable`, ``w`` within the turning radius.
 
         The radius at the fastest reachable speed.
@@ -362,8 +400,8 @@ class Ackermann(DiffDrive):
             w_lo = w_hi = self._limit(v_hi, velocity[1])
         return (v_lo, v_hi), (w_lo, w_hi)
 
-    def clamp(self, command: tuple[float, float], current: tuple[float, float], dt: float, *,
-              reverse_mps: float = 0.0) -> tuple[float, float]:
+    def clamp(self, command: tuple[float, ...], current: tuple[float, ...], dt: float, *,
+              reverse_mps: float = 0.0) -> tuple[float, ...]:
         """:meth:`DiffDrive.clamp`, then ``w`` limited to the turning radius at the new ``v``."""
         v, w = super().clamp(command, current, dt, reverse_mps=reverse_mps)
         return v, self._limit(v, w)
@@ -372,6 +410,157 @@ class Ackermann(DiffDrive):
                 steps: int) -> FloatArray:
         """Rollouts of the commands as the car follows them (:meth:`feasible`)."""
         return unicycle_rollout(pose, self.feasible(commands), dt, steps)
+
+
+def planar_speed(velocity: Any) -> float:
+    """The speed over the ground of a velocity ``(v, w)`` or ``(v, w, vy)`` (m/s).
+
+    ``|v|``, or ``hypot(v, vy)``.
+    """
+    if len(velocity) > 2:
+        return math.hypot(float(velocity[0]), float(velocity[2]))
+    return abs(float(velocity[0]))
+
+
+def _three(values: Any) -> tuple[float, float, float]:
+    """A velocity or command ``(v, w)`` or ``(v, w, vy)`` as ``(v, w, vy)`` (``vy = 0``)."""
+    return (float(values[0]), float(values[1]), float(values[2]) if len(values) > 2 else 0.0)
+
+
+def _three_columns(commands: FloatArray) -> FloatArray:
+    """Commands ``(B, 2)`` or ``(B, 3)`` as a contiguous ``(B, 3)`` (``vy = 0`` added)."""
+    cmds = np.ascontiguousarray(commands, dtype=np.float64)
+    if cmds.ndim == 2 and cmds.shape[1] == 2:
+        cmds = np.ascontiguousarray(np.column_stack([cmds, np.zeros(len(cmds))]))
+    return cmds
+
+
+@ROBOT_MODELS.register("omni")
+class Omni(DiffDrive):
+    """An omnidirectional (holonomic) robot, e.g. on mecanum wheels: commands ``(v, w, vy)``.
+
+    Body-frame speeds: ``v`` forward, ``vy`` to the left, ``w`` the yaw rate, each within its
+    own limits and accelerations (``v_min_mps..v_max_mps`` at ``a_v_mps2``,
+    ``+-vy_max_mps`` at ``a_vy_mps2``, ``+-w_max_radps`` at ``a_w_radps2``), as a mecanum
+    base's controller and Nav2's Omni motion model limit them. One step (explicit Euler, the
+    heading before the step, :func:`omni_step`)::
+
+        x     += (v cos(theta) - vy sin(theta)) dt
+        y     += (v sin(theta) + vy cos(theta)) dt
+        theta += w dt
+
+    The window is the box Vs ∩ Vd of the three axes (:meth:`reachable`); braking scales the
+    three speeds down together, so the robot stops on the circle (or line) it was on; the
+    sampled planners' window gets a third axis (``vy``, sampled every ``v_resolution_mps``, at
+    most ``max_samples_vy`` values); MPPI uses Nav2's ``OmniMotionModel``
+    (``vy_std`` 0.2, ``vy_max`` the robot's).
+
+    Raises:
+        ConfigError: ``vy_max_mps`` or ``a_vy_mps2`` is not > 0.
+    """
+
+    mppi_motion_model = "omni"
+    command_axes = ("v", "w", "vy")
+    fused_motion = None  # the fused cycle compiles the unicycle only: the named parts run
+
+    def __init__(self, config: RobotConfig) -> None:
+        for name in ("vy_max_mps", "a_vy_mps2"):
+            if not getattr(config, name) > 0:
+                raise ConfigError(f"{name} must be > 0 for model 'omni', got "
+                                  f"{getattr(config, name)}", "robot", name)
+        super().__init__(config)
+
+    def reachable(self, velocity: tuple[float, ...], dt: float
+                  ) -> tuple[tuple[float, float], ...]:
+        """``((v_lo, v_hi), (w_lo, w_hi), (vy_lo, vy_hi))``: Vs ∩ Vd of the three axes."""
+        r = self.config
+        v, w, u = _three(velocity)
+        v_lo, v_hi, w_lo, w_hi = _reachable_window(
+            v, w, float(dt), r.v_min_mps, r.v_max_mps, r.w_max_radps, r.a_v_mps2, r.a_w_radps2)
+        u_lo = max(-r.vy_max_mps, u - r.a_vy_mps2 * dt)
+        u_hi = min(r.vy_max_mps, u + r.a_vy_mps2 * dt)
+        return (v_lo, v_hi), (w_lo, w_hi), (u_lo, u_hi)
+
+    def clamp(self, command: tuple[float, ...], current: tuple[float, ...], dt: float, *,
+              reverse_mps: float = 0.0) -> tuple[float, ...]:
+        """The command limited to the speed ranges and one step of acceleration, per axis.
+
+        ``reverse_mps`` lowers the floor of ``v`` as :meth:`DiffDrive.clamp`'s does; a
+        non-finite command is a stop; a command ``(v, w)`` has ``vy = 0``.
+        """
+        r = self.config
+        v, w, u = _three(command)
+        if not (math.isfinite(v) and math.isfinite(w) and math.isfinite(u)):
+            v, w, u = 0.0, 0.0, 0.0
+        v, w = DiffDrive.clamp(self, (v, w), current, dt, reverse_mps=reverse_mps)
+        u_c = _three(current)[2]
+        u_lo = max(-r.vy_max_mps, u_c - r.a_vy_mps2 * dt)
+        u_hi = min(r.vy_max_mps, u_c + r.a_vy_mps2 * dt)
+        return v, w, min(max(u, u_lo), u_hi)
+
+    def step(self, pose: tuple[float, float, float], velocity: tuple[float, ...], dt: float
+             ) -> tuple[float, float, float]:
+        """The pose after ``dt`` at body-frame ``velocity`` (:func:`omni_step`)."""
+        v, w, u = _three(velocity)
+        return _omni_step(float(pose[0]), float(pose[1]), float(pose[2]), v, w, u, float(dt))
+
+    def brake(self, velocity: tuple[float, ...], dt: float) -> tuple[float, ...]:
+        """One ``dt`` of braking that keeps the path: ``v``, ``w``, ``vy`` scaled down together.
+
+        All three reach zero at ``T = max(|v| / a_v, |w| / a_w, |vy| / a_vy)``; their ratios
+        are kept, so the robot stops on the circle it was on (a line when ``w = 0``).
+        """
+        r = self.config
+        v, w, u = _three(velocity)
+        s = braking_factor(dt, omni_stop_time(v, w, u, r.a_v_mps2, r.a_w_radps2, r.a_vy_mps2))
+        if s == 0.0:
+            return 0.0, 0.0, 0.0
+        return v * s, w * s, u * s
+
+    def stop_time(self, commands: FloatArray) -> float:
+        """The longest time any of ``commands`` ``(B, 2 or 3)`` takes to brake to a stop (s)."""
+        if not len(commands):
+            return 0.0
+        r = self.config
+        return float(_longest_omni_stop_time(_three_columns(commands), r.a_v_mps2,
+                                             r.a_w_radps2, r.a_vy_mps2))
+
+    def longest_stop(self) -> float:
+        """The longest stop from any speed within the limits (s)."""
+        r = self.config
+        return float(omni_stop_time(max(r.v_max_mps, abs(r.v_min_mps)), r.w_max_radps,
+                                    r.vy_max_mps, r.a_v_mps2, r.a_w_radps2, r.a_vy_mps2))
+
+    def rollout(self, pose: tuple[float, float, float], commands: FloatArray, dt: float,
+                steps: int) -> FloatArray:
+        """Rollouts ``(B, T, 3)`` of ``(v, w, vy)`` commands held for ``steps`` steps of ``dt``."""
+        return _omni_rollout_kernel(float(pose[0]), float(pose[1]), float(pose[2]),
+                                    _three_columns(commands), float(dt), int(steps))
+
+    def continuation(self, pose: tuple[float, float, float], commands: FloatArray,
+                     accel: FloatArray, hold: int, n: int, dt: float, field: Any,
+                     obs_xy: FloatArray, obs_size: FloatArray, obs_square: NDArray[np.bool_],
+                     dynamic_margin_m: float, thr_s: float, thr_d: float
+                     ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
+        """:meth:`DiffDrive.continuation` of ``(v, w, vy)`` commands (the omni step, brake)."""
+        r, fp = self.config, self.footprint
+        cmds = _three_columns(commands)
+        if fp.is_disc and hold == 1 and not np.any(accel):
+            none2, none3 = np.empty((0, 2)), np.empty((0, 3))
+            return _omni_braking_disc_kernel(
+                float(pose[0]), float(pose[1]), float(pose[2]), cmds, none3, 1, 0.0, 0.0, 0.0,
+                dt, n, r.a_v_mps2, r.a_w_radps2, field.values, field.origin_xy_m[0],
+                field.origin_xy_m[1], field.resolution_m, obs_xy, obs_size, obs_square,
+                float(r.radius_m), float(dynamic_margin_m), thr_s, thr_d, 0, float(r.radius_m),
+                none3, none3, none2, np.inf, np.inf, float(r.vy_max_mps), float(r.a_vy_mps2))
+        return _omni_continuation_kernel(
+            float(pose[0]), float(pose[1]), float(pose[2]), cmds,
+            _three_columns(accel), int(hold), float(r.v_min_mps), float(r.v_max_mps),
+            float(r.w_max_radps), dt, n, r.a_v_mps2, r.a_w_radps2, field.values,
+            field.origin_xy_m[0], field.origin_xy_m[1], field.resolution_m, obs_xy, obs_size,
+            obs_square, float(r.radius_m), float(dynamic_margin_m), thr_s, thr_d, fp.kind,
+            fp.inradius_m, fp.outline_groups, fp.interior_groups, fp.vertices,
+            *lookup_certificate(field, fp), float(r.vy_max_mps), float(r.a_vy_mps2))
 
 
 def robot_model(config: RobotConfig) -> Any:
@@ -418,6 +607,9 @@ def _rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: 
 _BRAKING_DISC = False
 """Compile-time switch of :func:`_continuation_py`: False in :func:`_continuation_kernel`, True
 in its braking-disc specialisation (:func:`_braking_disc_kernel`)."""
+_OMNI = False
+"""Compile-time switch of :func:`_continuation_py`: True in its omnidirectional specialisation
+(:func:`_omni_continuation_kernel`: commands ``(v, w, vy)``, the :func:`omni_step`)."""
 
 
 def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
@@ -427,7 +619,7 @@ def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
                      obs_square: NDArray[np.bool_], radius: float, dyn_margin: float,
                      thr_s: float, thr_d: float, kind: int, inradius: float,
                      outline: FloatArray, interior: FloatArray, vertices: FloatArray,
-                     lip: float, clamp: float
+                     lip: float, clamp: float, vy_hi: float = 0.0, a_vy: float = 1.0
                      ) -> tuple[FloatArray, FloatArray, NDArray[np.int64]]:
     # Per sample: ``hold`` steps starting at its command and changing it by ``accel`` per step
     # (clipped to the speed limits), then the arc-keeping brake from the speeds reached, then
@@ -436,7 +628,8 @@ def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
     # for the braking continuation of a disc: no acceleration, the field and the surfaces
     # looked up directly (static_reach and nearest_moving_reach of a disc, by value). It is
     # the check every cycle runs on every sample; the general branches (polygon footprints,
-    # evasive continuations) made it 3-5x slower.
+    # evasive continuations) made it 3-5x slower. With _OMNI the commands are (v, w, vy), the
+    # sideways speed held within +-vy_hi and braked at a_vy, and the step is omni_step.
     b = commands.shape[0]
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
@@ -446,7 +639,11 @@ def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
     for i in range(b):
         vb = commands[i, 0]
         wb = commands[i, 1]
-        t_stop = stop_time(vb, wb, a_v, a_w) if hold > 0 else 0.0
+        ub = commands[i, 2] if _OMNI else 0.0
+        if _OMNI:
+            t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy) if hold > 0 else 0.0
+        else:
+            t_stop = stop_time(vb, wb, a_v, a_w) if hold > 0 else 0.0
         x = x0
         y = y0
         th = th0
@@ -459,12 +656,19 @@ def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
                 if j > 0 and not _BRAKING_DISC:
                     vb = min(max(vb + accel[i, 0], v_lo), v_hi)
                     wb = min(max(wb + accel[i, 1], -w_hi), w_hi)
-                    t_stop = stop_time(vb, wb, a_v, a_w)
+                    if _OMNI:
+                        ub = min(max(ub + accel[i, 2], -vy_hi), vy_hi)
+                        t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy)
+                    else:
+                        t_stop = stop_time(vb, wb, a_v, a_w)
                 s = 1.0
             else:
                 s = braking_factor((j - hold + 1) * dt, t_stop)
             if s > 0.0:
-                x, y, th = unicycle_step(x, y, th, vb * s, wb * s, dt)
+                if _OMNI:
+                    x, y, th = omni_step(x, y, th, vb * s, wb * s, ub * s, dt)
+                else:
+                    x, y, th = unicycle_step(x, y, th, vb * s, wb * s, dt)
                 if _BRAKING_DISC:
                     ds = bilinear_at(field, ox, oy, res, x, y) - radius
                 else:
@@ -494,7 +698,8 @@ _continuation_kernel = numba.njit(cache=True)(_continuation_py)
 # The braking-disc specialisation: the same code under globals where _BRAKING_DISC is True, and
 # under a name of its own (numba's on-disk cache names a compilation by its qualified name).
 _braking_disc_py = types.FunctionType(_continuation_py.__code__,
-                                      {**globals(), "_BRAKING_DISC": True}, "_braking_disc_py")
+                                      {**globals(), "_BRAKING_DISC": True}, "_braking_disc_py",
+                                      _continuation_py.__defaults__)
 _braking_disc_py.__qualname__ = "_braking_disc_py"
 _braking_disc_general = numba.njit(cache=True)(_braking_disc_py)
 
@@ -517,3 +722,63 @@ def _braking_disc_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
                                  a_w, field, ox, oy, res, obs_xy, obs_size, obs_square, radius,
                                  dyn_margin, thr_s, thr_d, 0, radius, none3, none3, none2,
                                  np.inf, np.inf)
+
+
+# The omnidirectional specialisation, likewise.
+_omni_continuation_py = types.FunctionType(_continuation_py.__code__,
+                                           {**globals(), "_OMNI": True},
+                                           "_omni_continuation_py", _continuation_py.__defaults__)
+_omni_continuation_py.__qualname__ = "_omni_continuation_py"
+_omni_continuation_kernel = numba.njit(cache=True)(_omni_continuation_py)
+"""Clearance along each ``(v, w, vy)`` command's continuation (:meth:`Omni.continuation`)."""
+_omni_braking_disc_py = types.FunctionType(_continuation_py.__code__,
+                                           {**globals(), "_OMNI": True, "_BRAKING_DISC": True},
+                                           "_omni_braking_disc_py",
+                                           _continuation_py.__defaults__)
+_omni_braking_disc_py.__qualname__ = "_omni_braking_disc_py"
+_omni_braking_disc_kernel = numba.njit(cache=True)(_omni_braking_disc_py)
+"""Its braking continuation of a disc (as :func:`_braking_disc_kernel` is the unicycle's)."""
+
+
+@numba.njit(cache=True)
+def _omni_rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray, dt: float,
+                         steps: int) -> FloatArray:
+    # :func:`omni_step` per step, the heading's cosine and sine advanced by rotation as in
+    # :func:`_rollout_kernel`.
+    b = commands.shape[0]
+    out = np.empty((b, steps, 3))
+    c0 = math.cos(th0)
+    s0 = math.sin(th0)
+    for i in range(b):
+        v = commands[i, 0]
+        w = commands[i, 1]
+        u = commands[i, 2]
+        cw, sw = turn(w, dt)
+        x = x0
+        y = y0
+        c = c0
+        sn = s0
+        for j in range(steps):
+            x = x + (v * c - u * sn) * dt
+            y = y + (v * sn + u * c) * dt
+            c, sn = rotate(c, sn, cw, sw)
+            out[i, j, 0] = x
+            out[i, j, 1] = y
+            out[i, j, 2] = unicycle_heading(th0, w, dt, j)
+    return out
+
+
+@numba.njit(cache=True)
+def _omni_step(x: float, y: float, th: float, v: float, w: float, vy: float, dt: float
+               ) -> tuple[float, float, float]:
+    return omni_step(x, y, th, v, w, vy, dt)
+
+
+@numba.njit(cache=True)
+def _longest_omni_stop_time(commands: FloatArray, a_v: float, a_w: float, a_vy: float
+                            ) -> float:
+    t = 0.0
+    for i in range(commands.shape[0]):
+        t = max(t, omni_stop_time(commands[i, 0], commands[i, 1], commands[i, 2], a_v, a_w,
+                                  a_vy))
+    return t

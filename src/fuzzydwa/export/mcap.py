@@ -217,14 +217,17 @@ _ROBOT_STATE = _obj("fuzzydwa.RobotState", {
     k: {**_NUM_OR_NULL, "description": d} for k, d in (
         ("t", "simulated time (s)"), ("x", "m"), ("y", "m"), ("theta", "heading (rad)"),
         ("v", "linear speed (m/s)"), ("w", "angular speed (rad/s)"),
+        ("vy", "sideways speed, body frame (m/s; a holonomic robot model's, else absent)"),
         ("clearance", "footprint clearance to the true obstacles (m)"),
         ("distance_to_goal", "m"))},
     "The robot's state at one recorded instant")
 _DECISION = _obj("fuzzydwa.Decision", {
     "cycle": {"type": "integer", "description": "cycle number, from 1"},
     "t": {**_NUM_OR_NULL, "description": "time the cycle ran (s)"},
-    "command": _obj("fuzzydwa.Command", {"v": _NUM_OR_NULL, "w": _NUM_OR_NULL},
-                    "command applied after the dynamic-window clamp (m/s, rad/s)"),
+    "command": _obj("fuzzydwa.Command", {"v": _NUM_OR_NULL, "w": _NUM_OR_NULL,
+                                         "vy": _NUM_OR_NULL},
+                    "command applied after the dynamic-window clamp (m/s, rad/s; vy: a "
+                    "holonomic robot model's sideways speed, else absent)"),
     "weights": {"type": "object", "additionalProperties": _NUM_OR_NULL,
                 "description": "evaluation weights used this cycle, by critic name"},
     "inputs": {"type": "object", "additionalProperties": _NUM_OR_NULL,
@@ -574,6 +577,7 @@ def _write(writer: Any, episode: Episode, setup: SimSetup) -> None:
 
     writer.start(profile="", library=f"fuzzydwa {__version__}")
     s = episode.series
+    vy = s.get("vy")  # a holonomic robot model's sideways speed
     ts = np.asarray(s["t"], dtype=float)
     n_states = len(ts)
     world = setup.world
@@ -668,7 +672,8 @@ def _write(writer: Any, episode: Episode, setup: SimSetup) -> None:
                                              "pose": _pose(est[0], est[1], 0.0, est[2])})
         put("/robot/state", t, {
             "t": _f(t), "x": _f(x), "y": _f(y), "theta": _f(th), "v": _f(s["v"][i]),
-            "w": _f(s["w"][i]), "clearance": _f(s["clearance"][i]),
+            "w": _f(s["w"][i]), **({"vy": _f(vy[i])} if vy is not None else {}),
+            "clearance": _f(s["clearance"][i]),
             "distance_to_goal": _f(math.hypot(gx - x, gy - y))})
         if i + 1 < n_states:  # cycle i + 1 ran at t_i and led to state i + 1
             j = i + 1
@@ -677,7 +682,8 @@ def _write(writer: Any, episode: Episode, setup: SimSetup) -> None:
             n_adm = float(s["n_admissible"][j])
             put("/planner/decision", t, {
                 "cycle": j, "t": _f(t),
-                "command": {"v": _f(s["v"][j]), "w": _f(s["w"][j])},
+                "command": {"v": _f(s["v"][j]), "w": _f(s["w"][j]),
+                            **({"vy": _f(vy[j])} if vy is not None else {})},
                 "weights": {n: _f(s[f"weight_{n}"][j]) for n in episode.weight_names},
                 "inputs": {n: _f(s[f"input_{n}"][j]) for n in episode.input_names},
                 "mode": code, "mode_name": _MODE_NAMES.get(code, "unknown"),

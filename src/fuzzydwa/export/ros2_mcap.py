@@ -149,7 +149,7 @@ def ros2_channels(episode: Episode, setup: SimSetup, frame: str, robot_frame: st
             "header": {"stamp": ros_stamp(t), "frame_id": frame}, "child_frame_id": robot_frame,
             "pose": {"pose": {"position": {"x": x, "y": y, "z": 0.0}, "orientation": _quat(th)},
                      "covariance": [0.0] * 36},
-            "twist": {"twist": {"linear": {"x": float(s["v"][i]), "y": 0.0, "z": 0.0},
+            "twist": {"twist": {"linear": {"x": float(s["v"][i]), "y": _vy(s, i), "z": 0.0},
                                 "angular": {"x": 0.0, "y": 0.0, "z": float(s["w"][i])}},
                       "covariance": [0.0] * 36}}
         scan = lidar.scan_world(world, (x, y, th), t, None)
@@ -177,8 +177,15 @@ def ros2_channels(episode: Episode, setup: SimSetup, frame: str, robot_frame: st
                     "color": {"r": 0.9, "g": 0.15, "b": 0.15, "a": 0.9}})
             yield "/obstacles", t, {"markers": markers}
         if i + 1 < len(ts):  # the command of cycle i + 1, decided at t_i
-            yield "/cmd_vel", t, {"linear": {"x": float(s["v"][i + 1]), "y": 0.0, "z": 0.0},
+            yield "/cmd_vel", t, {"linear": {"x": float(s["v"][i + 1]), "y": _vy(s, i + 1),
+                                             "z": 0.0},
                                   "angular": {"x": 0.0, "y": 0.0, "z": float(s["w"][i + 1])}}
+
+
+def _vy(series: Mapping[str, Any], i: int) -> float:
+    """The sideways speed of state ``i`` (a holonomic robot model's ``vy`` series; else 0)."""
+    vy = series.get("vy")
+    return 0.0 if vy is None else float(vy[i])
 
 
 def register_ros2(writer: Any, topics: list[str]

@@ -23,7 +23,8 @@ last seed given seeded, so a run of resets is reproducible.
   map's edge);
 * ``goal`` ``(2,)``: the goal in the robot frame (m; x forward, y to the left), within the map's
   diagonal;
-* ``velocity`` ``(2,)``: the current ``(v, w)`` (m/s, rad/s).
+* ``velocity`` ``(2,)``: the current ``(v, w)`` (m/s, rad/s); ``(3,)``, ``(v, w, vy)``, on a
+  holonomic robot model (``omni``: body-frame sideways speed ``vy`` last).
 
 ``gymnasium.wrappers.FlattenObservation`` turns it into one vector.
 
@@ -32,7 +33,8 @@ range ``[v_min, v_max] x [-w_max, w_max]``. The simulator clamps every command t
 window of this step: the speed range intersected with what one step of acceleration reaches
 from the current velocity, ``v`` in ``[v - a_v dt, v + a_v dt]`` and ``w`` in
 ``[w - a_w dt, w + a_w dt]``; a non-finite command counts as ``(0, 0)``. The applied command is
-the next observation's ``velocity``.
+the next observation's ``velocity``. On a holonomic robot model an action is ``(v, w, vy)``,
+``vy`` in ``[-vy_max, vy_max]`` (within ``a_vy dt`` of the current ``vy``).
 
 **Reward** per step, with the weights of :class:`RewardWeights` (settable with
 ``reward_weights``)::
@@ -75,6 +77,7 @@ from fuzzydwa.errors import ConfigError, ScenarioError
 from fuzzydwa.gym.ranges import range_readings
 from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
 from fuzzydwa.registry import suggest
+from fuzzydwa.robot import robot_model
 from fuzzydwa.scenario.build import ScenarioLike, load_scenario, with_realism, with_robot
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimRun, SimSetup, Simulator, planner_critic_terms
@@ -211,16 +214,20 @@ class NavigationEnv(gym.Env[ObsDict, NDArray[np.float32]]):
         self._goal_bound = float(math.hypot(xmax - xmin, ymax - ymin))
         v_low = min(r.v_min_mps, -r.v_max_mps)
         f32 = np.float32
-        self._vel_low = np.array([v_low, -r.w_max_radps], dtype=f32)
-        self._vel_high = np.array([r.v_max_mps, r.w_max_radps], dtype=f32)
+        # a holonomic model's third axis, vy (its command_axes)
+        third = len(getattr(robot_model(r), "command_axes", ("v", "w"))) > 2
+        extra_low, extra_high = ([-r.vy_max_mps], [r.vy_max_mps]) if third else ([], [])
+        self._axes = 3 if third else 2
+        self._vel_low = np.array([v_low, -r.w_max_radps, *extra_low], dtype=f32)
+        self._vel_high = np.array([r.v_max_mps, r.w_max_radps, *extra_high], dtype=f32)
         self.observation_space = spaces.Dict({  # type: ignore[assignment]
             "ranges": spaces.Box(0.0, self._range_m, shape=(self.n_beams,), dtype=f32),
             "goal": spaces.Box(-self._goal_bound, self._goal_bound, shape=(2,), dtype=f32),
             "velocity": spaces.Box(self._vel_low, self._vel_high, dtype=f32),
         })
-        self.action_space = spaces.Box(np.array([r.v_min_mps, -r.w_max_radps], dtype=f32),
-                                       np.array([r.v_max_mps, r.w_max_radps], dtype=f32),
-                                       dtype=f32)
+        self.action_space = spaces.Box(
+            np.array([r.v_min_mps, -r.w_max_radps, *extra_low], dtype=f32),
+            np.array([r.v_max_mps, r.w_max_radps, *extra_high], dtype=f32), dtype=f32)
 
     # -- state for policies -----------------------------------------------------------------
     @property
@@ -278,13 +285,17 @@ class NavigationEnv(gym.Env[ObsDict, NDArray[np.float32]]):
 
     def step(self, action: NDArray[np.float32]
              ) -> tuple[ObsDict, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Apply ``(v, w)`` (clamped to this step's dynamic window) for one ``dt``."""
+        """Apply ``(v, w)``, clamped to this step's dynamic window, for one ``dt``.
+
+        On a holonomic model the action is ``(v, w, vy)``.
+        """
         sim = self.sim
         if self._over:
             raise RuntimeError("the episode is over: call reset()")
         a = np.asarray(action, dtype=float).reshape(-1)
-        if a.shape != (2,):
-            raise ValueError(f"an action is (v, w), got shape {np.shape(action)}")
+        if a.shape != (self._axes,):
+            axes = "(v, w)" if self._axes == 2 else "(v, w, vy)"
+            raise ValueError(f"an action is {axes}, got shape {np.shape(action)}")
         decision: Decision | None = None
         compute_ms = 0.0
         if self._proposal is not None:
@@ -297,7 +308,8 @@ class NavigationEnv(gym.Env[ObsDict, NDArray[np.float32]]):
                     sim.hold(planner)  # the route it holds, for the episode's records
             self._proposal = None
         if decision is None:
-            decision = Decision((float(a[0]), float(a[1])), PlanStatus.OK, sim.setup.goal_xy, ())
+            decision = Decision(tuple([float(c) for c in a]), PlanStatus.OK, sim.setup.goal_xy,
+                                ())
         collisions = sim.collisions
         sim.advance(decision, compute_ms=compute_ms)
         new_collisions = sim.collisions - collisions

@@ -71,7 +71,8 @@ class Observation:
     Attributes:
         time_s: simulated time (s).
         pose: ``(x, y, theta)``.
-        velocity: current command ``(v, w)`` (m/s, rad/s).
+        velocity: current command ``(v, w)`` (m/s, rad/s); ``(v, w, vy)`` on a holonomic
+            robot model (its :attr:`~fuzzydwa.robot.DiffDrive.command_axes`).
         known_grid: static map known now (grows as new obstacles are sensed).
         map_version: increases each time ``known_grid`` changes.
         obstacles: moving obstacles sensed now (position and velocity).
@@ -86,7 +87,7 @@ class Observation:
 
     time_s: float
     pose: tuple[float, float, float]
-    velocity: tuple[float, float]
+    velocity: tuple[float, ...]
     known_grid: OccupancyGrid
     map_version: int
     obstacles: ObstacleState
@@ -123,7 +124,9 @@ class Decision:
     """What a planner decided in one cycle.
 
     Attributes:
-        command: ``(v, w)`` to apply for the next ``dt``.
+        command: ``(v, w)`` to apply for the next ``dt``; ``(v, w, vy)`` for a holonomic
+            robot model (body-frame sideways speed ``vy`` last; a model with three axes takes
+            a ``(v, w)`` as ``vy = 0``).
         status: outcome of the cycle.
         target_xy: the point the local planner aimed at (sub-goal or goal).
         weights: the weight of each term this cycle, in the planner's critic order.
@@ -150,7 +153,7 @@ class Decision:
             :data:`~fuzzydwa.planning.local.ROLLOUT_RECORD_MAX` samples is thinned evenly).
     """
 
-    command: tuple[float, float]
+    command: tuple[float, ...]
     status: PlanStatus
     target_xy: tuple[float, float]
     weights: tuple[float, ...]
@@ -183,7 +186,7 @@ def term_scores(names: tuple[str, ...], raw: list[float], normalised: list[float
     return tuple(out)
 
 
-def nominal_decision(command: tuple[float, float], status: PlanStatus,
+def nominal_decision(command: tuple[float, ...], status: PlanStatus,
                      target_xy: tuple[float, float], weights: tuple[float, ...],
                      terms: tuple[TermScore, ...], n_samples: int, n_admissible: int,
                      rejected: Mapping[str, int], best_index: int, info: Mapping[str, float],

@@ -64,7 +64,7 @@ from fuzzydwa.config import validate_values
 from fuzzydwa.errors import ConfigError, PlannerError
 from fuzzydwa.planning.base import Decision, Observation, PlannerLayer, PlanStatus, Problem
 from fuzzydwa.registry import suggest
-from fuzzydwa.robot import robot_model
+from fuzzydwa.robot import planar_speed, robot_model
 from fuzzydwa.world.grid import OccupancyGrid
 from fuzzydwa.world.world import ObstacleState
 
@@ -195,9 +195,9 @@ def compensation_config(value: CompensationConfig | Mapping[str, Any] | bool | N
     return CompensationConfig(**kwargs)
 
 
-def predict_state(model: Any, pose: tuple[float, float, float], velocity: tuple[float, float],
-                  pieces: list[tuple[float, tuple[float, float], float]]
-                  ) -> tuple[tuple[float, float, float], tuple[float, float]]:
+def predict_state(model: Any, pose: tuple[float, float, float], velocity: tuple[float, ...],
+                  pieces: list[tuple[float, tuple[float, ...], float]]
+                  ) -> tuple[tuple[float, float, float], tuple[float, ...]]:
     """The pose and velocity after ``pieces`` of ``(duration, command, reverse_mps)``.
 
     Each piece's command is clamped to what the robot model reaches from the velocity in that
@@ -247,7 +247,7 @@ class PoseFilter:
         """The report's noise variances the filter assumes (adapted when not reported)."""
         self._floor = np.array([1e-8, 1e-8, 1e-10])
 
-    def update(self, t: float, pose: tuple[float, float, float], velocity: tuple[float, float],
+    def update(self, t: float, pose: tuple[float, float, float], velocity: tuple[float, ...],
                model: Any, covariance: FloatArray | None) -> tuple[tuple[float, float, float],
                                                                    FloatArray]:
         """The estimate at ``t`` from the report ``pose`` and the velocity driven since."""
@@ -265,7 +265,7 @@ class PoseFilter:
         x0 = (float(self.x[0]), float(self.x[1]), float(self.x[2]))
         pred = model.step(x0, velocity, dt)
         # odometry's error grows with the distance and the turn driven
-        ds, dth = abs(velocity[0]) * dt, abs(velocity[1]) * dt
+        ds, dth = planar_speed(velocity) * dt, abs(velocity[1]) * dt
         q = (c.odometry_sigma * ds) ** 2 + 1e-8
         qth = (c.odometry_sigma * dth) ** 2 + 1e-8
         p = self.p + np.diag([q, q, qth])
@@ -381,14 +381,14 @@ class LatencyEstimator:
         self.err = np.zeros(max(n, 1))
         self.err[:] = 1e-3
         self.err[self.prior] = 0.0  # the assumption wins ties until the data speak
-        self._cmds: deque[tuple[tuple[float, float], float]] = deque(maxlen=n + 1)
-        self._last_v: tuple[float, float] | None = None
+        self._cmds: deque[tuple[tuple[float, ...], float]] = deque(maxlen=n + 1)
+        self._last_v: tuple[float, ...] | None = None
 
-    def issued(self, command: tuple[float, float], reverse: float) -> None:
+    def issued(self, command: tuple[float, ...], reverse: float) -> None:
         """The command decided this cycle."""
         self._cmds.append((command, reverse))
 
-    def update(self, velocity: tuple[float, float]) -> float:
+    def update(self, velocity: tuple[float, ...]) -> float:
         """The latency (s) after this cycle's reported ``velocity``."""
         last, self._last_v = self._last_v, velocity
         cmds = self._cmds
@@ -401,8 +401,10 @@ class LatencyEstimator:
             if d >= len(cmds):
                 break
             cmd, rev = cmds[-1 - d]
-            pv, pw = self.model.clamp(cmd, last, self.dt, reverse_mps=rev)
-            errs[d] = abs(pv - velocity[0]) * sv + abs(pw - velocity[1]) * sw
+            pred = self.model.clamp(cmd, last, self.dt, reverse_mps=rev)
+            errs[d] = abs(pred[0] - velocity[0]) * sv + abs(pred[1] - velocity[1]) * sw
+            if len(pred) > 2 and len(velocity) > 2:  # a holonomic model's vy
+                errs[d] += abs(pred[2] - velocity[2]) / r.vy_max_mps
         ok = np.isfinite(errs)
         if ok.sum() >= 2 and np.ptp(errs[ok]) > 1e-9:
             self.err[ok] = 0.95 * self.err[ok] + 0.05 * errs[ok]
@@ -428,7 +430,7 @@ class CompensatingPlanner(PlannerLayer):
         self.config = config
         self._pose = PoseFilter(config)
         self._obstacles = ObstacleFilter(config)
-        self._issued: deque[tuple[float, tuple[float, float], float]] = deque()
+        self._issued: deque[tuple[float, tuple[float, ...], float]] = deque()
         self._model: Any = None
         self._dt = 0.1
         self._latency = LatencyEstimator(config, None, self._dt)
@@ -501,15 +503,15 @@ class CompensatingPlanner(PlannerLayer):
         self._grid = (grid, margin, out)
         return out
 
-    def _in_flight(self, t: float, lat: float, velocity: tuple[float, float]
-                   ) -> list[tuple[float, tuple[float, float], float]]:
+    def _in_flight(self, t: float, lat: float, velocity: tuple[float, ...]
+                   ) -> list[tuple[float, tuple[float, ...], float]]:
         """``(duration, command, reverse)`` pieces acting over ``[t, t + lat)``."""
         issued = self._issued
         while len(issued) > 1 and issued[1][0] + lat <= t + 1e-9:
             issued.popleft()  # superseded before now
-        pieces: list[tuple[float, tuple[float, float], float]] = []
+        pieces: list[tuple[float, tuple[float, ...], float]] = []
         now = t
-        cmd: tuple[float, float] = velocity
+        cmd: tuple[float, ...] = velocity
         reverse = 0.0
         for t_i, c_i, r_i in issued:
             start = t_i + lat
@@ -531,7 +533,7 @@ class CompensatingPlanner(PlannerLayer):
         else:
             est = self.estimate = self.compensate(obs)
             decision = self.inner.plan(est)
-        cmd = (float(decision.command[0]), float(decision.command[1]))
+        cmd = tuple([float(c) for c in decision.command])
         reverse = max(0.0, float(decision.reverse_mps))
         self._issued.append((obs.time_s, cmd, reverse))
         self._latency.issued(cmd, reverse)

@@ -40,6 +40,7 @@ from fuzzydwa.planning.scoring import score
 from fuzzydwa.planning.targeting import TargetingRoute
 from fuzzydwa.planning.window import (
     RolloutBatch,
+    command_tuple,
     continuation_check,
     evaluate_window,
     fallback_command,
@@ -262,12 +263,11 @@ class SampledLocalPlanner(TargetingRoute):
             return Decision(fallback_command(batch), PlanStatus.NO_ADMISSIBLE, target, weights,
                             (), len(batch), 0, rejected, -1, info,
                             weight_names=self.critic_names, rollouts=rollouts)
-        cmd = batch.commands[best]
-        return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
+        return Decision(command_tuple(batch.commands[best]), PlanStatus.OK, target, weights,
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
 
-    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]) -> bool:
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, ...]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.
 
         Judged as this planner judges its samples (its prediction, dynamic margin and rest

@@ -7,7 +7,9 @@ an agent of its radius + 0.01 m + safety space whose preferred velocity is zero 
 unknown), neighbour distance 10 m, 10 neighbours, time horizons 5 s; the new velocity of agent
 0 is the command. The robot's velocity and the people's are the ones the observation gives.
 
-On the ``holonomic`` model the command is that velocity ``(vx, vy)``. On a unicycle it is turned
+On a holonomic robot model (``omni``) the command is that velocity in the body frame,
+``(v, 0, vy)`` (the robot does not turn: CrowdNav's holonomic robot keeps its heading). On a
+unicycle it is turned
 into ``(v, w)``: the heading turns toward the velocity within one cycle's reach and the speed is
 the velocity's component along the current heading, the one the unicycle's step moves along
 (never backwards), within one cycle's acceleration. The static map is not an ORCA
@@ -52,7 +54,7 @@ class OrcaPlanner:
         self.safety_space = float(safety_space)
         self.params = (float(neighbor_dist), int(max_neighbors), float(time_horizon),
                        float(time_horizon_obst))
-        self.holonomic = robot.model == "holonomic"
+        self.holonomic = len(getattr(robot_model(robot), "command_axes", ())) > 2
         self._sim: Any = None
         self._goal = (0.0, 0.0)
 
@@ -72,10 +74,12 @@ class OrcaPlanner:
         self._sim = None
 
     def _velocity_xy(self, obs: Observation) -> tuple[float, float]:
-        if self.holonomic:
-            return (float(obs.velocity[0]), float(obs.velocity[1]))
         v, th = float(obs.velocity[0]), float(obs.pose[2])
-        return (v * math.cos(th), v * math.sin(th))
+        c, s = math.cos(th), math.sin(th)
+        if self.holonomic:  # the body-frame (v, w, vy) in the world frame
+            u = float(obs.velocity[2]) if len(obs.velocity) > 2 else 0.0
+            return (v * c - u * s, v * s + u * c)
+        return (v * c, v * s)
 
     def plan(self, obs: Observation) -> Decision:
         """One RVO2 step from the observation: agent 0's new velocity as the command."""
@@ -112,8 +116,13 @@ class OrcaPlanner:
         sim.do_step()
         out = sim.get_agent_velocity(0)
         vx, vy = float(out.x), float(out.y)
-        command = (vx, vy) if self.holonomic else robot_model(self.robot).clamp(
-            self._unicycle(vx, vy, th), obs.velocity, self.window.dt_s)
+        model = robot_model(self.robot)
+        if self.holonomic:  # the world-frame velocity in the body frame, no turn
+            c, s = math.cos(th), math.sin(th)
+            want: tuple[float, ...] = (vx * c + vy * s, 0.0, -vx * s + vy * c)
+        else:
+            want = self._unicycle(vx, vy, th)
+        command = model.clamp(want, obs.velocity, self.window.dt_s)
         return Decision(command, PlanStatus.OK, (gx, gy), (), n_samples=1, n_admissible=1,
                         best_index=0)
 

@@ -60,6 +60,7 @@ from fuzzydwa.fields import field_problem
 from fuzzydwa.planning.base import Decision, Observation, PlannerLayer, PlanStatus, Problem
 from fuzzydwa.planning.critics import passable_sectors, wrap_angle
 from fuzzydwa.planning.window import brake_command, continuation_check
+from fuzzydwa.robot import planar_speed
 
 __all__ = ["RecoveryConfig", "RecoveringPlanner", "RECOVERY_BEHAVIOURS", "MODE_CODES",
            "recovery_config", "with_recovery"]
@@ -393,7 +394,7 @@ class RecoveringPlanner(PlannerLayer):
         assert self._problem is not None
         return self._problem
 
-    def safe(self, obs: Observation, command: tuple[float, float]) -> bool:
+    def safe(self, obs: Observation, command: tuple[float, ...]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.
 
         Judged by the wrapped planner when it offers ``keeps_out_of_contact`` (the sampled
@@ -408,7 +409,7 @@ class RecoveringPlanner(PlannerLayer):
                                    predict=False)
         return bool(check.clear(0.0)[0])
 
-    def brake(self, obs: Observation, decision: Decision) -> tuple[float, float]:
+    def brake(self, obs: Observation, decision: Decision) -> tuple[float, ...]:
         """The arc-keeping brake, or the planner's own command when braking would touch.
 
         The planner's command is then an admissible sample or its least dangerous fallback.
@@ -437,12 +438,12 @@ class _Behaviour:
         self.start_xy = (obs.pose[0], obs.pose[1])
 
     def step(self, obs: Observation, decision: Decision
-             ) -> tuple[tuple[float, float], float] | None:
+             ) -> tuple[tuple[float, ...], float] | None:
         raise NotImplementedError
 
 
 def _stopped(obs: Observation) -> bool:
-    return abs(obs.velocity[0]) < 1e-3
+    return planar_speed(obs.velocity) < 1e-3
 
 
 class _Rotate(_Behaviour):
@@ -469,7 +470,7 @@ class _Rotate(_Behaviour):
         self.heading = float(centres[best[np.argmin(off[best])]])
 
     def step(self, obs: Observation, decision: Decision
-             ) -> tuple[tuple[float, float], float] | None:
+             ) -> tuple[tuple[float, ...], float] | None:
         layer = self.layer
         robot, window = layer.problem.robot, layer.problem.window
         if not _stopped(obs):
@@ -495,7 +496,7 @@ class _Backup(_Behaviour):
     name = "backup"
 
     def step(self, obs: Observation, decision: Decision
-             ) -> tuple[tuple[float, float], float] | None:
+             ) -> tuple[tuple[float, ...], float] | None:
         layer = self.layer
         c = layer.config
         robot = layer.problem.robot
@@ -507,7 +508,8 @@ class _Backup(_Behaviour):
             return layer.brake(obs, decision), 0.0
         # Stop within the distance left: |v| <= sqrt(2 a_v (left)).
         left = c.backup_distance_m - gone
-        cmd = (-min(c.backup_speed_mps, math.sqrt(2 * robot.a_v_mps2 * max(left, 0.0))), 0.0)
+        cmd: tuple[float, ...] = (
+            -min(c.backup_speed_mps, math.sqrt(2 * robot.a_v_mps2 * max(left, 0.0))), 0.0)
         if left <= 0 or timeout or not layer.safe(obs, cmd):
             if _stopped(obs):
                 return None
@@ -525,7 +527,7 @@ class _Replan(_Behaviour):
         self.done = False
 
     def step(self, obs: Observation, decision: Decision
-             ) -> tuple[tuple[float, float], float] | None:
+             ) -> tuple[tuple[float, ...], float] | None:
         layer = self.layer
         # A planner offers the behaviour by saying it has a route (SampledLocalPlanner.can_replan)
         replan = layer.inner.replan_route if getattr(layer.inner, "can_replan", False) else None
@@ -546,7 +548,7 @@ class _Wait(_Behaviour):
     name = "wait"
 
     def step(self, obs: Observation, decision: Decision
-             ) -> tuple[tuple[float, float], float] | None:
+             ) -> tuple[tuple[float, ...], float] | None:
         layer = self.layer
         if obs.time_s - self.t0 >= layer.config.wait_time_s and _stopped(obs):
             return None

@@ -42,7 +42,7 @@ __all__ = ["sample_window", "rollout", "RolloutBatch", "clearance_along", "evalu
            "brake_command", "continuation_check", "ContinuationCheck", "fallback_command",
            "current_clearance", "evasion_check", "CONTACT_TOLERANCE_M", "axis_samples_into",
            "tiers_kernel", "margin_factor", "contact_threshold", "evasion_candidates",
-           "merge_evasion"]
+           "merge_evasion", "command_tuple"]
 
 CONTACT_TOLERANCE_M = 1e-6
 """Slack of the "does not reduce clearance" rule: a motion that keeps the footprint's clearance
@@ -98,18 +98,28 @@ def _axis_samples(lo: float, hi: float, res: float, cap: int) -> FloatArray:
     return out[:m]
 
 
-def sample_window(velocity: tuple[float, float], robot: RobotConfig, window: WindowConfig
+def sample_window(velocity: tuple[float, ...], robot: RobotConfig, window: WindowConfig
                   ) -> FloatArray:
     """Samples of Vs ∩ Vd on the resolution grid: ``(B, 2)`` commands, v-major order.
+
+    ``(B, 3)`` ``(v, w, vy)`` for a model with a third axis (``omni``, see
+    :class:`~fuzzydwa.robot.Omni`).
 
     Vs is the robot's speed range; Vd what one ``dt`` of acceleration reaches from the current
     ``(v, w)``. Both window edges are always included. The admissible set Va is applied after
     rollout (:func:`evaluate_window`), since it needs the distance to contact.
     """
     model = robot_model(robot)
-    (v_lo, v_hi), (w_lo, w_hi) = model.reachable(velocity, window.dt_s)
+    ranges = model.reachable(velocity, window.dt_s)
+    (v_lo, v_hi), (w_lo, w_hi) = ranges[0], ranges[1]
     vs = _axis_samples(v_lo, v_hi, window.v_resolution_mps, window.max_samples_v)
     ws = _axis_samples(w_lo, w_hi, window.w_resolution_radps, window.max_samples_w)
+    if len(ranges) > 2:
+        # a holonomic model's third axis, vy (its command space (v, w, vy); v-major, then w)
+        us = _axis_samples(ranges[2][0], ranges[2][1], window.v_resolution_mps,
+                           window.max_samples_vy)
+        v3, w3, u3 = np.meshgrid(vs, ws, us, indexing="ij")
+        return np.stack([v3.ravel(), w3.ravel(), u3.ravel()], axis=1)
     vv, ww = np.meshgrid(vs, ws, indexing="ij")
     cmds = np.stack([vv.ravel(), ww.ravel()], axis=1)
     # A model whose commands are coupled (a car's turning radius) keeps the ones it can follow.
@@ -238,7 +248,7 @@ class RolloutBatch:
     continuation: ContinuationCheck
     tier: str
     rejected: dict[str, int]
-    brake: tuple[float, float]
+    brake: tuple[float, ...]
     brake_ok: bool
     margin_m: float = 0.0
 
@@ -307,7 +317,7 @@ def clearance_along(rollouts: FloatArray, field: DistanceField, obstacles: Obsta
                              *lookup_certificate(field, fp))
 
 
-def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, float],
+def evaluate_window(pose: tuple[float, float, float], velocity: tuple[float, ...],
                     field: DistanceField, obstacles: ObstacleState, robot: RobotConfig,
                     window: WindowConfig, *, predict: Prediction,
                     commands: FloatArray | None = None,
@@ -379,10 +389,17 @@ def _tiers(check: ContinuationCheck, commands: FloatArray, robot: RobotConfig
     contact = np.empty(nc, dtype=np.bool_)
     thr_s, thr_d = _thresholds(check.now_static, check.now_dynamic, 0.0)
     _, n_contact, n_margin, tier = tiers_kernel(
-        check.min_static, check.min_dynamic, np.ascontiguousarray(commands[:, 0]), nc, thr_s,
+        check.min_static, check.min_dynamic, _speeds(commands), nc, thr_s,
         thr_d, robot.safety_margin_m, robot.margin_speed_mps, ok, contact)
     counts = {"collision": n_contact, "margin": n_margin}
     return ok, _TIER_NAMES[tier], {k: v for k, v in counts.items() if v}
+
+
+def _speeds(commands: FloatArray) -> FloatArray:
+    """The speed over the ground of each command: ``v``, or ``hypot(v, vy)`` with a ``vy``."""
+    if commands.shape[1] > 2:
+        return np.ascontiguousarray(np.hypot(commands[:, 0], commands[:, 2]))
+    return np.ascontiguousarray(commands[:, 0])
 
 
 _TIER_NAMES = ("none", "margin", "clear")
@@ -503,8 +520,8 @@ def contact_threshold(now: float, margin_m: float) -> float:
     return min(margin_m, now - CONTACT_TOLERANCE_M)
 
 
-def brake_command(velocity: tuple[float, float], robot: RobotConfig, window: WindowConfig
-                  ) -> tuple[float, float]:
+def brake_command(velocity: tuple[float, ...], robot: RobotConfig, window: WindowConfig
+                  ) -> tuple[float, ...]:
     """One ``dt`` of braking that keeps the arc: ``v`` and ``w`` scaled down together.
 
     Both speeds reach zero at the same time, ``T = max(|v| / a_v, |w| / a_w)``, so their ratio,
@@ -629,7 +646,7 @@ def continuation_check(pose: tuple[float, float, float], commands: FloatArray,
                               window, predict=predict, dynamic_margin_m=dynamic_margin_m)
 
 
-def evasion_check(pose: tuple[float, float, float], velocity: tuple[float, float],
+def evasion_check(pose: tuple[float, float, float], velocity: tuple[float, ...],
                   commands: FloatArray, field: DistanceField, obstacles: ObstacleState,
                   robot: RobotConfig, window: WindowConfig, *, predict: Prediction,
                   dynamic_margin_m: float = 0.0) -> ContinuationCheck:
@@ -691,7 +708,7 @@ def _with_evasion(brake: ContinuationCheck, evade: ContinuationCheck,
                              max(brake.steps, evade.steps))
 
 
-def fallback_command(batch: RolloutBatch) -> tuple[float, float]:
+def fallback_command(batch: RolloutBatch) -> tuple[float, ...]:
     """The least dangerous command when no sample is admissible.
 
     The arc-keeping brake when its continuation keeps out of contact (it always does after an
@@ -711,5 +728,11 @@ def fallback_command(batch: RolloutBatch) -> tuple[float, float]:
     best = int(order[-1])
     if best == len(batch.commands):
         return batch.brake
-    cmd = batch.commands[best]
-    return (float(cmd[0]), float(cmd[1]))
+    return command_tuple(batch.commands[best])
+
+
+def command_tuple(row: FloatArray) -> tuple[float, ...]:
+    """One row of a commands array as the command tuple (``(v, w)`` or ``(v, w, vy)``)."""
+    if len(row) == 2:
+        return (float(row[0]), float(row[1]))
+    return tuple([float(c) for c in row])

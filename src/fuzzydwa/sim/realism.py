@@ -323,19 +323,26 @@ class Actuator:
         self.config = config
         self.model = model
         self.rng = rng
-        self.base = type(model)(replace(robot, a_v_mps2=robot.a_v_mps2 * config.base_accel_scale,
-                                        a_w_radps2=robot.a_w_radps2 * config.base_accel_scale))
-        self._queue: deque[tuple[float, tuple[float, float], float]] = deque()
-        self._active: tuple[tuple[float, float], float] = ((0.0, 0.0), 0.0)
+        scale = config.base_accel_scale
+        self.base = type(model)(replace(robot, a_v_mps2=robot.a_v_mps2 * scale,
+                                        a_w_radps2=robot.a_w_radps2 * scale,
+                                        a_vy_mps2=robot.a_vy_mps2 * scale))
+        self._axes = len(getattr(model, "command_axes", ("v", "w")))
+        self._queue: deque[tuple[float, tuple[float, ...], float]] = deque()
+        self._active: tuple[tuple[float, ...], float] = ((0.0,) * self._axes, 0.0)
 
-    def command(self, t: float, command: tuple[float, float], reverse_mps: float) -> None:
+    def command(self, t: float, command: tuple[float, ...], reverse_mps: float) -> None:
         """A command decided at ``t``: it acts from ``t + latency_s``."""
         self._queue.append((t + self.config.latency_s, command, reverse_mps))
 
     def run(self, t: float, dt: float, pose: tuple[float, float, float],
-            velocity: tuple[float, float]
-            ) -> tuple[tuple[float, float, float], tuple[float, float], float, float]:
-        """Move the base over ``[t, t + dt]``: the pose, velocity, distance and turn driven."""
+            velocity: tuple[float, ...]
+            ) -> tuple[tuple[float, float, float], tuple[float, ...], float, float]:
+        """Move the base over ``[t, t + dt]``: the pose, velocity, distance and turn driven.
+
+        A holonomic model's sideways speed ``vy`` (the third component) lags like ``v``
+        (``tau_v_s``) and has its own noise draw; the distance driven is over the ground.
+        """
         c = self.config
         h = c.substep_s if c.substep_s > 0 else dt
         n = max(1, int(round(dt / h)))
@@ -343,6 +350,8 @@ class Actuator:
         a_v = 1.0 - math.exp(-h / c.tau_v_s) if c.tau_v_s > 0 else 1.0
         a_w = 1.0 - math.exp(-h / c.tau_w_s) if c.tau_w_s > 0 else 1.0
         ds = dth = 0.0
+        if self._axes > 2:
+            return self._run_holonomic(t, h, n, a_v, a_w, pose, velocity)
         v, w = velocity
         for i in range(n):
             s = t + i * h
@@ -361,3 +370,30 @@ class Actuator:
             ds += abs(ev) * h
             dth += abs(ew) * h
         return pose, (v, w), ds, dth
+
+    def _run_holonomic(self, t: float, h: float, n: int, a_v: float, a_w: float,
+                       pose: tuple[float, float, float], velocity: tuple[float, ...]
+                       ) -> tuple[tuple[float, float, float], tuple[float, ...], float, float]:
+        """:meth:`run` for a model with commands ``(v, w, vy)``."""
+        c = self.config
+        ds = dth = 0.0
+        v, w, u = (float(velocity[0]), float(velocity[1]),
+                   float(velocity[2]) if len(velocity) > 2 else 0.0)
+        for i in range(n):
+            s = t + i * h
+            while self._queue and self._queue[0][0] <= s + 1e-9:
+                _, cmd, rev = self._queue.popleft()
+                self._active = (cmd, rev)
+            cmd, rev = self._active
+            cu = float(cmd[2]) if len(cmd) > 2 else 0.0
+            want = (v + (cmd[0] - v) * a_v, w + (cmd[1] - w) * a_w, u + (cu - u) * a_v)
+            v, w, u = self.base.clamp(want, (v, w, u), h, reverse_mps=rev)
+            ev, ew, eu = v, w, u
+            if c.velocity_noise > 0:
+                e = self.rng.normal(0.0, c.velocity_noise, 3)
+                ev, ew, eu = (v * (1.0 + float(e[0])), w * (1.0 + float(e[1])),
+                              u * (1.0 + float(e[2])))
+            pose = self.model.step(pose, (ev, ew, eu), h)
+            ds += math.hypot(ev, eu) * h
+            dth += abs(ew) * h
+        return pose, (v, w, u), ds, dth

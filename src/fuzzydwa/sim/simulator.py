@@ -29,7 +29,7 @@ from fuzzydwa.perception.tracking import match_tracks
 from fuzzydwa.planning.base import Decision, Observation, Planner, PlanStatus, Problem
 from fuzzydwa.planning.recovery import MODE_CODES
 from fuzzydwa.planning.window import current_clearance
-from fuzzydwa.robot import robot_model
+from fuzzydwa.robot import planar_speed, robot_model
 from fuzzydwa.sim.episode import (
     POINTS_PER_CYCLE,
     Episode,
@@ -48,7 +48,10 @@ __all__ = ["Simulator", "SimRun", "SimSetup", "STATE_KEYS", "DECISION_KEYS",
            "planner_critic_terms", "exact_clearance_m"]
 
 STATE_KEYS = ("t", "x", "y", "theta", "v", "w", "clearance")
-"""Series of the robot's state at each recorded instant (clearance: footprint to true obstacles)."""
+"""Series of the robot's state at each recorded instant (clearance: footprint to true obstacles).
+
+A holonomic robot model (``omni``) adds ``vy``, its body-frame sideways speed; the others have
+none, so their records are what they always were."""
 DECISION_KEYS = ("target_x", "target_y", "compute_ms", "n_admissible", "status_ok", "mode")
 """Series of what the planner decided in the cycle that led to each instant (``mode``: the code
 of :data:`fuzzydwa.planning.recovery.MODE_CODES`, 0 = the planner itself drove)."""
@@ -194,8 +197,11 @@ class SimRun:
         x, y, th = (float(v) for v in s.start_pose)
         self.pose = (x, y, th)
         """``(x, y, theta)`` now."""
-        self.velocity = (0.0, 0.0)
-        """``(v, w)`` now (the command applied over the last step)."""
+        axes = getattr(self._model, "command_axes", ("v", "w"))
+        self.velocity: tuple[float, ...] = (0.0,) * len(axes)
+        """``(v, w)`` now (the command applied over the last step); ``(v, w, vy)`` on a
+        holonomic model (its ``command_axes``, recorded as the ``vy`` series)."""
+        self._vy: list[float] | None = [] if len(axes) > 2 else None
         self.t = 0.0
         self.step = 0
         """Cycles run."""
@@ -290,7 +296,10 @@ class SimRun:
         """Append the current state; return its footprint clearance (static, moving)."""
         world, r = self.setup.world, self.setup.robot.radius_m
         x, y, th = self.pose
-        v, w = self.velocity
+        vel = self.velocity
+        v, w = vel[0], vel[1]
+        if self._vy is not None:
+            self._vy.append(vel[2] if len(vel) > 2 else 0.0)
         fp = self._footprint
         if fp.is_disc:
             c_static = self._true_field.at(x, y) - r
@@ -455,24 +464,24 @@ class SimRun:
         dt = self.dt
         if decision.status is PlanStatus.NO_ADMISSIBLE:
             self.no_admissible += 1
-        v_prev = self.velocity[0]
+        v_prev = planar_speed(self.velocity)
         model = self._model
         if self._real:
             act = self._actuator
             cmd = decision.command
-            if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
-                cmd = (0.0, 0.0)
-            act.command(self.t, (float(cmd[0]), float(cmd[1])),
+            if not all(math.isfinite(c) for c in cmd):
+                cmd = (0.0,) * len(cmd)
+            act.command(self.t, tuple([float(c) for c in cmd]),
                         max(0.0, float(decision.reverse_mps)))
-            (x, y, th), (v, w), ds, dth = act.run(self.t, dt, self.pose, self.velocity)
+            (x, y, th), vel, ds, dth = act.run(self.t, dt, self.pose, self.velocity)
             self._pose_model.advance(ds, dth, dt)
         else:
-            v, w = model.clamp(decision.command, self.velocity, dt,
-                               reverse_mps=max(0.0, float(decision.reverse_mps)))
-            x, y, th = model.step(self.pose, (v, w), dt)
+            vel = model.clamp(decision.command, self.velocity, dt,
+                              reverse_mps=max(0.0, float(decision.reverse_mps)))
+            x, y, th = model.step(self.pose, vel, dt)
         x0, y0, _ = self.pose
         t0 = self.t
-        self.pose, self.velocity = (x, y, th), (v, w)
+        self.pose, self.velocity = (x, y, th), tuple(vel)
         self.step += 1
         self.t = self.step * dt
         crowd = s.world.crowd
@@ -505,7 +514,7 @@ class SimRun:
             self.collisions += 1
             self._kinds["static" if c_static < 0 else "moving"] += 1
             # Hit while (nearly) standing: the speed over the step that ended in contact.
-            if max(abs(v_prev), abs(v)) < STOPPED_MPS:
+            if max(v_prev, planar_speed(vel)) < STOPPED_MPS:
                 self._kinds["stopped"] += 1
         self.in_collision = touching
         gx, gy = s.goal_xy
@@ -525,6 +534,8 @@ class SimRun:
         """
         s = self.setup
         series = {k: np.asarray(vals, dtype=float) for k, vals in self._states.items()}
+        if self._vy is not None:  # a holonomic model's sideways speed (body frame)
+            series["vy"] = np.asarray(self._vy, dtype=float)
         # Decision values at index i are those of the cycle that led to state i; state 0 gets
         # the first cycle's (NaN, and 0 ms, when no cycle ran: the start was at the goal).
         if self._decisions:

@@ -97,6 +97,9 @@
     d.nStates = 1;
     d.planners.forEach(function (p) { d.nStates = Math.max(d.nStates, p.n); });
     d.rows = [{ key: 'v', label: 'v (m/s)' }, { key: 'w', label: 'ω (rad/s)' }];
+    if (d.planners.some(function (p) { return p.vy; })) {  // a holonomic robot's sideways speed
+      d.rows.push({ key: 'vy', label: 'vy (m/s)' });
+    }
     // One row per critic term across planners (dwa's clearance and fuzzy-dwa's dist: "dist").
     d.weight_names.forEach(function (n) {
       var lab = (d.weight_labels && d.weight_labels[n]) || n;
@@ -109,7 +112,8 @@
     return [parseInt(s.slice(1, 3), 16), parseInt(s.slice(3, 5), 16), parseInt(s.slice(5, 7), 16)];
   }
   function seriesOf(p, key) {
-    return (key === 'v' || key === 'w') ? p[key] : (p.series[key] || null);
+    return (key === 'v' || key === 'w' || key === 'vy') ? (p[key] || null)
+      : (p.series[key] || null);
   }
 
   // ---------------------------------------------------------------- state

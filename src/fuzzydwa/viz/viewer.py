@@ -373,6 +373,8 @@ def _encode(setup: SimSetup, episodes: Sequence[Episode], *, rollouts: bool,
             "n": len(s["t"]),
             **{k: p.f32(s[k]) for k in ("x", "y", "theta", "v", "w", "clearance",
                                         "target_x", "target_y")},
+            # a holonomic robot model's sideways speed, drawn under v and w
+            **({"vy": p.f32(s["vy"])} if "vy" in s else {}),
             "mode": p.add(np.nan_to_num(s.get("mode", np.zeros(len(s["t"]))), nan=0), np.int16),
             "ok": p.add(np.nan_to_num(s.get("status_ok", np.ones(len(s["t"]))), nan=1),
                         np.uint8),

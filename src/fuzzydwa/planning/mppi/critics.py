@@ -125,11 +125,15 @@ def motion_model_for(robot: RobotConfig, constraints: Constraints, model_dt: flo
 
 
 def robot_constraints(robot: RobotConfig) -> Constraints:
-    """The robot's limits as MPPI constraints (symmetric acceleration and braking)."""
+    """The robot's limits as MPPI constraints (symmetric acceleration and braking).
+
+    ``vy`` and ``ay`` are an omnidirectional robot's ``vy_max_mps`` and ``a_vy_mps2`` (0 for
+    the others, whose motion models have no ``vy``).
+    """
     return Constraints(vx_max=robot.v_max_mps, vx_min=robot.v_min_mps,
-                       vy=float(getattr(robot, "vy_max_mps", 0.0)), wz=robot.w_max_radps,
-                       ax_max=robot.a_v_mps2, ax_min=-robot.a_v_mps2, ay_max=robot.a_v_mps2,
-                       ay_min=-robot.a_v_mps2, az_max=robot.a_w_radps2)
+                       vy=float(robot.vy_max_mps), wz=robot.w_max_radps,
+                       ax_max=robot.a_v_mps2, ax_min=-robot.a_v_mps2, ay_max=robot.a_vy_mps2,
+                       ay_min=-robot.a_vy_mps2, az_max=robot.a_w_radps2)
 
 
 NAV2_INFLATION_RADIUS_M = 0.70

@@ -21,8 +21,11 @@ Per cycle:
 
 Velocity and acceleration limits are the robot's (``vx_max = v_max_mps``,
 ``vx_min = v_min_mps``, ``wz_max = w_max_radps``, ``ax_max = -ax_min = a_v_mps2``,
-``az_max = a_w_radps2``); the motion model is the robot model's (``diff-drive`` ->
-``diff_drive``, ``ackermann`` -> ``ackermann`` with its minimum turning radius).
+``az_max = a_w_radps2``, and an omnidirectional robot's ``vy_max = vy_max_mps``,
+``ay_max = -ay_min = a_vy_mps2``); the motion model is the robot model's (``diff-drive`` ->
+``diff_drive``, ``ackermann`` -> ``ackermann`` with its minimum turning radius, ``omni`` ->
+``omni``: ``vy`` sampled with ``vy_std`` 0.2, as nav2_bringup's file; its command is then
+``(v, w, vy)``).
 """
 
 from __future__ import annotations
@@ -280,7 +283,8 @@ class MppiPlanner(TargetingRoute):
             path = np.array([obs.pose[:2]], dtype=float)
             yaws = np.array([obs.pose[2]])
         length = float(np.hypot(*np.diff(path, axis=0).T).sum()) if len(path) > 1 else 0.0
-        speed = (float(obs.velocity[0]), 0.0, float(obs.velocity[1]))
+        vel = obs.velocity
+        speed = (float(vel[0]), float(vel[2]) if len(vel) > 2 else 0.0, float(vel[1]))
         cmd = self.optimizer.eval_control(obs.pose, speed, path, yaws, length, self.costmap)
         data = self.optimizer.last_data
         n = self.settings.batch_size
@@ -296,7 +300,9 @@ class MppiPlanner(TargetingRoute):
         total = sum(raw)
         terms = term_scores(self.critic_names, raw,
                             [r / total if total > 0 else 0.0 for r in raw], self.weights)
-        return Decision((cmd[0], cmd[2]), PlanStatus.OK, target, self.weights, terms, n, n_ok,
+        # Nav2's (vx, vy, wz) as our command, (v, w) or a holonomic model's (v, w, vy)
+        command = (cmd[0], cmd[2], cmd[1]) if self.optimizer.holonomic else (cmd[0], cmd[2])
+        return Decision(command, PlanStatus.OK, target, self.weights, terms, n, n_ok,
                         {"collision": n - n_ok} if n_ok < n else {}, 0, info,
                         weight_names=self.critic_names)
 
