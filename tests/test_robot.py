@@ -288,3 +288,55 @@ def test_omni_records_vy_and_a_diff_drive_records_none():
     assert ep.series["theta"][-1] == 0.0
     plain = Simulator(_setup(RobotConfig())).run(_Turn())
     assert "vy" not in plain.series
+
+
+_OPEN = """\
+name: open
+map: {size_m: [7, 5], resolution_m: 0.1, border: true}
+start: {x: 1.0, y: 1.0, theta_deg: 0}
+time_limit_s: 20
+window: {v_resolution_mps: 0.05, w_resolution_radps: 0.05}
+"""
+_OMNI_ROBOT = ("robot: {model: omni, v_min_mps: -0.5, v_max_mps: 1.0, a_v_mps2: 1.0, "
+               "vy_max_mps: 0.6, a_vy_mps2: 1.0, w_max_radps: %s, a_w_radps2: 2.0}\n")
+
+
+@pytest.mark.parametrize("planner", ["dwa", "fuzzy-dwa", "mppi"])
+def test_every_planner_drives_an_omni_robot_to_its_goal(tmp_path, planner):
+    from fuzzydwa.study.run import run_episode
+    path = tmp_path / "ahead.yaml"
+    path.write_text(_OPEN + "goal: {x: 5.5, y: 1.0}\n" + _OMNI_ROBOT % "1.0")
+    ep = run_episode(path, planner, 0)
+    assert ep.metrics["success"], ep.metrics
+    assert "vy" in ep.series
+
+
+def test_mppi_drives_an_omni_robot_sideways_where_a_diff_drive_cannot_turn(tmp_path):
+    from fuzzydwa.study.run import run_episode
+    path = tmp_path / "side.yaml"
+    text = _OPEN + "goal: {x: 1.0, y: 4.0}\n"
+    path.write_text(text + _OMNI_ROBOT % "0.05")  # it can hardly turn: 0.05 rad/s
+    ep = run_episode(path, "mppi", 0)
+    assert ep.metrics["success"] and ep.metrics["heading_change_rad"] < 0.5, ep.metrics
+    assert np.max(ep.series["vy"]) > 0.3  # it got there sideways
+    car = tmp_path / "dd.yaml"
+    car.write_text(text + "robot: {v_max_mps: 1.0, a_v_mps2: 1.0, w_max_radps: 0.05}\n")
+    assert not run_episode(car, "mppi", 0).metrics["success"]
+
+
+@pytest.mark.parametrize("robot,needle", [
+    ("{model: omni}", "vy_max_mps must be > 0 for model 'omni'"),
+    ("{model: omni, vy_max_mps: 0.5}", "a_vy_mps2 must be > 0 for model 'omni'"),
+    ("{model: omni, vy_max_mps: -0.5, a_vy_mps2: 1}", "vy_max_mps"),
+])
+def test_bad_omni_settings_are_one_line_and_exit_2(tmp_path, robot, needle):
+    from click.testing import CliRunner
+
+    from fuzzydwa.cli import cli
+    path = tmp_path / "bad.yaml"
+    path.write_text(_OPEN + "goal: {x: 5.5, y: 1.0}\n" + f"robot: {robot}\n")
+    for planner in ("dwa", "mppi"):
+        result = CliRunner().invoke(cli, ["run", str(path), "--planner", planner])
+        assert result.exit_code == 2, (result.output, result.exception)
+        lines = [ln for ln in result.stderr.splitlines() if ln.strip()]
+        assert len(lines) == 1 and needle in lines[0], lines

@@ -114,7 +114,7 @@ def validate_values(values: Mapping[str, object], where: str, *,
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """Differential-drive (unicycle) robot with a disc or convex polygon footprint.
+    """A robot's limits and footprint (a disc or a convex polygon); ``model`` its kinematics.
 
     Attributes:
         v_min_mps, v_max_mps: linear speed limits (m/s); the paper uses [0, 1.0].
@@ -129,7 +129,7 @@ class RobotConfig:
             turning centre at the origin), or None for the disc of ``radius_m``
             (:mod:`fuzzydwa.world.footprint`).
         model: the robot model's name (:data:`fuzzydwa.robot.ROBOT_MODELS`): its kinematics,
-            window, braking and continuation (``diff-drive``).
+            window, braking and continuation (``diff-drive``; ``ackermann``, ``omni``).
         safety_margin_m: clearance the planners keep beyond the footprint where the free space
             allows (m), like a costmap's inflation: a motion whose braking continuation comes
             closer than this to an obstacle is rejected while any motion stays outside it; in

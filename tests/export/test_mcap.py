@@ -427,3 +427,27 @@ def test_run_flag_with_realism_writes_the_realism_topics(tmp_path):
     assert counts["/perception/scan"] == counts["/perception/tracks"] == \
         counts["/planner/decision"] > 0
     assert "foxglove.PointCloud" in {s.name for s in summary.schemas.values()}
+
+
+def test_an_omni_robots_sideways_speed_is_in_its_state_and_commands(tmp_path, tiny_room):
+    ref = tmp_path / "omni.yaml"
+    ref.write_text(Path(tiny_room()).read_text()
+                   + "robot: {model: omni, vy_max_mps: 0.5, a_vy_mps2: 1.0}\n")
+    ep = run_episode(str(ref), "fuzzy-dwa", 1)
+    path = tmp_path / "omni.mcap"
+    write_episode_mcap(path, ep, load_scenario(str(ref)).setup(ep.seed))
+    decoded = defaultdict(list)
+    for topic, schema, msg in _read(path)[1]:
+        body = json.loads(msg.data)
+        _conforms(body, SCHEMAS[schema], topic)
+        decoded[topic].append(body)
+    vy = list(ep.series["vy"])
+    assert np.max(np.abs(vy)) > 0
+    assert [m["vy"] for m in decoded["/robot/state"]] == pytest.approx(vy)
+    assert [m["command"]["vy"] for m in decoded["/planner/decision"]] == pytest.approx(vy[1:])
+
+
+def test_a_diff_drive_state_has_no_vy(fuzzy_episode):
+    _, path = fuzzy_episode
+    states = [json.loads(m.data) for t, _, m in _read(path)[1] if t == "/robot/state"]
+    assert states and not any("vy" in s for s in states)

@@ -345,3 +345,31 @@ def test_realism_reaches_the_planner_not_the_agent():
     est = env.planner_observation.pose
     assert est != true_pose  # the planner gets the localiser's estimate
     assert env.planner_observation.pose_covariance is not None
+
+
+def test_an_omni_robot_acts_in_v_w_vy(tmp_path):
+    p = tmp_path / "omni.yaml"
+    p.write_text(STRAIGHT + "robot: {model: omni, vy_max_mps: 0.5, a_vy_mps2: 1.0}\n")
+    env = NavigationEnv(str(p))
+    obs, _ = env.reset(seed=0)
+    r = env.sim.setup.robot
+    assert env.action_space.shape == (3,) and obs["velocity"].shape == (3,)
+    np.testing.assert_allclose(env.action_space.high, [r.v_max_mps, r.w_max_radps, 0.5],
+                               rtol=1e-6)
+    for _ in range(5):  # straight to the left, within one step of a_vy each
+        obs, *_ = env.step(np.array([0.0, 0.0, 0.5], dtype=np.float32))
+    assert obs["velocity"][2] == pytest.approx(0.5) and env.sim.pose[1] > 1.5 + 0.1
+    assert env.sim.pose[2] == 0.0 and env.episode().series["vy"][-1] == pytest.approx(0.5)
+    with pytest.raises(ValueError, match=r"\(v, w, vy\)"):
+        env.step(np.array([0.1, 0.0], dtype=np.float32))
+    # its planner's decisions pass whole, as run records them
+    env2 = gymnasium.make(ENV_ID, scenario=str(p))
+    policy = PlannerPolicy(env2, "fuzzy-dwa")
+    obs, info = env2.reset(seed=0)
+    while True:
+        obs, _, term, trunc, info = env2.step(policy(obs))
+        if term or trunc:
+            break
+    expected = run_episode(str(p), "fuzzy-dwa", 0)
+    assert info["success"] == expected.metrics["success"] is True
+    np.testing.assert_array_equal(env2.unwrapped.episode().series["vy"], expected.series["vy"])

@@ -122,12 +122,12 @@ def _num(description: str = "") -> dict[str, Any]:
 
 
 def _obj(title: str, properties: Mapping[str, Any], description: str = "",
-         required: bool = True) -> dict[str, Any]:
+         required: bool = True, optional: tuple[str, ...] = ()) -> dict[str, Any]:
     out: dict[str, Any] = {"title": title, "type": "object", "properties": dict(properties)}
     if description:
         out["description"] = description
     if required:
-        out["required"] = list(properties)
+        out["required"] = [k for k in properties if k not in optional]
     return out
 
 
@@ -220,14 +220,14 @@ _ROBOT_STATE = _obj("fuzzydwa.RobotState", {
         ("vy", "sideways speed, body frame (m/s; a holonomic robot model's, else absent)"),
         ("clearance", "footprint clearance to the true obstacles (m)"),
         ("distance_to_goal", "m"))},
-    "The robot's state at one recorded instant")
+    "The robot's state at one recorded instant", optional=("vy",))
 _DECISION = _obj("fuzzydwa.Decision", {
     "cycle": {"type": "integer", "description": "cycle number, from 1"},
     "t": {**_NUM_OR_NULL, "description": "time the cycle ran (s)"},
     "command": _obj("fuzzydwa.Command", {"v": _NUM_OR_NULL, "w": _NUM_OR_NULL,
                                          "vy": _NUM_OR_NULL},
                     "command applied after the dynamic-window clamp (m/s, rad/s; vy: a "
-                    "holonomic robot model's sideways speed, else absent)"),
+                    "holonomic robot model's sideways speed, else absent)", optional=("vy",)),
     "weights": {"type": "object", "additionalProperties": _NUM_OR_NULL,
                 "description": "evaluation weights used this cycle, by critic name"},
     "inputs": {"type": "object", "additionalProperties": _NUM_OR_NULL,

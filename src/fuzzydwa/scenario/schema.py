@@ -464,8 +464,8 @@ class ScenarioSpec(_Strict):
         name: the scenario's name, in tables and file names.
         description: one line shown by ``fuzzydwa scenarios`` and in reports.
         map: the static map: an empty area of ``size_m`` or a map ``file``.
-        robot: a robot preset (``paper``, ``jackal``, ``jackal-rect``, ``limo-ackermann``) or a
-            mapping of robot settings, over ``preset`` when it names one.
+        robot: a robot preset (``paper``, ``jackal``, ``jackal-rect``, ``limo-ackermann``,
+            ``ridgeback``) or a mapping of robot settings, over ``preset`` when it names one.
         window: how the dynamic window is sampled and rolled out.
         sensor: the range sensor that finds the ``new`` obstacles.
         planner: the planner run when none is named (``fuzzydwa planners``).
