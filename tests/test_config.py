@@ -13,6 +13,7 @@ from fuzzydwa.config import (
     RobotConfig,
     SensorConfig,
     WindowConfig,
+    preset_window,
     read_yaml,
     robot_preset,
 )
@@ -124,6 +125,9 @@ def test_the_ridgeback_preset_is_its_datasheet_and_controller_limits():
     assert (r.v_min_mps, r.v_max_mps, r.vy_max_mps, r.a_v_mps2, r.a_vy_mps2) == (
         -1.1, 1.1, 1.1, 2.5, 2.5)
     assert (r.w_max_radps, r.a_w_radps2) == (2.0, 1.0)
+    # its window is capped for compute (config.PRESET_WINDOWS)
+    assert preset_window("ridgeback") == {"max_samples_v": 11, "max_samples_w": 11,
+                                          "max_samples_vy": 7}
 
 
 def test_unknown_robot_preset_suggests_and_names_the_place():

@@ -365,6 +365,8 @@ PRESET_WINDOWS: Mapping[str, Mapping[str, float | int]] = MappingProxyType({
     "jackal": MappingProxyType({"horizon_s": 0.7, "max_samples_v": 21, "max_samples_w": 21}),
     "jackal-rect": MappingProxyType({"horizon_s": 0.7, "max_samples_v": 21,
                                      "max_samples_w": 21}),
+    "ridgeback": MappingProxyType({"max_samples_v": 11, "max_samples_w": 11,
+                                   "max_samples_vy": 7}),
 })
 """Window settings a robot preset brings along (under the file's own ``window`` keys).
 
@@ -380,6 +382,13 @@ The ``crowdnav`` robots turn at up to π rad/s: a 3 s rollout at 2 rad/s is a fu
 end can face the goal, so fuzzy-dwa looped in open space and timed out on all of CrowdNav's
 validation cases 0-19 (seeds 0-19, not the test cases); with the Jackal's 0.7 s it reached 11 of
 20 (docs/performance.md).
+
+The ``ridgeback`` reaches ±0.25 m/s of ``v`` and ``vy`` a cycle (2.5 m/s²): at the default
+resolution its window is 51 x 12 x 11 = 6732 samples, each with a polygon footprint, about
+0.8 s a cycle for fuzzy-dwa (which then timed out on ``open-field``, seed 0). Capped at
+11 x 11 x 7 = 847 it takes about 50 ms and reaches the goal (fuzzy-dwa and dwa, ``open-field``
+seed 0); at 7 x 11 x 7 fuzzy-dwa timed out again, so 11 x 11 x 7 it is (a cap for compute,
+not a property of the robot).
 """
 
 
