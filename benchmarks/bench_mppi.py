@@ -7,15 +7,16 @@ Usage::
 One core: BLAS and numba are held to one thread before numpy is imported. World: a 20 m x
 20 m map at 0.05 m (400 x 400 cells) with 30 random boxes, a straight route through it and
 the robot on it at 0.3 m/s; the local costmap is built once (as the planner does every
-cycle, timed separately). For each motion model (``diff_drive``, ``omni``, ``ackermann``
-with a 0.5 m turning radius) it prints, as one JSON object: the median, 10th and 90th
+cycle, timed separately). For each motion model (``diff_drive``, ``omni`` with
+nav2_bringup's ``vy_max`` 0.5 and ``ay_max`` 3.0, ``ackermann`` with a 0.5 m turning radius),
+on the robot model that uses it, it prints, as one JSON object: the median, 10th and 90th
 percentile of one full :meth:`Optimizer.eval_control` (ms) over ``--cycles`` cycles after a
 warm-up that compiles the kernels, and the median of each phase (``noise``: drawing
 ``N(0, std)`` and adding the sequence; ``rollout``: the motion model's prediction and the
 integration; ``critics``: the eight critics; ``update``: control effort, softmax,
 Savitzky-Golay, constraints); the rest of a cycle (``other``: the state, the validator, the
 shift). Also one full ``mppi`` planner cycle (the above plus the rolling costmap and the path
-handler) with the diff-drive robot.
+handler) with the diff-drive and the omni robot.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig  # noqa: E402
 from fuzzydwa.planning.base import Observation, Problem  # noqa: E402
 from fuzzydwa.planning.factory import make_planner  # noqa: E402
 from fuzzydwa.planning.local import build_part  # noqa: E402
-from fuzzydwa.planning.mppi.critics import robot_constraints  # noqa: E402
+from fuzzydwa.planning.mppi.critics import motion_model_for, robot_constraints  # noqa: E402
 from fuzzydwa.planning.mppi.models import MOTION_MODELS  # noqa: E402
 from fuzzydwa.planning.mppi.optimizer import PHASES, MppiSettings, Optimizer  # noqa: E402
 from fuzzydwa.planning.mppi.planner import (  # noqa: E402
@@ -53,6 +54,14 @@ from fuzzydwa.world.world import ObstacleState  # noqa: E402
 ROBOT = RobotConfig(v_min_mps=-0.35, v_max_mps=0.5, w_max_radps=1.9, a_v_mps2=3.0,
                     a_w_radps2=3.5, radius_m=0.22, safety_margin_m=0.0)
 """nav2_bringup's limits (vx -0.35..0.5, wz 1.9, ax 3.0, az 3.5) and robot_radius 0.22."""
+
+ROBOTS = {
+    "diff_drive": ROBOT,
+    # nav2_bringup's vy_max 0.5 and ay_max 3.0 (its Omni settings)
+    "omni": dataclasses.replace(ROBOT, model="omni", vy_max_mps=0.5, a_vy_mps2=3.0),
+    "ackermann": dataclasses.replace(ROBOT, model="ackermann", min_turning_radius_m=0.5),
+}
+"""The robot of each motion model (its robot model's ``mppi_motion_model``)."""
 
 
 def world(seed: int) -> OccupancyGrid:
@@ -71,13 +80,10 @@ def world(seed: int) -> OccupancyGrid:
 
 def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyGrid
                 ) -> dict[str, object]:
-    robot = dataclasses.replace(ROBOT, min_turning_radius_m=0.5,
-                                model="ackermann" if kind == "ackermann" else "diff-drive")
+    robot = ROBOTS[kind]
     constraints = robot_constraints(robot)
-    constraints = dataclasses.replace(constraints, vy=0.5)
-    cls = MOTION_MODELS.get(kind)
-    model = (cls(constraints, settings.model_dt, 0.5) if kind == "ackermann"
-             else cls(constraints, settings.model_dt))
+    model = motion_model_for(robot, constraints, settings.model_dt)
+    assert type(model) is MOTION_MODELS.get(kind)
     window = WindowConfig()
     critics = [build_part(CRITICS, dict(c), "critics", robot=robot, window=window)
                for c in NAV2_CRITICS]
@@ -107,15 +113,18 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
             "ms_other": round(total - sum(med.values()), 3)}
 
 
-def bench_planner(cycles: int, grid: OccupancyGrid) -> dict[str, object]:
+def bench_planner(cycles: int, grid: OccupancyGrid, kind: str = "diff_drive"
+                  ) -> dict[str, object]:
     window = WindowConfig()
-    planner = make_planner("mppi", ROBOT, window, {"target": {"type": "route",
+    robot = ROBOTS[kind]
+    planner = make_planner("mppi", robot, window, {"target": {"type": "route",
                                                               "line_of_sight": False}})
     pose = (2.0, 10.0, 0.0)
-    problem = Problem(pose, (18.0, 10.0), grid, ROBOT, window)
+    problem = Problem(pose, (18.0, 10.0), grid, robot, window)
     planner.reset(problem)
     empty = ObstacleState.empty()
-    obs = Observation(0.0, pose, (0.3, 0.0), grid, 0, empty, (18.0, 10.0))
+    velocity = (0.3, 0.0, 0.0) if kind == "omni" else (0.3, 0.0)
+    obs = Observation(0.0, pose, velocity, grid, 0, empty, (18.0, 10.0))
     for _ in range(5):
         planner.plan(obs)
     times = []
@@ -123,7 +132,8 @@ def bench_planner(cycles: int, grid: OccupancyGrid) -> dict[str, object]:
         t0 = time.perf_counter()
         planner.plan(obs)
         times.append(time.perf_counter() - t0)
-    return {"planner": "mppi", "ms_median": round(float(np.median(times)) * 1e3, 3),
+    return {"planner": "mppi", "model": kind,
+            "ms_median": round(float(np.median(times)) * 1e3, 3),
             "local_costmap_cells": int(planner.costmap.costs.size)}
 
 
@@ -141,7 +151,8 @@ def main() -> None:
            "steps": args.steps, "critics": len(NAV2_CRITICS),
            "models": [bench_model(k, args.cycles, settings, grid)
                       for k in ("diff_drive", "omni", "ackermann")],
-           "planner_cycle": bench_planner(max(20, args.cycles // 4), grid)}
+           "planner_cycle": [bench_planner(max(20, args.cycles // 4), grid, k)
+                             for k in ("diff_drive", "omni")]}
     print(json.dumps(out, indent=2))
 
 

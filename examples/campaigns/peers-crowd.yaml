@@ -1,0 +1,11 @@
+# crowdnav.yaml with Nav2's MPPI beside the paper planners (issue 25): CrowdNav's circle
+# crossing with 5 ORCA people on its 500 test cases, the robot invisible to them and visible.
+#   fuzzydwa bench examples/campaigns/peers-crowd.yaml --db peers-crowd.sqlite --workers 2
+#   python benchmarks/crowdnav_table.py peers-crowd.sqlite
+name: peers-crowd
+description: CrowdNav circle crossing, 5 ORCA people, 500 test cases x mppi, fuzzy-dwa, astar-dwa, dwa
+seeds: 500
+planners: [mppi, fuzzy-dwa, astar-dwa, dwa]
+sources:
+  - {type: crowd, name: invisible, scene: circle_crossing, human_num: 5, visible: false}
+  - {type: crowd, name: visible, scene: circle_crossing, human_num: 5, visible: true}
