@@ -99,7 +99,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
               "fuzzydwa.registry", "fuzzydwa.config")),
     ("world", ("fuzzydwa.world.*",)),
     ("perception", ("fuzzydwa.perception.*",)),
-    ("robot", ("fuzzydwa.robot", "fuzzydwa.holonomic")),
+    ("robot", ("fuzzydwa.robot",)),
     ("planning core", ("fuzzydwa.planning.core.*",)),
     ("route", ("fuzzydwa.planning.route.*",)),
     ("planning parts", ("fuzzydwa.planning.parts.*", "fuzzydwa.fuzzy")),

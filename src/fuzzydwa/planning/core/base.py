@@ -84,7 +84,8 @@ class Observation:
     Attributes:
         time_s: simulated time (s).
         pose: ``(x, y, theta)``.
-        velocity: current command ``(v, w)`` (m/s, rad/s).
+        velocity: current command ``(v, w)`` (m/s, rad/s); ``(v, w, vy)`` on a holonomic
+            robot model (its :attr:`~fuzzydwa.robot.DiffDrive.command_axes`).
         known_grid: static map known now (grows as new obstacles are sensed).
         map_version: increases each time ``known_grid`` changes.
         obstacles: moving obstacles sensed now (position and velocity).
@@ -99,7 +100,7 @@ class Observation:
 
     time_s: float
     pose: tuple[float, float, float]
-    velocity: tuple[float, float]
+    velocity: tuple[float, ...]
     known_grid: OccupancyGrid
     map_version: int
     obstacles: ObstacleState
@@ -136,7 +137,9 @@ class Decision:
     """What a planner decided in one cycle.
 
     Attributes:
-        command: ``(v, w)`` to apply for the next ``dt``.
+        command: ``(v, w)`` to apply for the next ``dt``; ``(v, w, vy)`` for a holonomic
+            robot model (body-frame sideways speed ``vy`` last; a model with three axes takes
+            a ``(v, w)`` as ``vy = 0``).
         status: outcome of the cycle.
         target_xy: the point the local planner aimed at (sub-goal or goal).
         weights: the weight of each term this cycle, in the planner's critic order.
@@ -165,7 +168,7 @@ class Decision:
             evenly).
     """
 
-    command: tuple[float, float]
+    command: tuple[float, ...]
     status: PlanStatus
     target_xy: tuple[float, float]
     weights: tuple[float, ...]
@@ -212,7 +215,7 @@ def term_scores(names: tuple[str, ...], raw: list[float], normalised: list[float
     return tuple(out)
 
 
-def nominal_decision(command: tuple[float, float], status: PlanStatus,
+def nominal_decision(command: tuple[float, ...], status: PlanStatus,
                      target_xy: tuple[float, float], weights: tuple[float, ...],
                      terms: tuple[TermScore, ...], n_samples: int, n_admissible: int,
                      rejected: Mapping[str, int], best_index: int, info: Mapping[str, float],
@@ -285,7 +288,7 @@ class PlannerBase:
         """
         return False
 
-    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, ...]
                              ) -> bool | None:
         """Whether ``command``'s braking continuation keeps out of contact, as the planner judges.
 
@@ -362,7 +365,7 @@ class PlannerLayer(PlannerBase):
         """The wrapped planner's :meth:`~PlannerBase.replan_route`."""
         return planner_hooks(self.inner).replan_route(obs, margin_m)
 
-    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, ...]
                              ) -> bool | None:
         """The wrapped planner's judgement of ``command`` (None: it has none)."""
         return planner_hooks(self.inner).keeps_out_of_contact(obs, command)

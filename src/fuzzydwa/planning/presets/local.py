@@ -46,6 +46,7 @@ from fuzzydwa.planning.core.prediction import (
 from fuzzydwa.planning.core.scoring import score
 from fuzzydwa.planning.core.window import (
     RolloutBatch,
+    command_tuple,
     continuation_check,
     evaluate_window,
     fallback_command,
@@ -325,8 +326,7 @@ class SampledLocalPlanner(TargetingRoute):
             return Decision(fallback_command(batch), PlanStatus.NO_ADMISSIBLE, target, weights,
                             (), len(batch), 0, rejected, -1, info,
                             weight_names=self.critic_names, rollouts=rollouts)
-        cmd = batch.commands[best]
-        return Decision((float(cmd[0]), float(cmd[1])), PlanStatus.OK, target, weights,
+        return Decision(command_tuple(batch.commands[best]), PlanStatus.OK, target, weights,
                         breakdown, len(batch), int(admissible.sum()), rejected, best, info,
                         weight_names=self.critic_names, rollouts=rollouts)
 
@@ -344,7 +344,7 @@ class SampledLocalPlanner(TargetingRoute):
 
         return factor
 
-    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, float]) -> bool:
+    def keeps_out_of_contact(self, obs: Observation, command: tuple[float, ...]) -> bool:
         """Whether ``command``'s braking continuation keeps out of contact.
 
         Judged as this planner judges its samples (its prediction, dynamic margin and rest
