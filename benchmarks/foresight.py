@@ -64,8 +64,9 @@ class Foresight:
         """Nothing is remembered but the time."""
         self._now = 0.0
 
-    def observe(self, t: float, obstacles: ObstacleState) -> None:
-        """Note the time of the observation (the truth needs no track)."""
+    def observe(self, t: float, obstacles: ObstacleState,
+                covariance: FloatArray | None = None) -> None:
+        """Note the time of the observation (the truth needs no track nor covariance)."""
         self._now = float(t)
 
     def predict(self, obstacles: ObstacleState, times: FloatArray) -> FloatArray:
