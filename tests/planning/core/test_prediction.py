@@ -310,3 +310,22 @@ def test_the_fused_cycle_and_the_parts_decide_alike_with_anticipation() -> None:
     assert out[4.0, True] == out[4.0, False]
     assert out[0.0, True] == out[0.0, False]
     assert out[4.0, True] != out[0.0, True]  # the person about to cross changes the choice
+
+
+def test_a_predictor_whose_observe_takes_no_covariance_is_refused_in_one_line() -> None:
+    class Old:
+        name = "old"
+
+        def reset(self) -> None:
+            pass
+
+        def observe(self, t, obstacles) -> None:  # the contract before the covariance
+            pass
+
+        def predict(self, obstacles, times):
+            return obstacles.predict(times)
+
+    with pytest.raises(FuzzyDWAError, match="observe must take") as err:
+        build_predictor(Old(), "fuzzy-dwa")
+    assert "\n" not in str(err.value)
+    assert build_predictor(HistoryPredictor(), "fuzzy-dwa") is not None

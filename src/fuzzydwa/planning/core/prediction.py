@@ -22,6 +22,7 @@ people who do not see the robot walk through wherever it stands (docs/performanc
 
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
@@ -376,19 +377,38 @@ class _Repeat(NamedTuple):
 
 
 def build_predictor(spec: str | dict[str, Any] | Predictor, where: str) -> Predictor:
-    """A predictor from a name, ``{type: name, **params}`` or an instance."""
+    """A predictor from a name, ``{type: name, **params}`` or an instance.
+
+    Raises:
+        PlannerError: an unknown name, a mapping without ``type``, or a predictor whose
+            ``observe`` does not take the observation's covariance (the contract's third
+            argument; a predictor written before it took two).
+    """
     if isinstance(spec, str):
-        return PREDICTORS.build(spec, {}, where=where)
+        return _checked(PREDICTORS.build(spec, {}, where=where), where)
     if isinstance(spec, dict):
         params = dict(spec)
         kind = params.pop("type", None)
         if not isinstance(kind, str):
             raise PlannerError(f"prediction needs 'type' (one of: "
                                f"{', '.join(PREDICTORS.names())})", where)
-        return PREDICTORS.build(kind, params, where=where)
+        return _checked(PREDICTORS.build(kind, params, where=where), where)
     if isinstance(spec, Predictor):
-        return spec
+        return _checked(spec, where)
     raise PlannerError(f"prediction must be a name or a mapping, got {spec!r}", where)
+
+
+def _checked(pred: Predictor, where: str) -> Predictor:
+    """``pred``, once its ``observe`` is known to take ``(t, obstacles, covariance)``."""
+    try:
+        inspect.signature(pred.observe).bind(0.0, ObstacleState.empty(), None)
+    except TypeError:
+        raise PlannerError(f"predictor '{getattr(pred, 'name', type(pred).__name__)}': observe "
+                           f"must take (t, obstacles, covariance=None) (the Predictor "
+                           f"contract)", where) from None
+    except ValueError:  # no signature to read (a compiled callable): taken as it is
+        pass
+    return pred
 
 
 
