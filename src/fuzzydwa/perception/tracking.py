@@ -729,15 +729,15 @@ class Tracker:
         # track goes through it, with a zero gain where none was assigned.
         assigned = np.zeros(n_t, dtype=bool)
         assigned[ti] = True
-        loose = partial[di]
-        if loose.any():  # partial fits: S again with their looser measurement noise
-            tp = ti[loose]
-            s[tp] += self._r_partial - self._r
-            inv_det[tp] = 1.0 / (s[tp, 0, 0] * s[tp, 1, 1] - s[tp, 0, 1] * s[tp, 1, 0])
-            sinv[tp] = s[tp, ::-1, ::-1] * (_ADJUGATE_SIGN * inv_det[tp, None, None])
-        if self._imm:
+        if self._imm:  # each model's own S, partial fits' noise included (_imm_update)
             self._update_models(z, ti, di, assigned, partial)
         else:
+            loose = partial[di]
+            if loose.any():  # partial fits: S again with their looser measurement noise
+                tp = ti[loose]
+                s[tp] += self._r_partial - self._r
+                inv_det[tp] = 1.0 / (s[tp, 0, 0] * s[tp, 1, 1] - s[tp, 0, 1] * s[tp, 1, 0])
+                sinv[tp] = s[tp, ::-1, ::-1] * (_ADJUGATE_SIGN * inv_det[tp, None, None])
             innov = np.zeros((n_t, 2))
             innov[ti] = nu[ti, di]
             _kalman_update(x, p, innov, sinv, assigned)

@@ -305,18 +305,15 @@ class HistoryPredictor:
         # abreast of where the obstacle is now, and followed up to its track's first gap after
         # it (or its end). The latest visit that covers cover_s is taken; failing that, the
         # one covering the longest.
-        keys, ats, dps = pool.key[hits], pool.at[hits], dp[hits]
+        keys, ats, dps, tss = pool.key[hits], pool.at[hits], dp[hits], pool.t[hits]
         order = np.lexsort((ats, keys))
-        keys, ats, dps = keys[order], ats[order], dps[order]
+        keys, ats, dps, tss = keys[order], ats[order], dps[order], tss[order]
         brk = (np.diff(keys) != 0) | (np.diff(ats) != 1)
         starts = np.concatenate(([0], np.flatnonzero(brk) + 1))
         stops = np.concatenate((starts[1:], [len(keys)]))
-        visits = []
-        for a, b in zip(starts, stops, strict=True):
-            c = a + int(np.argmin(dps[a:b]))
-            visits.append((int(ats[c]), int(keys[c])))
-        visits.sort(key=lambda kv: self._tracks[kv[1]].t[kv[0] - self._tracks[kv[1]].base],
-                    reverse=True)
+        closest = [a + int(np.argmin(dps[a:b])) for a, b in zip(starts, stops, strict=True)]
+        closest.sort(key=lambda c: tss[c], reverse=True)  # latest first
+        visits = [(int(ats[c]), int(keys[c])) for c in closest]
         best: tuple[float, _Track, int, float, int] | None = None
         for at, tkey in visits:
             tr = self._tracks[tkey]
