@@ -13,10 +13,14 @@ on the robot model that uses it, it prints, as one JSON object: the median, 10th
 percentile of one full :meth:`Optimizer.eval_control` (ms) over ``--cycles`` cycles after a
 warm-up that compiles the kernels, and the median of each phase (``noise``: drawing
 ``N(0, std)`` and adding the sequence; ``rollout``: the motion model's prediction and the
-integration; ``critics``: the eight critics; ``update``: control effort, softmax,
-Savitzky-Golay, constraints); the rest of a cycle (``other``: the state, the validator, the
-shift). Also one full ``mppi`` planner cycle (the above plus the rolling costmap and the path
-handler) with the diff-drive and the omni robot.
+integration; ``critics``: the eight critics, and each one in ``critic_ms``; ``update``: control
+effort, softmax, Savitzky-Golay, constraints, of which ``softmax`` is the weights and the
+weighted mean of vx, ``smoothing`` the Savitzky-Golay filter); the rest of a cycle (``other``:
+the state, the validator, the shift). The optimiser's own timings give the four phases; the
+critics, the softmax and the filter are timed by wrapping them here (a few microseconds a
+cycle), so any source tree of the optimiser can be measured (``benchmarks/interleave.py``).
+Also one full ``mppi`` planner cycle (the above plus the rolling costmap and the path handler)
+with the diff-drive and the omni robot.
 """
 
 from __future__ import annotations
@@ -28,15 +32,20 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
+import functools  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+import fuzzydwa.planning.mppi.optimizer as optimizer_module  # noqa: E402
 from fuzzydwa.config import RobotConfig, WindowConfig  # noqa: E402
 from fuzzydwa.planning.core.base import Observation, Problem  # noqa: E402
 from fuzzydwa.planning.core.parts import CRITICS  # noqa: E402
+from fuzzydwa.planning.mppi import utils as mppi_utils  # noqa: E402
 from fuzzydwa.planning.mppi.critics import motion_model_for, robot_constraints  # noqa: E402
 from fuzzydwa.planning.mppi.models import MOTION_MODELS  # noqa: E402
 from fuzzydwa.planning.mppi.optimizer import PHASES, MppiSettings, Optimizer  # noqa: E402
@@ -78,6 +87,27 @@ def world(seed: int) -> OccupancyGrid:
     return OccupancyGrid(occ, 0.05, (0.0, 0.0))
 
 
+TIMES: dict[str, float] = {}
+"""The wrapped calls' times in the last cycle (s), by name."""
+
+
+def timed(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn``, its time added to ``TIMES[name]`` on every call."""
+    @functools.wraps(fn)
+    def run(*args: Any, **kwargs: Any) -> Any:
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            TIMES[name] = TIMES.get(name, 0.0) + time.perf_counter() - t0
+    return run
+
+
+# the optimiser looks both up by name at each call
+optimizer_module.softmax_update = timed("softmax", optimizer_module.softmax_update)
+mppi_utils.savitzky_golay_filter = timed("smoothing", mppi_utils.savitzky_golay_filter)
+
+
 def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyGrid
                 ) -> dict[str, object]:
     robot = ROBOTS[kind]
@@ -87,6 +117,8 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
     window = WindowConfig()
     critics = [build_part(CRITICS, dict(c), "critics", robot=robot, window=window)
                for c in NAV2_CRITICS]
+    for critic in critics:
+        critic.add_costs = timed(f"critic:{critic.name}", critic.add_costs)  # type: ignore
     opt = Optimizer(settings, constraints, model, critics, 0.1)
     pose = (2.0, 10.0, 0.0)
     costmap = local_costmap(grid, pose[:2], 3.0, None, robot, 0.7, 3.0)
@@ -97,20 +129,28 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
     speed = (0.3, 0.0, 0.0)
     for _ in range(5):
         opt.eval_control(pose, speed, local, yaws, length, costmap)
-    totals, phases = [], {p: [] for p in PHASES}
+    totals: list[float] = []
+    phases: dict[str, list[float]] = {p: [] for p in PHASES}
+    wrapped: dict[str, list[float]] = {}
     for _ in range(cycles):
+        TIMES.clear()
         t0 = time.perf_counter()
         opt.eval_control(pose, speed, local, yaws, length, costmap)
         totals.append(time.perf_counter() - t0)
         for p in PHASES:
             phases[p].append(opt.timings[p])
+        for name, v in TIMES.items():
+            wrapped.setdefault(name, []).append(v)
     med = {p: float(np.median(v)) * 1e3 for p, v in phases.items()}
+    sub = {k: round(float(np.median(v)) * 1e3, 3) for k, v in wrapped.items()}
     total = float(np.median(totals)) * 1e3
     return {"model": kind, "ms_median": round(total, 3),
             "ms_p10": round(float(np.percentile(totals, 10)) * 1e3, 3),
             "ms_p90": round(float(np.percentile(totals, 90)) * 1e3, 3),
             **{f"ms_{p}": round(v, 3) for p, v in med.items()},
-            "ms_other": round(total - sum(med.values()), 3)}
+            "ms_other": round(total - sum(med.values()), 3),
+            "critic_ms": {k.split(":", 1)[1]: v for k, v in sub.items() if ":" in k},
+            "ms_softmax": sub.get("softmax", 0.0), "ms_smoothing": sub.get("smoothing", 0.0)}
 
 
 def bench_planner(cycles: int, grid: OccupancyGrid, kind: str = "diff_drive"

@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from fuzzydwa.config import RobotConfig, WindowConfig, validate_values
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.core.parts import CRITICS, CriticHooks, Cycle
+from fuzzydwa.planning.core.scoring import pairwise_sum
 from fuzzydwa.planning.mppi import utils
 from fuzzydwa.planning.mppi.models import (
     AckermannMotionModel,
@@ -292,15 +293,38 @@ class ConstraintCritic(MppiCritic):
         if not self.enabled:
             return
         c = data.constraints
-        vx = data.vx
-        excess = np.maximum(vx - c.vx_max, 0.0) + np.maximum(c.vx_min - vx, 0.0)
         model = data.motion_model
+        kind, min_r = 0, 0.0
         if isinstance(model, OmniMotionModel) and data.vy is not None:
-            excess = excess + np.maximum(np.abs(data.vy) - c.vy, 0.0)
+            kind = 1
         elif isinstance(model, AckermannMotionModel):
-            wz_safe = np.maximum(np.abs(data.wz), 1e-6)
-            excess = excess + np.maximum(model.min_turning_r - np.abs(vx) / wz_safe, 0.0)
-        self._add(data, (excess * data.model_dt).sum(axis=1))
+            kind, min_r = 2, model.min_turning_r
+        self._add(data, _constraint_kernel(data.vx, data.wz, data.vx if data.vy is None
+                                           else data.vy, kind, c.vx_max, c.vx_min, c.vy,
+                                           min_r, data.model_dt))
+
+
+@numba.njit(cache=True)
+def _constraint_kernel(vx: FloatArray, wz: FloatArray, vy: FloatArray, kind: int,
+                       vx_max: float, vx_min: float, vy_max: float, min_r: float, dt: float
+                       ) -> FloatArray:
+    # per sample: sum_t dt * (vx beyond [vx_min, vx_max], + |vy| beyond vy_max (kind 1), +
+    # the radius short of min_r (kind 2, |wz| at least 1e-6)), summed as NumPy sums a row
+    b, t = vx.shape
+    out = np.empty(b)
+    row = np.empty(t)
+    for i in range(b):
+        for j in range(t):
+            v = vx[i, j]
+            e = utils.np_maximum(v - vx_max, 0.0) + utils.np_maximum(vx_min - v, 0.0)
+            if kind == 1:
+                e = e + utils.np_maximum(abs(vy[i, j]) - vy_max, 0.0)
+            elif kind == 2:
+                e = e + utils.np_maximum(
+                    min_r - abs(v) / utils.np_maximum(abs(wz[i, j]), 1e-6), 0.0)
+            row[j] = e * dt
+        out[i] = pairwise_sum(row, 0, t)
+    return out
 
 
 @CRITICS.register("mppi-cost")
@@ -427,8 +451,21 @@ class GoalCritic(MppiCritic):
         """Add this critic's costs to ``data.costs``."""
         if not self.enabled or data.local_path_length > self.threshold or not len(data.path_x):
             return
-        gx, gy = data.path_x[-1], data.path_y[-1]
-        self._add(data, np.hypot(data.x - gx, data.y - gy).mean(axis=1))
+        self._add(data, _goal_kernel(data.x, data.y, float(data.path_x[-1]),
+                                     float(data.path_y[-1])))
+
+
+@numba.njit(cache=True)
+def _goal_kernel(xs: FloatArray, ys: FloatArray, gx: float, gy: float) -> FloatArray:
+    # per sample: the mean over its points of the distance to (gx, gy), as NumPy's mean
+    b, t = xs.shape
+    out = np.empty(b)
+    row = np.empty(t)
+    for i in range(b):
+        for j in range(t):
+            row[j] = math.hypot(xs[i, j] - gx, ys[i, j] - gy)
+        out[i] = pairwise_sum(row, 0, t) / t
+    return out
 
 
 @CRITICS.register("mppi-goal-angle")
@@ -460,11 +497,26 @@ class GoalAngleCritic(MppiCritic):
         if not self.enabled or data.local_path_length > self.threshold or not len(data.path_x):
             return
         goal_yaw = float(data.path_yaws[-1])
-        dist = np.abs(utils.shortest_angular_distance(data.yaws, goal_yaw))
-        if self.symmetric:
-            flipped = float(utils.normalize_angles(goal_yaw + math.pi))
-            dist = np.minimum(dist, np.abs(utils.shortest_angular_distance(data.yaws, flipped)))
-        self._add(data, dist.mean(axis=1))
+        flipped = float(utils.normalize_angles(goal_yaw + math.pi))
+        self._add(data, _goal_angle_kernel(data.yaws, goal_yaw, flipped, self.symmetric))
+
+
+@numba.njit(cache=True)
+def _goal_angle_kernel(yaws: FloatArray, goal_yaw: float, flipped: float, symmetric: bool
+                       ) -> FloatArray:
+    # per sample: the mean of |shortest_angular_distance(yaw, goal_yaw)| (with symmetric, the
+    # smaller of it and the distance to the flipped goal yaw), as NumPy's mean
+    b, t = yaws.shape
+    out = np.empty(b)
+    row = np.empty(t)
+    for i in range(b):
+        for j in range(t):
+            d = abs(utils.normalize_angle(goal_yaw - yaws[i, j]))
+            if symmetric:
+                d = utils.np_minimum(d, abs(utils.normalize_angle(flipped - yaws[i, j])))
+            row[j] = d
+        out[i] = pairwise_sum(row, 0, t) / t
+    return out
 
 
 @CRITICS.register("mppi-prefer-forward")
@@ -491,7 +543,20 @@ class PreferForwardCritic(MppiCritic):
         """Add this critic's costs to ``data.costs``."""
         if not self.enabled or data.local_path_length < self.threshold:
             return
-        self._add(data, (np.maximum(-data.vx, 0.0) * data.model_dt).sum(axis=1))
+        self._add(data, _prefer_forward_kernel(data.vx, data.model_dt))
+
+
+@numba.njit(cache=True)
+def _prefer_forward_kernel(vx: FloatArray, dt: float) -> FloatArray:
+    # per sample: sum_t dt * max(-vx, 0), summed as NumPy sums a row
+    b, t = vx.shape
+    out = np.empty(b)
+    row = np.empty(t)
+    for i in range(b):
+        for j in range(t):
+            row[j] = utils.np_maximum(-vx[i, j], 0.0) * dt
+        out[i] = pairwise_sum(row, 0, t)
+    return out
 
 
 @CRITICS.register("mppi-path-follow")
@@ -666,7 +731,6 @@ def _align_kernel(xs: FloatArray, ys: FloatArray, yaws: FloatArray, step: int, p
                   use_yaw: bool) -> FloatArray:
     b, t = xs.shape
     out = np.zeros(b)
-    two_pi = 2.0 * math.pi
     for i in range(b):
         summed = 0.0
         n = 0
@@ -686,8 +750,7 @@ def _align_kernel(xs: FloatArray, ys: FloatArray, yaws: FloatArray, step: int, p
                 dy = py[pt] - ty
                 n += 1
                 if use_yaw:
-                    r = np.fmod(yaws[i, j] - pyaw[pt] + math.pi, two_pi)
-                    dyaw = r + math.pi if r < 0.0 else r - math.pi
+                    dyaw = utils.normalize_angle(yaws[i, j] - pyaw[pt])
                     summed += math.sqrt(dx * dx + dy * dy + dyaw * dyaw)
                 else:
                     summed += math.sqrt(dx * dx + dy * dy)

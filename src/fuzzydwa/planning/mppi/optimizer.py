@@ -6,8 +6,10 @@ One :meth:`Optimizer.eval_control`:
    the measured speed (Nav2's ``prepare`` with ``open_loop: false``);
 2. the control sequence's first entry is pinned to that speed (it is "now"); noise
    ``N(0, std)`` per axis is added to the sequence for every sample (``cvx, cwz[, cvy]``,
-   ``(B, T)``); the motion model limits them to the acceleration limits (``vx, wz[, vy]``)
-   and :func:`~fuzzydwa.planning.mppi.models.integrate` rolls them out;
+   ``(B, T)``; :func:`sample_controls`, NumPy's generator's variates drawn in compiled code);
+   the motion model limits them to the acceleration limits (``vx, wz[, vy]``) and
+   :func:`~fuzzydwa.planning.mppi.models.integrate` rolls them out (both in one compiled pass,
+   :meth:`~fuzzydwa.planning.mppi.models.MotionModel.rollout`);
 3. the critics add their costs; the control-effort term
    ``gamma / std^2 * sum_t (c_t - u_t) u_t`` is added per axis; the weights are the softmax
    ``exp(-(cost - min) / temperature)`` normalised; the new sequence is the weighted mean of
@@ -48,7 +50,7 @@ from fuzzydwa.planning.mppi.critics import CriticData, MppiCritic
 from fuzzydwa.planning.mppi.models import Constraints, MotionModel, integrate
 from fuzzydwa.planning.mppi.utils import INSCRIBED, LETHAL, CostGrid
 
-__all__ = ["MppiSettings", "Optimizer", "softmax_update", "PHASES"]
+__all__ = ["MppiSettings", "Optimizer", "softmax_update", "sample_controls", "PHASES"]
 
 FloatArray = NDArray[np.float64]
 
@@ -161,6 +163,10 @@ class Optimizer:
         self.wz = np.empty((b, t))
         self.vy: FloatArray | None = np.empty((b, t)) if holo else None
         self.traj = (np.empty((b, t)), np.empty((b, t)), np.empty((b, t)))
+        # the noise's axes (cvx, cwz[, cvy]): their columns of the sequence and their stds
+        self._axes = np.array([0, 2, 1][:len(self._noise)], dtype=np.int64)
+        self._stds = np.array([settings.vx_std, settings.wz_std, settings.vy_std]
+                              [:len(self._noise)])
         self.timings: dict[str, float] = dict.fromkeys(PHASES, 0.0)
         self.last_data: CriticData | None = None
         self.critic_costs: list[FloatArray] = []
@@ -253,20 +259,12 @@ class Optimizer:
         seq[0, 2] = state[2]
         if holo:
             seq[0, 1] = state[1]
-        noise = self._noise
-        self.rng.standard_normal(out=noise)
-        _add_noise(noise[0], s.vx_std, seq[:, 0])
-        _add_noise(noise[1], s.wz_std, seq[:, 2])
-        if holo:
-            _add_noise(noise[2], s.vy_std, seq[:, 1])
+        sample_controls(self.rng, self._noise, self._stds, np.ascontiguousarray(seq.T),
+                        self._axes)
         t1 = time.perf_counter()
         vx, wz, vy = self.vx, self.wz, self.vy
-        vx[:, 0] = state[0]
-        wz[:, 0] = state[2]
-        if vy is not None:
-            vy[:, 0] = state[1]
-        self.model.predict(vx, wz, vy, self.cvx, self.cwz, self.cvy)
-        x, y, yaws = integrate(vx, wz, vy, pose, s.model_dt, self.traj)
+        x, y, yaws = self.model.rollout(state, self.cvx, self.cwz, self.cvy, vx, wz, vy, pose,
+                                        self.traj)
         t2 = time.perf_counter()
         data = CriticData(vx=vx, wz=wz, vy=vy, x=x, y=y, yaws=yaws,
                           path_x=np.ascontiguousarray(path[:, 0]),
@@ -364,11 +362,22 @@ class Optimizer:
 
 
 @numba.njit(cache=True)
-def _add_noise(noise: FloatArray, std: float, u: FloatArray) -> None:
-    b, t = noise.shape
-    for i in range(b):
-        for j in range(t):
-            noise[i, j] = noise[i, j] * std + u[j]
+def sample_controls(rng: np.random.Generator, noise: FloatArray, stds: FloatArray,
+                    columns: FloatArray, axes: NDArray[np.int64]) -> None:
+    """Each sample's controls: ``noise[a, i, j] = N(0, 1) * stds[a] + columns[axes[a], j]``.
+
+    The variates are ``rng.standard_normal(out=noise)``'s, in its order (numba's
+    ``Generator`` runs NumPy's ziggurat on the same bit generator, whose state moves on as
+    NumPy's would), each scaled and added to the control sequence as it is drawn. ``columns``
+    is the ``(3, T)`` sequence's transpose.
+    """
+    n_axes, b, t = noise.shape
+    for a in range(n_axes):
+        std = stds[a]
+        u = columns[axes[a]]
+        for i in range(b):
+            for j in range(t):
+                noise[a, i, j] = rng.standard_normal() * std + u[j]
 
 
 @numba.njit(cache=True)

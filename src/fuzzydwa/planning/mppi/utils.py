@@ -15,7 +15,8 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["normalize_angles", "shortest_angular_distance", "pose_point_angle",
+__all__ = ["normalize_angles", "normalize_angle", "np_maximum", "np_minimum",
+           "shortest_angular_distance", "pose_point_angle",
            "pose_point_angle_yaw", "find_closest_path_pt", "shift_columns_by_one_place",
            "normalize_yaws_between_points", "normalize_yaws_to_goal", "clamp_velocity_by_accel",
            "savitzky_golay_filter", "CostGrid", "find_path_costs", "find_furthest_reached_point",
@@ -34,13 +35,35 @@ VX, VY, WZ = 0, 1, 2
 """Columns of a ``(T, 3)`` control sequence."""
 
 
+def _normalize_angle_py(a: float) -> float:
+    r = np.fmod(a + math.pi, 2.0 * math.pi)
+    return r + math.pi if r < 0.0 else r - math.pi
+
+
+normalize_angle = numba.njit(cache=True, inline="always")(_normalize_angle_py)
+"""One angle to ``[-pi, pi)`` (compiled): :func:`normalize_angles`'s rule, for kernels."""
+_normalize_angles = numba.vectorize(["float64(float64)"], cache=True)(_normalize_angle_py)
+
+
+@numba.njit(cache=True, inline="always")
+def np_maximum(a: float, b: float) -> float:
+    """``np.maximum`` of two floats (``a`` where ``a >= b`` or ``a`` is NaN, so its zeros)."""
+    return a if a >= b or a != a else b
+
+
+@numba.njit(cache=True, inline="always")
+def np_minimum(a: float, b: float) -> float:
+    """``np.minimum`` of two floats (``a`` where ``a <= b`` or ``a`` is NaN)."""
+    return a if a <= b or a != a else b
+
+
 def normalize_angles(a: ArrayLike) -> FloatArray:
     """Angles to ``[-pi, pi)``.
 
-    ``fmod(a + pi, 2 pi)``, shifted by ``+pi`` when negative, else ``-pi``.
+    ``fmod(a + pi, 2 pi)``, shifted by ``+pi`` when negative, else ``-pi`` (element by element
+    with :data:`normalize_angle`).
     """
-    r = np.fmod(np.asarray(a, dtype=np.float64) + math.pi, 2.0 * math.pi)
-    return np.where(r < 0.0, r + math.pi, r - math.pi)
+    return np.asarray(_normalize_angles(np.asarray(a, dtype=np.float64)))
 
 
 def shortest_angular_distance(a_from: ArrayLike, a_to: ArrayLike) -> FloatArray:
@@ -212,6 +235,19 @@ def find_path_costs(path_x: FloatArray, path_y: FloatArray, costmap: CostGrid
     return np.asarray(valid)
 
 
+@numba.njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
+def _arc_length_bound(tx: FloatArray, ty: FloatArray, r: int) -> float:
+    # row r's arc length with sqrt for hypot, summed in any order: within a few ulps per
+    # segment and about cols ulps for the sums of it and of the exact length (so within 1e-9
+    # of it, relatively, for any row shorter than millions of points)
+    total = 0.0
+    for c in range(1, tx.shape[1]):
+        dx = tx[r, c] - tx[r, c - 1]
+        dy = ty[r, c] - ty[r, c - 1]
+        total += math.sqrt(dx * dx + dy * dy)
+    return total
+
+
 @numba.njit(cache=True)
 def _furthest_kernel(path_x: FloatArray, path_y: FloatArray, tx: FloatArray, ty: FloatArray
                      ) -> int:
@@ -223,6 +259,11 @@ def _furthest_kernel(path_x: FloatArray, path_y: FloatArray, tx: FloatArray, ty:
                                                        path_y[i] - path_y[i - 1])
     max_idx = 0
     for r in range(rows):
+        # a row whose arc length's bound from above reaches no further than the furthest
+        # point so far cannot move it (its closest point is never past its reach)
+        bound = _arc_length_bound(tx, ty, r) * (1.0 + 1e-9)
+        if min(np.searchsorted(integrated, bound), n_cols - 1) <= max_idx:
+            continue
         length = 0.0
         for c in range(1, cols):
             length += math.hypot(tx[r, c] - tx[r, c - 1], ty[r, c] - ty[r, c - 1])
