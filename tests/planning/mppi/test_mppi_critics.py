@@ -262,3 +262,66 @@ def test_critic_weights_and_powers_are_checked():
         GoalCritic(cost_power=0)
     with pytest.raises(Exception, match="cost_weight"):
         GoalCritic(cost_weight=-1.0)
+
+
+def _random_samples(seed: int = 3) -> CriticData:
+    # speeds beyond every limit and both signs, yaws over several turns
+    rng = np.random.default_rng(seed)
+    d = data(path_n=12, model=OmniMotionModel(LIMITS, DT))
+    d.vx = rng.normal(0.1, 0.5, (B, T))
+    d.vx[:5] = 0.0  # zero speeds: NumPy's maximum of -0.0 and 0.0
+    d.wz = rng.normal(0.0, 1.5, (B, T))
+    d.wz[5:10] = 0.0
+    d.vy = rng.normal(0.0, 0.4, (B, T))
+    d.x = rng.normal(1.0, 2.0, (B, T))
+    d.y = rng.normal(-1.0, 2.0, (B, T))
+    d.yaws = rng.uniform(-12.0, 12.0, (B, T))
+    d.path_x = np.linspace(0.0, 1.1, 12)
+    d.path_y = np.linspace(0.0, 0.5, 12)
+    d.path_yaws = np.full(12, 2.5)
+    return d
+
+
+@pytest.mark.parametrize("model", ["diff", "omni", "ackermann"])
+def test_constraint_kernel_is_nav2s_formula_bit_for_bit(model):
+    d = _random_samples()
+    d.motion_model = {"diff": DiffDriveMotionModel(LIMITS, DT), "omni": OmniMotionModel(LIMITS, DT),
+                      "ackermann": AckermannMotionModel(LIMITS, DT, 0.3)}[model]
+    c = LIMITS
+    excess = np.maximum(d.vx - c.vx_max, 0.0) + np.maximum(c.vx_min - d.vx, 0.0)
+    if model == "omni":
+        excess = excess + np.maximum(np.abs(d.vy) - c.vy, 0.0)
+    elif model == "ackermann":
+        excess = excess + np.maximum(0.3 - np.abs(d.vx) / np.maximum(np.abs(d.wz), 1e-6), 0.0)
+    ConstraintCritic(cost_weight=1.0).add_costs(d)
+    assert np.array_equal(d.costs, (excess * DT).sum(axis=1))
+
+
+def test_prefer_forward_kernel_is_nav2s_formula_bit_for_bit():
+    d = _random_samples()
+    d.local_path_length = 2.0
+    term = PreferForwardCritic(cost_weight=1.0)
+    term.add_costs(d)
+    expected = (np.maximum(-d.vx, 0.0) * DT).sum(axis=1)
+    assert np.array_equal(d.costs, expected)
+    # the zero rows: NumPy's maximum(-0.0, 0.0) is +0.0, the sum +0.0
+    from fuzzydwa.planning.mppi.critics import _prefer_forward_kernel
+    got = _prefer_forward_kernel(d.vx, DT)
+    assert np.array_equal(np.signbit(got), np.signbit(expected)) and not np.signbit(got[0])
+
+
+def test_goal_kernels_are_nav2s_formulas_bit_for_bit():
+    d = _random_samples()
+    GoalCritic(cost_weight=1.0).add_costs(d)
+    expected = np.hypot(d.x - d.path_x[-1], d.y - d.path_y[-1]).mean(axis=1)
+    assert np.array_equal(d.costs, expected)
+    for symmetric in (False, True):
+        d.costs = np.zeros(B)
+        GoalAngleCritic(cost_weight=1.0, symmetric_yaw_tolerance=symmetric).add_costs(d)
+        r = np.fmod(2.5 - d.yaws + math.pi, 2 * math.pi)
+        dist = np.abs(np.where(r < 0, r + math.pi, r - math.pi))
+        if symmetric:
+            flipped = 2.5 + math.pi - 2 * math.pi  # 2.5 + pi, normalised
+            r = np.fmod(flipped - d.yaws + math.pi, 2 * math.pi)
+            dist = np.minimum(dist, np.abs(np.where(r < 0, r + math.pi, r - math.pi)))
+        assert np.array_equal(d.costs, dist.mean(axis=1))

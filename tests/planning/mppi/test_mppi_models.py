@@ -117,3 +117,36 @@ def test_integration_matches_nav2s_expectations():
         ey += 0.1 * math.sin(0.2 * dt * (i - 1)) * dt
         assert x[1, i] == pytest.approx(ex, abs=1e-6)
         assert y[1, i] == pytest.approx(ey, abs=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["diff_drive", "omni", "ackermann"])
+def test_rollout_is_predict_then_integrate_bit_for_bit(kind):
+    # the compiled pass the optimiser runs against the two reference calls, with controls
+    # that cross both acceleration bounds and reverse (the mirrored bounds)
+    rng = np.random.default_rng(7)
+    b, t, dt = 300, 56, 0.05
+    c = Constraints(0.5, -0.35, 0.5, 1.9, 3.0, -2.5, 3.0, -3.0, 3.5)
+    model = MOTION_MODELS.get(kind)(c, dt)
+    cvx = rng.normal(0.0, 0.6, (b, t))
+    cwz = rng.normal(0.0, 1.5, (b, t))
+    cvy = rng.normal(0.0, 0.5, (b, t)) if model.holonomic else None
+    state = np.array([0.2, 0.1 if model.holonomic else 0.0, -0.3])
+    pose = (1.5, -2.0, 2.9)
+    vx, wz = np.empty((b, t)), np.empty((b, t))
+    vy = np.empty((b, t)) if model.holonomic else None
+    out = (np.empty((b, t)), np.empty((b, t)), np.empty((b, t)))
+    x, y, yaw = model.rollout(state, cvx, cwz, cvy, vx, wz, vy, pose, out)
+    rvx, rwz = np.empty((b, t)), np.empty((b, t))
+    rvx[:, 0], rwz[:, 0] = state[0], state[2]
+    rvy = None
+    if model.holonomic:
+        rvy = np.empty((b, t))
+        rvy[:, 0] = state[1]
+    model.predict(rvx, rwz, rvy, cvx, cwz, cvy)
+    rx, ry, ryaw = integrate(rvx, rwz, rvy, pose, dt)
+    assert np.array_equal(vx, rvx) and np.array_equal(wz, rwz)
+    if model.holonomic:
+        assert np.array_equal(vy, rvy)
+    assert np.array_equal(x, rx) and np.array_equal(y, ry) and np.array_equal(yaw, ryaw)
+    # the bounds were active: some speeds differ from their controls
+    assert np.any(vx[:, 1:] != cvx[:, :-1]) and np.any(vx[:, 1:] == cvx[:, :-1])

@@ -8,7 +8,12 @@ import pytest
 
 from fuzzydwa.errors import PlannerError
 from fuzzydwa.planning.mppi.models import Constraints, DiffDriveMotionModel, OmniMotionModel
-from fuzzydwa.planning.mppi.optimizer import MppiSettings, Optimizer, softmax_update
+from fuzzydwa.planning.mppi.optimizer import (
+    MppiSettings,
+    Optimizer,
+    sample_controls,
+    softmax_update,
+)
 from fuzzydwa.planning.mppi.utils import shift_columns_by_one_place
 
 LOOSE = Constraints(100, -100, 100, 100, 1e6, -1e6, 1e6, -1e6, 1e6)
@@ -108,3 +113,22 @@ def test_a_cycle_is_reproducible_with_the_same_seed():
 def test_settings_out_of_range_are_refused(bad):
     with pytest.raises(PlannerError):
         MppiSettings(**bad)
+
+
+@pytest.mark.parametrize("axes", [2, 3])
+def test_sample_controls_draws_numpys_variates_in_its_order(axes):
+    # the compiled draw against rng.standard_normal(out=...) and the scaling written out, for
+    # three cycles in a row (the generator's state moves on as NumPy's does)
+    b, t = 40, 56
+    seq = np.random.default_rng(1).normal(size=(t, 3))
+    stds = np.array([0.2, 0.4, 0.3][:axes])
+    cols = np.array([0, 2, 1][:axes], dtype=np.int64)
+    mine, ref = np.random.default_rng(5), np.random.default_rng(5)
+    noise, expected = np.empty((axes, b, t)), np.empty((axes, b, t))
+    for _ in range(3):
+        sample_controls(mine, noise, stds, np.ascontiguousarray(seq.T), cols)
+        ref.standard_normal(out=expected)
+        for a in range(axes):
+            expected[a] = expected[a] * stds[a] + seq[:, cols[a]]
+        assert np.array_equal(noise, expected)
+    assert mine.standard_normal() == ref.standard_normal()

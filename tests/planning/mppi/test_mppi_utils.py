@@ -143,3 +143,54 @@ def test_closest_path_point():
     assert utils.find_closest_path_pt(vec, 0.16, 0) == 2
     assert utils.find_closest_path_pt(vec, 0.14, 0) == 1
     assert utils.find_closest_path_pt(vec, 9.0, 0) == 3
+
+
+def test_compiled_angle_and_maximum_rules_are_numpys():
+    a = np.concatenate([np.random.default_rng(2).uniform(-40.0, 40.0, 5000),
+                        [0.0, -0.0, math.pi, -math.pi, 3 * math.pi, -7 * math.pi, 1e6]])
+    r = np.fmod(a + math.pi, 2 * math.pi)
+    expected = np.where(r < 0, r + math.pi, r - math.pi)
+    got = utils.normalize_angles(a)
+    assert np.array_equal(got, expected) and np.array_equal(np.signbit(got),
+                                                           np.signbit(expected))
+    assert all(utils.normalize_angle(v) == e for v, e in zip(a[-7:], expected[-7:], strict=True))
+    pairs = [(-0.0, 0.0), (0.0, -0.0), (1.0, 2.0), (2.0, 1.0), (math.nan, 1.0), (1.0, math.nan)]
+    for x, y in pairs:
+        for mine, ref in ((utils.np_maximum, np.maximum), (utils.np_minimum, np.minimum)):
+            got, want = mine(x, y), float(ref(x, y))
+            assert (math.isnan(got) and math.isnan(want)) or (
+                got == want and math.copysign(1, got) == math.copysign(1, want))
+
+
+def _furthest_by_the_rule(px, py, tx, ty):
+    # Nav2's findPathFurthestReachedPoint written out: every trajectory, no shortcut
+    integrated = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))])
+    best_all = 0
+    for r in range(tx.shape[0]):
+        length = 0.0
+        for c in range(1, tx.shape[1]):
+            length += math.hypot(tx[r, c] - tx[r, c - 1], ty[r, c] - ty[r, c - 1])
+        reach = min(int(np.searchsorted(integrated, length)), len(px) - 1)
+        d = (px[:reach + 1] - tx[r, -1]) ** 2 + (py[:reach + 1] - ty[r, -1]) ** 2
+        best_all = max(best_all, int(np.argmin(d)))
+    return best_all
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_furthest_reached_point_skips_no_sample_that_matters(seed):
+    # random walks from the start of a curved path, of every length: the samples the kernel
+    # skips (their arc length's bound reaches no further than the furthest so far) change
+    # nothing; rows of equal length (ties at the reach) included
+    rng = np.random.default_rng(seed)
+    s = np.linspace(0.0, 3.0, 61)
+    px, py = s, 0.4 * np.sin(2 * s)
+    b, t = 400, 30
+    steps = rng.uniform(0.0, 0.08, (b, 1)) * np.ones((1, t - 1))
+    heading = np.cumsum(rng.normal(0.0, 0.3, (b, t - 1)), axis=1)
+    tx = np.concatenate([np.zeros((b, 1)), np.cumsum(steps * np.cos(heading), axis=1)], axis=1)
+    ty = np.concatenate([np.zeros((b, 1)), np.cumsum(steps * np.sin(heading), axis=1)], axis=1)
+    tx[b // 2:] = tx[:b // 2]
+    ty[b // 2:] = ty[:b // 2]
+    expected = _furthest_by_the_rule(px, py, tx, ty)
+    assert 0 < expected < len(px) - 1
+    assert utils.find_furthest_reached_point(px, py, tx, ty) == expected

@@ -47,14 +47,14 @@ _normalize_angles = numba.vectorize(["float64(float64)"], cache=True)(_normalize
 
 @numba.njit(cache=True, inline="always")
 def np_maximum(a: float, b: float) -> float:
-    """``np.maximum`` of two floats (``a`` where ``a >= b`` or ``a`` is NaN, so its zeros)."""
-    return a if a >= b or a != a else b
+    """``np.maximum`` of two floats: ``a`` where ``a > b`` or ``a`` is NaN, else ``b``."""
+    return a if a > b or a != a else b
 
 
 @numba.njit(cache=True, inline="always")
 def np_minimum(a: float, b: float) -> float:
-    """``np.minimum`` of two floats (``a`` where ``a <= b`` or ``a`` is NaN)."""
-    return a if a <= b or a != a else b
+    """``np.minimum`` of two floats: ``a`` where ``a < b`` or ``a`` is NaN, else ``b``."""
+    return a if a < b or a != a else b
 
 
 def normalize_angles(a: ArrayLike) -> FloatArray:
