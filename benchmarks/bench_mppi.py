@@ -16,9 +16,12 @@ warm-up that compiles the kernels, and the median of each phase (``noise``: draw
 integration; ``critics``: the eight critics, and each one in ``critic_ms``; ``update``: control
 effort, softmax, Savitzky-Golay, constraints, of which ``softmax`` is the weights and the
 weighted mean of vx, ``smoothing`` the Savitzky-Golay filter); the rest of a cycle (``other``:
-the state, the validator, the shift). The optimiser's own timings give the four phases; the
-critics, the softmax and the filter are timed by wrapping them here (a few microseconds a
-cycle), so any source tree of the optimiser can be measured (``benchmarks/interleave.py``).
+the state, the validator, the shift; the median of each cycle's rest). A cycle the scheduler
+preempts on a shared machine (a slice of another process, about 4 ms here) shows in the
+total's median and not in the phases': read the 10th percentile there. The optimiser's own
+timings give the four phases; the critics, the softmax and the filter are timed by wrapping
+them here (a few microseconds a cycle), so any source tree of the optimiser can be measured
+(``benchmarks/interleave.py``).
 Also one full ``mppi`` planner cycle (the above plus the rolling costmap and the path handler)
 with the diff-drive and the omni robot.
 """
@@ -130,6 +133,7 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
     for _ in range(5):
         opt.eval_control(pose, speed, local, yaws, length, costmap)
     totals: list[float] = []
+    others: list[float] = []
     phases: dict[str, list[float]] = {p: [] for p in PHASES}
     wrapped: dict[str, list[float]] = {}
     for _ in range(cycles):
@@ -139,6 +143,7 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
         totals.append(time.perf_counter() - t0)
         for p in PHASES:
             phases[p].append(opt.timings[p])
+        others.append(totals[-1] - sum(opt.timings[p] for p in PHASES))
         for name, v in TIMES.items():
             wrapped.setdefault(name, []).append(v)
     med = {p: float(np.median(v)) * 1e3 for p, v in phases.items()}
@@ -148,7 +153,7 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
             "ms_p10": round(float(np.percentile(totals, 10)) * 1e3, 3),
             "ms_p90": round(float(np.percentile(totals, 90)) * 1e3, 3),
             **{f"ms_{p}": round(v, 3) for p, v in med.items()},
-            "ms_other": round(total - sum(med.values()), 3),
+            "ms_other": round(float(np.median(others)) * 1e3, 3),
             "critic_ms": {k.split(":", 1)[1]: v for k, v in sub.items() if ":" in k},
             "ms_softmax": sub.get("softmax", 0.0), "ms_smoothing": sub.get("smoothing", 0.0)}
 
@@ -174,6 +179,7 @@ def bench_planner(cycles: int, grid: OccupancyGrid, kind: str = "diff_drive"
         times.append(time.perf_counter() - t0)
     return {"planner": "mppi", "model": kind,
             "ms_median": round(float(np.median(times)) * 1e3, 3),
+            "ms_p10": round(float(np.percentile(times, 10)) * 1e3, 3),
             "local_costmap_cells": int(planner.costmap.costs.size)}
 
 

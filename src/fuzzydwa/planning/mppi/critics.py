@@ -731,23 +731,31 @@ def _align_kernel(xs: FloatArray, ys: FloatArray, yaws: FloatArray, step: int, p
                   use_yaw: bool) -> FloatArray:
     b, t = xs.shape
     out = np.zeros(b)
+    lengths = np.empty(t)
     for i in range(b):
-        summed = 0.0
-        n = 0
+        # the arc lengths first (independent library calls), then the path points they reach
         length = 0.0
-        pt = 0
         lx = xs[i, 0]
         ly = ys[i, 0]
+        k = 0
         for j in range(step, t, step):
             tx = xs[i, j]
             ty = ys[i, j]
             length += math.hypot(tx - lx, ty - ly)
             lx = tx
             ly = ty
-            pt = find_closest_path_pt(integrated, length, pt)
+            lengths[k] = length
+            k += 1
+        summed = 0.0
+        n = 0
+        pt = 0
+        k = 0
+        for j in range(step, t, step):
+            pt = find_closest_path_pt(integrated, lengths[k], pt)
+            k += 1
             if valid[pt]:
-                dx = px[pt] - tx
-                dy = py[pt] - ty
+                dx = px[pt] - xs[i, j]
+                dy = py[pt] - ys[i, j]
                 n += 1
                 if use_yaw:
                     dyaw = utils.normalize_angle(yaws[i, j] - pyaw[pt])
@@ -756,4 +764,3 @@ def _align_kernel(xs: FloatArray, ys: FloatArray, yaws: FloatArray, step: int, p
                     summed += math.sqrt(dx * dx + dy * dy)
         out[i] = summed / n if n > 0 else 0.0
     return out
-
