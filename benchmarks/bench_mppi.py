@@ -111,8 +111,8 @@ optimizer_module.softmax_update = timed("softmax", optimizer_module.softmax_upda
 mppi_utils.savitzky_golay_filter = timed("smoothing", mppi_utils.savitzky_golay_filter)
 
 
-def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyGrid
-                ) -> dict[str, object]:
+def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyGrid,
+                path_left_m: float = 2.0) -> dict[str, object]:
     robot = ROBOTS[kind]
     constraints = robot_constraints(robot)
     model = motion_model_for(robot, constraints, settings.model_dt)
@@ -126,7 +126,7 @@ def bench_model(kind: str, cycles: int, settings: MppiSettings, grid: OccupancyG
     pose = (2.0, 10.0, 0.0)
     costmap = local_costmap(grid, pose[:2], 3.0, None, robot, 0.7, 3.0)
     path = resample_path(np.array([[2.0, 10.0], [18.0, 10.0]]), 0.05)
-    local = path[:41]
+    local = path[:int(round(path_left_m / 0.05)) + 1]
     yaws = path_yaws(local)
     length = float(np.hypot(*np.diff(local, axis=0).T).sum())
     speed = (0.3, 0.0, 0.0)
@@ -189,13 +189,17 @@ def main() -> None:
     ap.add_argument("--batch", type=int, default=2000)
     ap.add_argument("--steps", type=int, default=56)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--path-left", type=float, default=2.0,
+                    help="length of the local path (m); Nav2's thresholds choose which "
+                         "critics score: at 2 GoalCritic (<= 1.4) and GoalAngleCritic "
+                         "(<= 0.5) do not, at 0.5 PathFollowCritic (>= 1.4) does not")
     args = ap.parse_args()
     settings = MppiSettings(batch_size=args.batch, time_steps=args.steps)
     grid = world(args.seed)
     out = {"machine": platform.processor() or platform.machine(),
            "load_1min": round(os.getloadavg()[0], 2), "batch": args.batch,
-           "steps": args.steps, "critics": len(NAV2_CRITICS),
-           "models": [bench_model(k, args.cycles, settings, grid)
+           "steps": args.steps, "critics": len(NAV2_CRITICS), "path_left_m": args.path_left,
+           "models": [bench_model(k, args.cycles, settings, grid, args.path_left)
                       for k in ("diff_drive", "omni", "ackermann")],
            "planner_cycle": [bench_planner(max(20, args.cycles // 4), grid, k)
                              for k in ("diff_drive", "omni")]}
