@@ -238,8 +238,9 @@ def find_path_costs(path_x: FloatArray, path_y: FloatArray, costmap: CostGrid
 @numba.njit(cache=True, fastmath={"reassoc", "nsz", "contract"})
 def _arc_length_bound(tx: FloatArray, ty: FloatArray, r: int) -> float:
     # row r's arc length with sqrt for hypot, summed in any order: within a few ulps per
-    # segment and about cols ulps for the sums of it and of the exact length (so within 1e-9
-    # of it, relatively, for any row shorter than millions of points)
+    # segment, and the rounding of this sum and of the exact one within about cols ulps, so
+    # within 1e-9 of the exact length, relatively, for any row shorter than a million points
+    # (the caller's margin)
     total = 0.0
     for c in range(1, tx.shape[1]):
         dx = tx[r, c] - tx[r, c - 1]
