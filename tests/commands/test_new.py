@@ -78,6 +78,15 @@ def test_from_a_bundled_scenario_keeps_its_world(tmp_path):
     assert a["outcome"] == other["outcome"]
 
 
+def test_from_a_reference_to_a_scenario_file_takes_that_file(tmp_path):
+    # a reference with options is a view of the file's scenario: its declared spec is the file's
+    path = tmp_path / "trap.yaml"
+    res = _new(str(path), "--from", "scenario:trap-c?seeds=0-2&time_limit_s=5")
+    assert res.exit_code == 0, res.output
+    same = {"name": "trap-c", "robot": {}, "realism": None}
+    assert load_scenario(path).spec.model_copy(update=same) == load_scenario("trap-c").spec
+
+
 @pytest.mark.skipif(not DEPOT.is_file(), reason=f"shared ROS maps not found at {DEPOT}")
 def test_on_a_map_start_and_goal_are_free_and_the_map_path_is_relative(tmp_path):
     path = tmp_path / "sub" / "depot.yaml"
@@ -95,13 +104,15 @@ def test_on_a_map_start_and_goal_are_free_and_the_map_path_is_relative(tmp_path)
     (["EXISTING"], "exists already (pass --force to overwrite it)"),
     (["w.txt"], "a scenario file must end with .yaml or .yml"),
     (["w.yaml", "--from", "trap-d"], "did you mean 'trap-c'?"),
+    (["w.yaml", "--from", "random:0?size_m=8,8&seeds=0-1"],
+     "--from takes a bundled scenario or a scenario file"),
     (["w.yaml", "--map", "missing.yaml"], "missing.yaml: map file not found"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, needle):
     existing = tmp_path / "existing.yaml"
     existing.write_text("keep me\n")
     argv = [str(existing) if a == "EXISTING" else
-            str(tmp_path / a) if a.endswith((".yaml", ".txt")) and a != "trap-d" else a
+            str(tmp_path / a) if a in ("w.yaml", "w.txt") else a
             for a in args]
     res = _new(*argv)
     assert res.exit_code == 2, res.output

@@ -72,6 +72,9 @@ def test_scenario_gives_its_robot_window_and_planner() -> None:
 
     sc = load_scenario("open-field")
     assert s.robot == sc.robot and s.window == sc.window and s.planner == sc.spec.planner
+    # a reference with options: a view of the same file, whose planner is the file's
+    ref = controller_settings({"scenario": "scenario:open-field?time_limit_s=5"})
+    assert ref.robot == sc.robot and ref.planner == sc.spec.planner
 
 
 @pytest.mark.parametrize("args", [["-p", "window.dt_s=5"], ["-p", "planner=fuzy-dwa"]])

@@ -1,3 +1,4 @@
+import dataclasses
 import sys
 from collections import deque
 from pathlib import Path
@@ -329,3 +330,20 @@ def test_barn_mirror_reflects_the_world_across_the_start_goal_line(tmp_path):
     assert (mirrored.barn.path_cells[:, 0] == 29 - plain.barn.path_cells[:, 0]).all()
     again = mirrored.barn.mirror()
     assert not again.mirrored and (again.field == plain.barn.field).all()
+
+
+def test_a_scenario_view_has_its_declared_members_and_no_others():
+    sc = load_reference("scenario:open-field?seeds=0-2&time_limit_s=5")
+    bundled = load_scenario("open-field")
+    assert sc.default_seeds == (0, 1, 2) and sc.setup(0).time_limit_s == 5.0
+    assert sc.spec == bundled.spec and sc.base_dir == bundled.base_dir
+    wide = dataclasses.replace(sc.robot, radius_m=0.3)
+    moved = sc.with_robot(wide)  # the view kept, around the inner scenario with the robot
+    assert moved.robot == wide and moved.default_seeds == (0, 1, 2)
+    assert moved.spec is not None and moved.spec.name == "open-field"
+    # what the inner scenario has beyond the contract is not forwarded, and a typo is an error
+    assert bundled.sensor is not None and not hasattr(sc, "sensor")
+    with pytest.raises(AttributeError, match="sepc"):
+        sc.sepc  # noqa: B018
+    # a source's scenario has no file: the declared default
+    assert load_reference("random:0?size_m=8,8&seeds=0-1").spec is None

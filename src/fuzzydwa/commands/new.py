@@ -40,7 +40,7 @@ def world_command(path: Path, base: str | None, map_file: Path | None, force: bo
     not set are listed as comments with their defaults and units.
     """
     from fuzzydwa.errors import ScenarioError
-    from fuzzydwa.scenario.build import load_scenario
+    from fuzzydwa.scenario.build import load_scenario, scenario_hooks
     from fuzzydwa.scenario.template import world_template
 
     if path.suffix.lower() not in (".yaml", ".yml"):
@@ -50,10 +50,10 @@ def world_command(path: Path, base: str | None, map_file: Path | None, force: bo
     spec = base_dir = None
     origin = ""
     if base is not None:
-        scenario = load_scenario(base)
-        if not hasattr(scenario, "spec"):
+        hooks = scenario_hooks(load_scenario(base))
+        if hooks.spec is None:
             raise ScenarioError("--from takes a bundled scenario or a scenario file", base)
-        spec, base_dir = scenario.spec, scenario.base_dir
+        spec, base_dir = hooks.spec, hooks.base_dir
         origin = f" from {base}"
     if map_file is not None:
         origin += f" on the map {map_file}"

@@ -285,10 +285,10 @@ def _base_configs(values: Mapping[str, Any], where: str
     """
     scenario = values.get("scenario")
     if scenario:
-        from fuzzydwa.scenario.build import load_scenario
+        from fuzzydwa.scenario.build import load_scenario, scenario_hooks
 
         sc = load_scenario(str(scenario))
-        spec = getattr(sc, "spec", None)
+        spec = scenario_hooks(sc).spec
         name = spec.planner if spec is not None else sc.planner(None).name
         return sc.robot, sc.window, sc, str(name)
     preset = values.get("robot.preset")

@@ -115,8 +115,8 @@ class ScenarioLike(Protocol):
     """What a runnable scenario offers (the interface of ``Scenario``).
 
     Required: ``name``, ``robot``, ``window``, :meth:`setup`, :meth:`planner`. The optional
-    members (``default_seeds``, ``extra_metrics``, ``with_robot``) have their defaults in
-    :class:`ScenarioBase`; callers reach them through :func:`scenario_hooks`.
+    members (``default_seeds``, ``spec``, ``base_dir``, ``extra_metrics``, ``with_robot``) have
+    their defaults in :class:`ScenarioBase`; callers reach them through :func:`scenario_hooks`.
     """
 
     @property
@@ -145,6 +145,13 @@ class ScenarioBase:
     default_seeds: tuple[int, ...] | None = None
     """The seeds the scenario's reference names (``?seeds=0-9``), run when none are given
     (default: None, the caller's own count)."""
+
+    spec: ScenarioSpec | None = None
+    """The scenario file the scenario is built from (a :class:`Scenario`'s; default: None, a
+    scenario a source builds from a world or a map, with no file)."""
+
+    base_dir: Path | None = None
+    """The directory the file's relative paths are resolved against (default: None)."""
 
     def extra_metrics(self, metrics: Mapping[str, Any]) -> dict[str, float | None]:
         """Source-specific metrics of a finished run, from its metrics (default: none)."""
@@ -222,7 +229,7 @@ class Scenario(ScenarioBase):
             ``planner_params``) are resolved against.
     """
 
-    spec: ScenarioSpec
+    spec: ScenarioSpec = field()  # (a field without default: ScenarioBase's None is no default)
     source: str
     base_dir: Path | None = None
     root: yaml.Node | None = field(default=None, repr=False, compare=False)
@@ -412,7 +419,8 @@ class ScenarioView(ScenarioBase):
     Subclasses override what they change (the time limit of a campaign source's setups, the
     planners of ``compare --record-rollouts``, ...); ``with_robot`` changes the inner scenario's
     robot and keeps the change; the scenario contract's other members (``extra_metrics``,
-    ``default_seeds``) are the inner scenario's, and so is any other attribute.
+    ``default_seeds``, ``spec``, ``base_dir``) are the inner scenario's. A view has no other
+    attribute: what the inner scenario has beyond the contract is read from ``inner``.
     """
 
     def __init__(self, inner: ScenarioLike) -> None:
@@ -438,6 +446,16 @@ class ScenarioView(ScenarioBase):
         """The inner scenario's window."""
         return self.inner.window
 
+    @property
+    def spec(self) -> ScenarioSpec | None:  # type: ignore[override]  # (read-only)
+        """The inner scenario's file (None: it has none)."""
+        return scenario_hooks(self.inner).spec
+
+    @property
+    def base_dir(self) -> Path | None:  # type: ignore[override]  # (read-only)
+        """The inner scenario's base directory."""
+        return scenario_hooks(self.inner).base_dir
+
     def setup(self, seed: int | None = None) -> SimSetup:
         """The inner scenario's setup."""
         return self.inner.setup(seed)
@@ -452,11 +470,6 @@ class ScenarioView(ScenarioBase):
         out = copy.copy(self)
         out.inner = with_robot(self.inner, robot)
         return out
-
-    def __getattr__(self, item: str) -> Any:
-        if item == "inner":  # not set yet (while copying)
-            raise AttributeError(item)
-        return getattr(self.inner, item)
 
 
 def bundled_scenarios() -> list[tuple[str, str]]:

@@ -217,7 +217,9 @@ class CrowdScenario(SourceScenario):
                  ) -> None:
         assert spec.time_limit_s is not None
         super().__init__(name, robot, window, sensor, spec.time_limit_s - 1.0)
-        self.spec = spec
+        self.scene = spec
+        """The source entry's settings of the scene (the scenario has no file: ``spec`` is
+        None)."""
         self._grid: OccupancyGrid | None = None
 
     @property
@@ -232,7 +234,7 @@ class CrowdScenario(SourceScenario):
     def setup(self, seed: int | None = None) -> SimSetup:
         """CrowdNav's case ``seed`` (0 when None)."""
         case = 0 if seed is None else int(seed)
-        s = self.spec
+        s = self.scene
         motion = OrcaMotion if s.human_policy == "orca" else SocialForceMotion
         people = tuple(
             DynamicObstacle("disc", radius, motion(start, goal, v_pref), f"human-{k}")
