@@ -104,6 +104,60 @@ def test_the_registry_forgets_the_models_of_a_removed_drive():
         ROBOT_MODELS.remove("test-drive")
 
 
+class _Narrow(DiffDrive):
+    """A drive that declares ``feasible``: it cannot turn faster than 0.05 rad/s."""
+
+    def feasible(self, commands):
+        out = np.array(commands, dtype=float, copy=True)
+        out[:, 1] = np.clip(out[:, 1], -0.05, 0.05)
+        return out
+
+
+class _Bare:
+    """A model class that does not derive from RobotModelBase."""
+
+    def __init__(self, config):
+        self.config = config
+
+
+def test_the_declared_hooks_are_read_and_a_model_without_one_gets_its_default():
+    from fuzzydwa.planning.core.window import sample_window
+    from fuzzydwa.planning.fused.cycle import fused_motion
+    from fuzzydwa.planning.mppi.critics import motion_model_for, robot_constraints
+    from fuzzydwa.planning.mppi.models import DiffDriveMotionModel
+    from fuzzydwa.robot import RobotModelBase
+
+    assert (RobotModelBase.command_axes, RobotModelBase.feasible, RobotModelBase.fused_motion,
+            RobotModelBase.mppi_motion_model) == (("v", "w"), None, None, "diff_drive")
+    win, velocity = WindowConfig(), (0.3, 0.0)
+    plain = sample_window(velocity, RobotConfig(), win)
+    assert np.abs(plain[:, 1]).max() > 0.05
+    for name, cls in (("test-slip", _Slip), ("test-narrow", _Narrow)):
+        ROBOT_MODELS.add(name, cls)
+        try:
+            robot = RobotConfig(model=name)
+            model = robot_model(robot)
+            cmds = sample_window(velocity, robot, win)
+            mppi = motion_model_for(robot, robot_constraints(robot), 0.1)
+            assert type(mppi) is DiffDriveMotionModel  # the default, inherited
+            assert model.command_axes == ("v", "w")
+            if cls is _Slip:  # no feasible of its own: every command of the box
+                assert model.feasible is None and np.array_equal(cmds, plain)
+                assert fused_motion(model) is None  # it moves otherwise: no compiled cycle
+            else:  # its own feasible: the window holds what it can follow, once each
+                assert np.abs(cmds[:, 1]).max() == pytest.approx(0.05)
+                assert len(np.unique(cmds, axis=0)) == len(cmds) < len(plain)
+                assert fused_motion(model) is None  # the compiled window samples the box
+        finally:
+            ROBOT_MODELS.remove(name)
+    ROBOT_MODELS.add("test-bare", _Bare)
+    try:
+        with pytest.raises(ConfigError, match="'test-bare' .* does not derive from"):
+            robot_model(RobotConfig(model="test-bare"))
+    finally:
+        ROBOT_MODELS.remove("test-bare")
+
+
 def test_an_unknown_model_is_a_clear_error():
     with pytest.raises(ConfigError, match="unknown robot model 'dif-drive'.*did you mean"):
         _setup(RobotConfig(model="dif-drive"))

@@ -14,19 +14,23 @@ that depends on how the robot moves:
 
 The planners' window, the recovery layer and the simulator call these and nothing else about
 motion, so another drive (an Ackermann car: commands (v, steering), a bicycle step, its own
-continuation kernel) is one new class registered under a new name.
+continuation kernel) is one new class registered under a new name. Every model derives from
+:class:`RobotModelBase`, which declares the hooks the rest of fuzzydwa reads (``command_axes``,
+``feasible``, ``fused_motion``, ``mppi_motion_model``) with their defaults.
 
 Commands and velocities are tuples in the model's own command space, named by its
-:attr:`~DiffDrive.command_axes`: ``(v, w)`` for ``diff-drive`` and ``ackermann``, ``(v, w, vy)``
-for ``omni`` (the sideways speed last, so every reader of ``v`` and ``w`` reads them where it
-always did); arrays of commands are ``(B, 2)`` or ``(B, 3)`` alike. A model with three axes takes
-a two-axis command as one with ``vy = 0`` (a recovery behaviour's rotation, say).
+:attr:`~RobotModelBase.command_axes`: ``(v, w)`` for ``diff-drive`` and ``ackermann``,
+``(v, w, vy)`` for ``omni`` (the sideways speed last, so every reader of ``v`` and ``w`` reads
+them where it always did); arrays of commands are ``(B, 2)`` or ``(B, 3)`` alike. A model with
+three axes takes a two-axis command as one with ``vy = 0`` (a recovery behaviour's rotation,
+say).
 """
 
 from __future__ import annotations
 
 import math
 import types
+from collections.abc import Callable
 from typing import Any
 
 import numba
@@ -46,16 +50,16 @@ from fuzzydwa.world.footprint import (
 )
 from fuzzydwa.world.grid import bilinear_at
 
-__all__ = ["DiffDrive", "Ackermann", "Omni", "ROBOT_MODELS", "robot_model", "unicycle_rollout",
-           "reachable_window", "stop_time", "braking_factor", "arc_brake", "unicycle_heading",
-           "unicycle_step", "along", "turn", "rotate", "omni_step", "omni_stop_time",
-           "planar_speed"]
+__all__ = ["RobotModelBase", "DiffDrive", "Ackermann", "Omni", "ROBOT_MODELS", "robot_model",
+           "unicycle_rollout", "reachable_window", "stop_time", "braking_factor", "arc_brake",
+           "unicycle_heading", "unicycle_step", "along", "turn", "rotate", "omni_step",
+           "omni_stop_time", "planar_speed"]
 
 FloatArray = NDArray[np.float64]
 
 ROBOT_MODELS: Registry[Any] = Registry("robot model", error=ConfigError)
 """Robot model classes ``(config: RobotConfig)`` by name (``diff-drive``, ``ackermann``,
-``omni``)."""
+``omni``), each deriving from :class:`RobotModelBase`."""
 
 
 @numba.njit(cache=True, inline="always")
@@ -222,38 +226,51 @@ def unicycle_rollout(pose: tuple[float, float, float], commands: FloatArray, dt:
                            np.ascontiguousarray(commands, dtype=np.float64), float(dt), int(steps))
 
 
+class RobotModelBase:
+    """The declared hooks of a robot model, with their defaults; every model derives from it.
+
+    A model's methods (:meth:`DiffDrive.reachable` ... :meth:`DiffDrive.continuation`, the
+    reference implementations) are its own; these members say how the rest of fuzzydwa may
+    treat it, and a model that leaves one alone gets the default written here.
+    """
+
+    command_axes: tuple[str, ...] = ("v", "w")
+    """The components of a command and of a velocity, in order (the records' series)."""
+
+    feasible: Callable[[FloatArray], FloatArray] | None = None
+    """``commands`` ``(B, 2)`` as the robot can follow them, for a model whose command axes
+    are coupled (a car's turning radius, :meth:`Ackermann.feasible`); the window's samples go
+    through it (:func:`fuzzydwa.planning.core.window.sample_window`). Default None: every
+    command in the box of :meth:`DiffDrive.reachable` is feasible."""
+
+    fused_motion: str | None = None
+    """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused.cycle`) the model
+    moves by (``"unicycle"``: :class:`DiffDrive`'s). Default None: no compiled cycle, the
+    model's planners run the named parts (its own methods). A subclass that overrides one of
+    the motion methods loses a declared motion unless it declares it again
+    (:func:`fuzzydwa.planning.fused.cycle.fused_motion`)."""
+
+    mppi_motion_model: str = "diff_drive"
+    """The motion model of Nav2's MPPI that moves like this robot
+    (:data:`fuzzydwa.planning.mppi.models.MOTION_MODELS`; default: ``diff_drive``)."""
+
+
 @ROBOT_MODELS.register("diff-drive")
-class DiffDrive:
+class DiffDrive(RobotModelBase):
     """A differential-drive (unicycle) robot: commands ``(v, w)``.
 
     Args:
         config: limits and footprint.
     """
 
-    mppi_motion_model = "diff_drive"
-    """The motion model of Nav2's MPPI that moves like this robot
-    (:data:`fuzzydwa.planning.mppi.models.MOTION_MODELS`)."""
-
-    command_axes: tuple[str, ...] = ("v", "w")
-    """The components of a command and of a velocity, in order (the records' series)."""
-
     fused_motion: str | None = "unicycle"
-    """The compiled motion of the fused cycle (:mod:`fuzzydwa.planning.fused.cycle`) this model
-    moves by: ``"unicycle"``, its window, brake, rollouts and continuations built from this module's
-    compiled rules (:func:`reachable_window`, :func:`arc_brake`, :func:`stop_time`,
-    :func:`braking_factor`, the unicycle step). A model declares the motion it implements (or
-    None: its planners run the named parts); a subclass that overrides one of the motion
-    methods loses it unless it declares it again
-    (:func:`fuzzydwa.planning.fused.cycle.fused_motion`).
-    """
+    """Its window, brake, rollouts and continuations built from this module's compiled rules
+    (:func:`reachable_window`, :func:`arc_brake`, :func:`stop_time`, :func:`braking_factor`,
+    the unicycle step): the fused cycle's ``"unicycle"`` motion."""
 
     def __init__(self, config: RobotConfig) -> None:
         self.config = config
         self.footprint: Footprint = footprint_of(config)
-
-    def feasible(self, commands: FloatArray) -> FloatArray:
-        """``commands`` ``(B, 2)`` as this robot can follow them (every one, for this model)."""
-        return commands
 
     def reachable(self, velocity: tuple[float, ...], dt: float
                   ) -> tuple[tuple[float, float], ...]:
@@ -572,9 +589,14 @@ def robot_model(config: RobotConfig) -> Any:
     what the config gives it; registering or removing a model forgets the models built by it.
 
     Raises:
-        ConfigError: an unknown model name (with the closest known one).
+        ConfigError: an unknown model name (with the closest known one), or a model that
+            does not derive from :class:`RobotModelBase` (whose hooks are read directly).
     """
-    return ROBOT_MODELS.memo(config.model, config, where="robot.model")
+    model = ROBOT_MODELS.memo(config.model, config, where="robot.model")
+    if not isinstance(model, RobotModelBase):
+        raise ConfigError(f"robot model '{config.model}' ({type(model).__name__}) does not "
+                          f"derive from fuzzydwa.robot.RobotModelBase", "robot.model")
+    return model
 
 
 @numba.njit(cache=True)

@@ -221,7 +221,7 @@ class NavigationEnv(gym.Env[ObsDict, NDArray[np.float32]]):
         v_low = min(r.v_min_mps, -r.v_max_mps)
         f32 = np.float32
         # a holonomic model's third axis, vy (its command_axes)
-        third = len(getattr(robot_model(r), "command_axes", ("v", "w"))) > 2
+        third = len(robot_model(r).command_axes) > 2
         extra_low, extra_high = ([-r.vy_max_mps], [r.vy_max_mps]) if third else ([], [])
         self._axes = 3 if third else 2
         self._vel_low = np.array([v_low, -r.w_max_radps, *extra_low], dtype=f32)

@@ -327,7 +327,7 @@ class Actuator:
         self.base = type(model)(replace(robot, a_v_mps2=robot.a_v_mps2 * scale,
                                         a_w_radps2=robot.a_w_radps2 * scale,
                                         a_vy_mps2=robot.a_vy_mps2 * scale))
-        self._axes = len(getattr(model, "command_axes", ("v", "w")))
+        self._axes = len(model.command_axes)
         self._queue: deque[tuple[float, tuple[float, ...], float]] = deque()
         self._active: tuple[tuple[float, ...], float] = ((0.0,) * self._axes, 0.0)
 

@@ -217,7 +217,7 @@ class SimRun:
         x, y, th = (float(v) for v in s.start_pose)
         self.pose = (x, y, th)
         """``(x, y, theta)`` now."""
-        axes = getattr(self._model, "command_axes", ("v", "w"))
+        axes = self._model.command_axes
         self.velocity: tuple[float, ...] = (0.0,) * len(axes)
         """``(v, w)`` now (the command applied over the last step); ``(v, w, vy)`` on a
         holonomic model (its ``command_axes``, recorded as the ``vy`` series)."""

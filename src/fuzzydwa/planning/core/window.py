@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning.core.prediction import Predictor
-from fuzzydwa.robot import DiffDrive, first_contact, robot_model, unicycle_rollout
+from fuzzydwa.robot import first_contact, robot_model, unicycle_rollout
 from fuzzydwa.world.footprint import (
     Footprint,
     disc_footprint,
@@ -123,10 +123,9 @@ def sample_window(velocity: tuple[float, ...], robot: RobotConfig, window: Windo
     vv, ww = np.meshgrid(vs, ws, indexing="ij")
     cmds = np.stack([vv.ravel(), ww.ravel()], axis=1)
     # A model whose commands are coupled (a car's turning radius) keeps the ones it can follow.
-    feasible = getattr(model, "feasible", None)
-    if feasible is None or type(model).feasible is DiffDrive.feasible:
+    if model.feasible is None:
         return cmds
-    cmds = feasible(cmds)
+    cmds = model.feasible(cmds)
     _, first = np.unique(cmds, axis=0, return_index=True)
     return np.ascontiguousarray(cmds[np.sort(first)])
 

@@ -105,6 +105,7 @@ from fuzzydwa.planning.parts.critics import (
     velocity_term_kernel,
 )
 from fuzzydwa.robot import (
+    RobotModelBase,
     _braking_disc_kernel,
     _continuation_kernel,
     along,
@@ -159,24 +160,26 @@ def fused_terms(critics: Sequence[Critic]) -> tuple[FusedTerm, ...] | None:
     return tuple(out)
 
 
-MOTION_METHODS = ("reachable", "clamp", "step", "brake", "stop_time", "longest_stop",
-                  "rollout", "continuation")
-"""The robot model's methods a fused motion stands for (:func:`fused_motion`)."""
+MOTION_METHODS = ("reachable", "feasible", "clamp", "step", "brake", "stop_time",
+                  "longest_stop", "rollout", "continuation")
+"""The robot model's members a fused motion stands for (:func:`fused_motion`): its methods and
+its ``feasible`` hook (the cycle samples the whole box of the window)."""
 
 
-def fused_motion(model: object) -> str | None:
+def fused_motion(model: RobotModelBase) -> str | None:
     """The compiled motion ``model`` declares (its ``fused_motion``) and the cycle has, or None.
 
     Trusted only while the class that declares it also defines every method of
     :data:`MOTION_METHODS` the model uses: a subclass that overrides one (a drive whose wheels
     slip, say) moves otherwise, and runs the named parts.
     """
-    kind = getattr(type(model), "fused_motion", None)
+    cls = type(model)
+    kind = cls.fused_motion
     if kind not in _PHASES:
         return None
-    owner = next(k for k in type(model).__mro__ if "fused_motion" in vars(k))
+    owner = next(k for k in cls.__mro__ if "fused_motion" in vars(k))
     for method in MOTION_METHODS:
-        if getattr(type(model), method, None) is not getattr(owner, method, None):
+        if getattr(cls, method) is not getattr(owner, method):
             return None
     return str(kind)
 

@@ -117,7 +117,7 @@ def motion_model_for(robot: RobotConfig, constraints: Constraints, model_dt: flo
     from fuzzydwa.planning.mppi.models import MOTION_MODELS
     from fuzzydwa.robot import robot_model
     model = robot_model(robot)
-    kind = name or getattr(model, "mppi_motion_model", "diff_drive")
+    kind = name or model.mppi_motion_model
     cls: Any = MOTION_MODELS.get(kind, "mppi.motion_model")
     if cls is AckermannMotionModel or issubclass(cls, AckermannMotionModel):
         return cls(constraints, model_dt, float(robot.min_turning_radius_m))

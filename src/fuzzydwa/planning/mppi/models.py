@@ -7,7 +7,7 @@ the control of column ``i - 1`` limited to one ``model_dt`` of acceleration from
 sequence (:meth:`MotionModel.apply_constraints`: Ackermann's minimum turning radius).
 :func:`integrate` rolls the velocities out into poses. Models are registered by Nav2's names
 in :data:`MOTION_MODELS` (``diff_drive``, ``omni``, ``ackermann``); a robot model says which
-one it is (:attr:`fuzzydwa.robot.DiffDrive.mppi_motion_model`).
+one it is (:attr:`fuzzydwa.robot.RobotModelBase.mppi_motion_model`).
 """
 
 from __future__ import annotations

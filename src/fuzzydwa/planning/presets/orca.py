@@ -53,7 +53,7 @@ class OrcaPlanner(PlannerBase):
         self.safety_space = float(safety_space)
         self.params = (float(neighbor_dist), int(max_neighbors), float(time_horizon),
                        float(time_horizon_obst))
-        self.holonomic = len(getattr(robot_model(robot), "command_axes", ())) > 2
+        self.holonomic = len(robot_model(robot).command_axes) > 2
         self._sim: Any = None
         self._goal = (0.0, 0.0)
 
