@@ -255,6 +255,87 @@ class Workspace(NamedTuple):
 _ROWS = 22
 
 
+class Rollouts(NamedTuple):
+    """How phase 1 rolls the samples out (:func:`_rollout_range`)."""
+
+    dt: float
+    """Step of the rollouts (s)."""
+    steps: int
+    """Steps of a rollout."""
+    nw: int
+    """Samples per row of the window (turn rates per speed)."""
+    rot: FloatArray
+    """``(2, steps, nw)``: the heading table's cosines and sines (:func:`_heading_table`)."""
+
+
+class MapLookup(NamedTuple):
+    """The map as the rollouts look it up: the distance field and its certificate."""
+
+    field: FloatArray
+    """The distance field (C order)."""
+    flat: FloatArray
+    """``field.ravel()``, for the disc footprint's lookups."""
+    ox: float
+    """x of the field's origin (m)."""
+    oy: float
+    """y of the field's origin (m)."""
+    res: float
+    """Cell size (m)."""
+    clamp: float
+    """The value the certificate's lookups clamp the field at (m)."""
+    inv_lip: float
+    """One over the certificate's slope, rounded down."""
+
+
+class FootprintShape(NamedTuple):
+    """The robot's footprint as the compiled reach functions take it (``static_reach``)."""
+
+    kind: int
+    """0: a disc, else the polygon's kind."""
+    inradius: float
+    """Radius of the polygon's inscribed disc (m)."""
+    outline: FloatArray
+    """The polygon's outline groups."""
+    interior: FloatArray
+    """The polygon's interior groups."""
+    vertices: FloatArray
+    """The polygon's vertices."""
+
+
+class Tracks(NamedTuple):
+    """The moving obstacles as the rollouts' clearance checks them (:func:`_track_reach`)."""
+
+    xy: FloatArray
+    """``(K, T, 2)``: each track's centre per step (``T = 1``: held where it is)."""
+    size: FloatArray
+    """Each track's size (radius or half side, m)."""
+    square: NDArray[np.bool_]
+    """Whether each track is a square."""
+    gap: FloatArray
+    """How close each track's surface comes to the start, less the radius and margin (m)."""
+    spread: FloatArray
+    """How far each track moves over a rollout's steps (m)."""
+    step: FloatArray
+    """How far each track moves in one step (m; 0 held)."""
+    slack: float
+    """Rounding of a surface distance anywhere a rollout reaches (m)."""
+
+
+class Scratch(NamedTuple):
+    """One thread's scratch of :func:`_rollout_range` (its own: ranges run on threads)."""
+
+    idx: NDArray[np.int64]
+    """The tracks in reach of the sample."""
+    budget: FloatArray
+    """Per track in reach: the step it is next due for a lookup."""
+    used: FloatArray
+    """Per track in reach: one over the most a step changes its distance."""
+    px: FloatArray
+    """x of a block of lanes' rollouts, step-major (:func:`_roll_lanes`)."""
+    py: FloatArray
+    """y of the same."""
+
+
 @numba.njit(cache=True, inline="always")
 def _views(ws: FloatArray) -> Workspace:
     """The named views of the workspace storage ``ws`` (:class:`Workspace`)."""
@@ -778,26 +859,31 @@ def _end_point(i: int, x: float, y: float, th: float, x0: float, y0: float, tx: 
 
 
 @numba.njit(cache=True)
-def _rollout_range(i_lo: int, i_hi: int, x0: float, y0: float, th0: float, dt: float,
-                   steps: int, p: FloatArray, field: FloatArray,
-                   flat: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
-                   obs_size: FloatArray, obs_square: NDArray[np.bool_], kind: int,
-                   inradius: float,
-                   outline: FloatArray, interior: FloatArray, vertices: FloatArray,
-                   gap: FloatArray, spr_r: FloatArray, track_step: FloatArray, slack_d: float,
-                   clamp_r: float, inv_lip_r: float, tx: float, ty: float, ws: FloatArray,
-                   idx: NDArray[np.int64], budget_d: FloatArray, used_d: FloatArray,
-                   nw: int, rot: FloatArray, px: FloatArray, py: FloatArray, eps_c: float
-                   ) -> None:
+def _rollout_range(i_lo: int, i_hi: int, start: tuple[float, float, float],
+                   target: tuple[float, float], roll: Rollouts, p: FloatArray, grid: MapLookup,
+                   shape: FootprintShape, tracks: Tracks, scratch: Scratch, eps_c: float,
+                   ws: FloatArray) -> None:
     """Rollouts of samples ``i_lo .. i_hi - 1`` and their clearance (:func:`_window_phase`).
 
-    Ranges are independent: a range writes only its own columns of ``ws`` and uses only its
-    own scratch (``idx`` ... ``py``), so ranges may run on different threads (within a range
-    a sample uses bounds of the samples before it). ``flat`` is
-    ``field.ravel()`` (C order), for the disc footprint's lookups. Each sample's rows
-    ``rls``, ``rld`` get the floors of its braking continuation (:func:`_continuation_floor`;
-    ``eps_c`` bounds the continuation's rounding, see :func:`_continuation_error`).
+    From the pose ``start`` towards ``target`` (the end points' bearings). Ranges are
+    independent: a range writes only its own columns of ``ws`` and uses only its own
+    ``scratch``, so ranges may run on different threads (within a range a sample uses bounds
+    of the samples before it). Each sample's rows ``rls``, ``rld`` get the floors of its
+    braking continuation (:func:`_continuation_floor`; ``eps_c`` bounds the continuation's
+    rounding, see :func:`_continuation_error`).
     """
+    # The bundles' members by the names the rules below use (the same values: no arithmetic).
+    x0, y0, th0 = start
+    tx, ty = target
+    dt, steps, nw, rot = roll.dt, roll.steps, roll.nw, roll.rot
+    field, flat, ox, oy, res = grid.field, grid.flat, grid.ox, grid.oy, grid.res
+    clamp_r, inv_lip_r = grid.clamp, grid.inv_lip
+    kind, inradius = shape.kind, shape.inradius
+    outline, interior, vertices = shape.outline, shape.interior, shape.vertices
+    obs_xy, obs_size, obs_square = tracks.xy, tracks.size, tracks.square
+    gap, spr_r, track_step, slack_d = tracks.gap, tracks.spread, tracks.step, tracks.slack
+    idx, budget_d, used_d = scratch.idx, scratch.budget, scratch.used
+    px, py = scratch.px, scratch.py
     wk = _views(ws)
     fh, fw = field.shape
     radius = p[_P_RADIUS]
@@ -1349,13 +1435,16 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     # its scratch, which cost more than the blocks saved.
     deal = _DEAL if nt > 1 else max(b, 1)
     blocks = (b + deal - 1) // deal
+    start = (x0, y0, th0)
+    roll = Rollouts(dt, steps, nw, rot)
+    grid = MapLookup(field, flat, ox, oy, res, clamp_r, inv_lip_r)
+    shape = FootprintShape(kind, inradius, outline, interior, vertices)
+    tracks = Tracks(obs_xy, obs_size, obs_square, gap, spr_r, track_step, slack_d)
     for t in numba.prange(nt):
+        scratch = Scratch(idx_t[t], bud_t[t], use_t[t], px_t[t], py_t[t])
         for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
-            _rollout_range(blk * deal, min(b, (blk + 1) * deal), x0, y0, th0, dt,
-                           steps, p, field, flat, ox, oy, res, obs_xy, obs_size, obs_square, kind,
-                           inradius, outline, interior, vertices, gap, spr_r, track_step,
-                           slack_d, clamp_r, inv_lip_r, tx, ty, ws, idx_t[t], bud_t[t],
-                           use_t[t], nw, rot, px_t[t], py_t[t], eps)
+            _rollout_range(blk * deal, min(b, (blk + 1) * deal), start, (tx, ty), roll, p,
+                           grid, shape, tracks, scratch, eps, ws)
     # -- the clearance now, as current_clearance computes it -----------------------------------
     now_s, now_d = _clearance_now(x0, y0, th0, field, ox, oy, res, now_xy, now_size,
                                   now_square, radius, dyn, kind, inradius, outline, interior,
