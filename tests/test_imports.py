@@ -96,7 +96,7 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("fuzzydwa", "fuzzydwa.errors", "fuzzydwa.names", "fuzzydwa.fields",
-              "fuzzydwa.registry", "fuzzydwa.config")),
+              "fuzzydwa.registry", "fuzzydwa.config", "fuzzydwa.compiled")),
     ("world", ("fuzzydwa.world.*",)),
     ("perception", ("fuzzydwa.perception.*",)),
     ("robot", ("fuzzydwa.robot",)),

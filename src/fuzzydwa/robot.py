@@ -29,7 +29,6 @@ say).
 from __future__ import annotations
 
 import math
-import types
 from collections.abc import Callable
 from typing import Any
 
@@ -37,6 +36,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.compiled import specialised
 from fuzzydwa.config import RobotConfig
 from fuzzydwa.errors import ConfigError
 from fuzzydwa.registry import Registry
@@ -718,12 +718,8 @@ def _continuation_py(x0: float, y0: float, th0: float, commands: FloatArray,
 
 _continuation_kernel = numba.njit(cache=True)(_continuation_py)
 """Clearance along each command's continuation (:meth:`DiffDrive.continuation`)."""
-# The braking-disc specialisation: the same code under globals where _BRAKING_DISC is True, and
-# under a name of its own (numba's on-disk cache names a compilation by its qualified name).
-_braking_disc_py = types.FunctionType(_continuation_py.__code__,
-                                      {**globals(), "_BRAKING_DISC": True}, "_braking_disc_py",
-                                      _continuation_py.__defaults__)
-_braking_disc_py.__qualname__ = "_braking_disc_py"
+# The braking-disc specialisation: the same code with _BRAKING_DISC True (fuzzydwa.compiled).
+_braking_disc_py = specialised(_continuation_py, "_braking_disc_py", _BRAKING_DISC=True)
 _braking_disc_general = numba.njit(cache=True)(_braking_disc_py)
 
 
@@ -748,17 +744,11 @@ def _braking_disc_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
 
 
 # The omnidirectional specialisation, likewise.
-_omni_continuation_py = types.FunctionType(_continuation_py.__code__,
-                                           {**globals(), "_OMNI": True},
-                                           "_omni_continuation_py", _continuation_py.__defaults__)
-_omni_continuation_py.__qualname__ = "_omni_continuation_py"
+_omni_continuation_py = specialised(_continuation_py, "_omni_continuation_py", _OMNI=True)
 _omni_continuation_kernel = numba.njit(cache=True)(_omni_continuation_py)
 """Clearance along each ``(v, w, vy)`` command's continuation (:meth:`Omni.continuation`)."""
-_omni_braking_disc_py = types.FunctionType(_continuation_py.__code__,
-                                           {**globals(), "_OMNI": True, "_BRAKING_DISC": True},
-                                           "_omni_braking_disc_py",
-                                           _continuation_py.__defaults__)
-_omni_braking_disc_py.__qualname__ = "_omni_braking_disc_py"
+_omni_braking_disc_py = specialised(_continuation_py, "_omni_braking_disc_py", _OMNI=True,
+                                    _BRAKING_DISC=True)
 _omni_braking_disc_kernel = numba.njit(cache=True)(_omni_braking_disc_py)
 """Its braking continuation of a disc (as :func:`_braking_disc_kernel` is the unicycle's)."""
 

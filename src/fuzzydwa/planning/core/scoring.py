@@ -8,7 +8,6 @@ arithmetic in the same order.
 
 from __future__ import annotations
 
-import types
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -16,6 +15,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.compiled import specialised
 from fuzzydwa.planning.core.base import TermScore
 
 __all__ = ["score", "normalise", "pairwise_sum", "weighted_total", "scaled_argmax"]
@@ -78,12 +78,11 @@ def _level(inner: Any, name: str) -> Any:
     """:func:`_pairwise_split_py` compiled over ``inner`` as the level below, as ``name``.
 
     Written out level by level (no recursion: numba's cache does not keep recursive functions
-    reliably), from one definition: the same code under globals where ``_INNER`` is the
-    level below, under a name of its own (numba's on-disk cache names a compilation by it).
+    reliably), from one definition: the same code with ``_INNER`` the level below
+    (:func:`fuzzydwa.compiled.specialised`).
     """
-    fn = types.FunctionType(_pairwise_split_py.__code__, {**globals(), "_INNER": inner}, name)
-    fn.__qualname__ = name
-    return numba.njit(cache=True, inline="always")(fn)
+    return numba.njit(cache=True, inline="always")(specialised(_pairwise_split_py, name,
+                                                               _INNER=inner))
 
 
 _INNER: Any = None

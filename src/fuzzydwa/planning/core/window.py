@@ -16,13 +16,13 @@ kernels remove; see docs/performance.md for the measured numbers.
 from __future__ import annotations
 
 import math
-import types
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.compiled import specialised
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning.core.prediction import Predictor
 from fuzzydwa.robot import first_contact, robot_model, unicycle_rollout
@@ -192,12 +192,8 @@ def _clearance_py(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: FloatA
 
 _clearance_kernel = numba.njit(cache=True)(_clearance_py)
 """Footprint clearance along rollouts (:func:`clearance_along`)."""
-# The disc specialisation: the same code under globals where _CLEARANCE_DISC is True, under a
-# name of its own (numba's on-disk cache names a compilation by its qualified name).
-_clearance_disc_py = types.FunctionType(_clearance_py.__code__,
-                                        {**globals(), "_CLEARANCE_DISC": True},
-                                        "_clearance_disc_py")
-_clearance_disc_py.__qualname__ = "_clearance_disc_py"
+# The disc specialisation: the same code with _CLEARANCE_DISC True (fuzzydwa.compiled).
+_clearance_disc_py = specialised(_clearance_py, "_clearance_disc_py", _CLEARANCE_DISC=True)
 _clearance_disc_general = numba.njit(cache=True)(_clearance_disc_py)
 
 

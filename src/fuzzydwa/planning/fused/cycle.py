@@ -61,7 +61,6 @@ are not one per sensed obstacle, run the parts.
 from __future__ import annotations
 
 import math
-import types
 from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple
 
@@ -69,6 +68,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.compiled import specialised
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning.core.base import (
     Decision,
@@ -1500,13 +1500,9 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
 
 _window_phase = numba.njit(cache=True)(_window_phase_py)
 """Phase 1, serial (``numba.prange`` runs as ``range``)."""
-# The same function with its blocks of samples on threads. Numba's on-disk cache names a
-# compilation by the function's qualified name and keys it by bytecode and signature, not by
-# ``parallel``: compiled from the same function object, the two would share (and overwrite)
-# one cache entry. A copy under its own name gets an entry of its own.
-_window_phase_threads_py = types.FunctionType(_window_phase_py.__code__, globals(),
-                                              "_window_phase_threads_py")
-_window_phase_threads_py.__qualname__ = "_window_phase_threads_py"
+# The same function with its blocks of samples on threads, under a name of its own (its own
+# cache entry: numba's cache does not key by ``parallel``, see fuzzydwa.compiled.specialised).
+_window_phase_threads_py = specialised(_window_phase_py, "_window_phase_threads_py")
 _window_phase_threads = numba.njit(cache=True, parallel=True)(_window_phase_threads_py)
 
 _PHASES = {"unicycle": (_window_phase, _window_phase_threads)}
