@@ -16,16 +16,16 @@ kernels remove; see docs/performance.md for the measured numbers.
 from __future__ import annotations
 
 import math
-import types
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzydwa.compiled import specialised
 from fuzzydwa.config import RobotConfig, WindowConfig
 from fuzzydwa.planning.core.prediction import Predictor
-from fuzzydwa.robot import DiffDrive, first_contact, robot_model, unicycle_rollout
+from fuzzydwa.robot import first_contact, robot_model, unicycle_rollout
 from fuzzydwa.world.footprint import (
     Footprint,
     disc_footprint,
@@ -123,10 +123,9 @@ def sample_window(velocity: tuple[float, ...], robot: RobotConfig, window: Windo
     vv, ww = np.meshgrid(vs, ws, indexing="ij")
     cmds = np.stack([vv.ravel(), ww.ravel()], axis=1)
     # A model whose commands are coupled (a car's turning radius) keeps the ones it can follow.
-    feasible = getattr(model, "feasible", None)
-    if feasible is None or type(model).feasible is DiffDrive.feasible:
+    if model.feasible is None:
         return cmds
-    cmds = feasible(cmds)
+    cmds = model.feasible(cmds)
     _, first = np.unique(cmds, axis=0, return_index=True)
     return np.ascontiguousarray(cmds[np.sort(first)])
 
@@ -193,12 +192,8 @@ def _clearance_py(xs: FloatArray, ys: FloatArray, ths: FloatArray, field: FloatA
 
 _clearance_kernel = numba.njit(cache=True)(_clearance_py)
 """Footprint clearance along rollouts (:func:`clearance_along`)."""
-# The disc specialisation: the same code under globals where _CLEARANCE_DISC is True, under a
-# name of its own (numba's on-disk cache names a compilation by its qualified name).
-_clearance_disc_py = types.FunctionType(_clearance_py.__code__,
-                                        {**globals(), "_CLEARANCE_DISC": True},
-                                        "_clearance_disc_py")
-_clearance_disc_py.__qualname__ = "_clearance_disc_py"
+# The disc specialisation: the same code with _CLEARANCE_DISC True (fuzzydwa.compiled).
+_clearance_disc_py = specialised(_clearance_py, "_clearance_disc_py", _CLEARANCE_DISC=True)
 _clearance_disc_general = numba.njit(cache=True)(_clearance_disc_py)
 
 

@@ -9,7 +9,7 @@ sequence (:meth:`MotionModel.apply_constraints`: Ackermann's minimum turning rad
 in one compiled pass over the samples (what the optimiser runs), from the same step functions.
 Models are registered by Nav2's names in :data:`MOTION_MODELS` (``diff_drive``, ``omni``,
 ``ackermann``); a robot model says which one it is
-(:attr:`fuzzydwa.robot.DiffDrive.mppi_motion_model`).
+(:attr:`fuzzydwa.robot.RobotModelBase.mppi_motion_model`).
 
 The integration is compiled without ``fastmath``: each step's products and sums are rounded as
 written, so the fused rollout and :func:`integrate` agree to the bit (with ``fastmath`` the
