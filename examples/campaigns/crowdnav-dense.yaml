@@ -7,10 +7,7 @@ description: CrowdNav with 10 and 20 ORCA people and square crossing, invisible 
 seeds: 100
 planners:
   - fuzzy-dwa
-  - name: fuzzy-dwa  # set for crowds as in crowdnav.yaml
-    label: fuzzy-dwa-crowd
-    params: {anticipation_s: 8, anticipation_penalty: 0.9, anticipation_growth_mps: 0.2,
-             lane_penalty: 0, lane_detour_ratio: 0}
+  - fuzzy-dwa-crowd  # fuzzy-dwa set for crowds, as in crowdnav.yaml
   - dwa
   - astar-dwa
   - {name: orca, params: {recovery: {enabled: false}, compensation: false}}

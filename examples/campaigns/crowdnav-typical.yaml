@@ -9,9 +9,6 @@ seeds: 100
 realism: typical
 planners:
   - fuzzy-dwa
-  - name: fuzzy-dwa  # set for crowds as in crowdnav.yaml
-    label: fuzzy-dwa-crowd
-    params: {anticipation_s: 8, anticipation_penalty: 0.9, anticipation_growth_mps: 0.2,
-             lane_penalty: 0, lane_detour_ratio: 0}
+  - fuzzy-dwa-crowd  # fuzzy-dwa set for crowds, as in crowdnav.yaml
 sources:
   - {type: crowd, name: invisible, scene: circle_crossing, human_num: 5, visible: false}

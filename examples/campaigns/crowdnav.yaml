@@ -12,13 +12,11 @@ description: CrowdNav circle crossing, 5 ORCA people, 500 test cases, invisible 
 seeds: 500
 planners:
   - fuzzy-dwa
-  # fuzzy-dwa set for crowds (chosen on CrowdNav's validation cases 0-99, seeds 0-99, not
-  # these; docs/performance.md, Issue 26): anticipation of the people's straight walks 8 s
-  # ahead, discs grown 0.2 m/s, and no lanes (a crowd's wake is where it is safe to be).
-  - name: fuzzy-dwa
-    label: fuzzy-dwa-crowd
-    params: {anticipation_s: 8, anticipation_penalty: 0.9, anticipation_growth_mps: 0.2,
-             lane_penalty: 0, lane_detour_ratio: 0}
+  # fuzzy-dwa set for crowds (the preset; chosen on CrowdNav's validation cases 0-99, seeds
+  # 0-99, not these; docs/performance.md, Issue 26): anticipation of the people's straight
+  # walks 8 s ahead, discs grown 0.2 m/s, and no lanes (a crowd's wake is where it is safe to
+  # be). `fuzzydwa planners --params fuzzy-dwa-crowd` lists its settings.
+  - fuzzy-dwa-crowd
   - dwa
   - astar-dwa
   - {name: orca, params: {recovery: {enabled: false}, compensation: false}}

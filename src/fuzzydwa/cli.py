@@ -296,6 +296,7 @@ def planners_command(params_of: str | None) -> None:
             click.echo(name)
         return
     from fuzzydwa.planning.presets.factory import planner_rows
+    from fuzzydwa.planning.presets.settings import PRESETS
 
     rows = planner_rows(params_of)  # an unknown name: the group's one-line error
     console = Console()
@@ -309,6 +310,8 @@ def planners_command(params_of: str | None) -> None:
     for r in rows:  # the sources, too long for a column
         console.print(f"[bold]{r['key']}[/bold] ({r['provenance']}): {r['source']}",
                       highlight=False)
+    if params_of in PRESETS:
+        console.print(f"[bold]{params_of}[/bold]: {PRESETS[params_of].source}", highlight=False)
 
 
 def _register_optional() -> None:

@@ -231,8 +231,12 @@ def test_range_readings_see_walls_and_moving_obstacles(walled, tiny_room):
     ("tiny", "dwa", 0, None),  # moving obstacles and an unseen box
     # Nav2's MPPI (random sampling, seeded per episode), a fifth of its batch to keep it short
     ("tiny", "mppi", 1, {"batch_size": 400}),
+    # fuzzy-dwa's crowd preset among CrowdNav's people (ORCA, a fresh RVO2 simulator per step)
+    ("crowd:circle_crossing?human_num=3&time_limit_s=4", "fuzzy-dwa-crowd", 2, None),
 ])
 def test_planner_policy_gives_the_metrics_of_run(tiny_room, scenario, planner, seed, params):
+    if scenario.startswith("crowd:"):
+        pytest.importorskip("pyrvo")
     ref = str(tiny_room()) if scenario == "tiny" else scenario
     env = gymnasium.make(ENV_ID, scenario=ref, terminate_on_collision=False)
     policy = PlannerPolicy(env, planner, params)

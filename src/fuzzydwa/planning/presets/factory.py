@@ -12,6 +12,7 @@ from fuzzydwa.planning.presets.settings import (
     BARE_PLANNERS,
     FUZZY_DWA_SETTINGS,
     LAYERS,
+    PRESETS,
     defaults_of,
     rows,
     shown,
@@ -60,7 +61,9 @@ def make_planner(name: str, robot: RobotConfig, window: WindowConfig,
 def planner_rows(name: str) -> list[dict[str, str]]:
     """A registered planner's settings table (:func:`fuzzydwa.planning.presets.settings.rows`).
 
-    fuzzy-dwa and its paper preset have one; another planner lists its keys and defaults.
+    fuzzy-dwa and its presets have one (a preset's defaults are its own; a key it sets says so,
+    with fuzzy-dwa's default; :data:`~fuzzydwa.planning.presets.settings.PRESETS` says where its
+    values come from); another planner lists its keys and defaults.
 
     Raises:
         PlannerError: ``name`` is not a registered planner (with a suggestion).
@@ -70,6 +73,15 @@ def planner_rows(name: str) -> list[dict[str, str]]:
     factory = PLANNERS.get(name, "planners --params")
     if name == "fuzzy-dwa":
         return rows(factory, terms=ImprovedTerms)
+    if name in PRESETS:
+        preset = PRESETS[name]
+        table = rows(factory, terms=ImprovedTerms)
+        fuzzy = rows(PLANNERS.get("fuzzy-dwa"), terms=ImprovedTerms)
+        for r, f in zip(table, fuzzy, strict=True):
+            r["paper"] = f["paper"]  # the paper preset's value, not the preset's default
+            if r["key"] in preset.values:
+                r["source"] = f"{name}'s value (fuzzy-dwa: {f['default']}). {r['source']}"
+        return table
     if name in BARE_PLANNERS:
         keys = set(defaults_of(factory, ImprovedTerms)) - set(LAYERS)
         return rows(factory, [s for s in FUZZY_DWA_SETTINGS if s.key in keys],

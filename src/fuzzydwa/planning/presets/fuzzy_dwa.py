@@ -40,11 +40,12 @@ from fuzzydwa.planning.parts.targeting import RouteTarget
 from fuzzydwa.planning.parts.weighting import FuzzyWeights
 from fuzzydwa.planning.presets.dwa import validate_weights
 from fuzzydwa.planning.presets.local import SampledLocalPlanner
-from fuzzydwa.planning.presets.settings import paper_params
+from fuzzydwa.planning.presets.settings import PRESETS, Preset, paper_params
 from fuzzydwa.registry import suggest
 
-__all__ = ["fuzzy_dwa_planner", "fuzzy_dwa_paper_planner", "improved_terms", "ImprovedTerms",
-           "PAPER_MAX_GAMMA", "PLANNER_SETTINGS", "load_controller"]
+__all__ = ["fuzzy_dwa_planner", "fuzzy_dwa_paper_planner", "fuzzy_dwa_crowd_planner",
+           "improved_terms", "ImprovedTerms", "PAPER_MAX_GAMMA", "PLANNER_SETTINGS",
+           "load_controller"]
 
 PAPER_MAX_GAMMA = 0.3
 """The paper's cap on the velocity weight gamma (Table 2)."""
@@ -282,6 +283,35 @@ def _paper_additions() -> dict[str, Any]:
     defaults = {k: p.default for k, p in inspect.signature(fuzzy_dwa_planner).parameters.items()
                 if k not in own and p.default is not inspect.Parameter.empty}
     return {**defaults, **paper_params()}
+
+
+def _preset_planner(preset: Preset) -> Any:
+    """fuzzy-dwa under ``preset``'s name, its keys defaulting to the preset's values.
+
+    The factory's signature is fuzzy-dwa's with those defaults (the registry checks keys and
+    types against it, the settings table reads the defaults from it), so every key of fuzzy-dwa
+    is still given and nothing of fuzzy-dwa's signature is written twice.
+    """
+    sig = inspect.signature(fuzzy_dwa_planner)
+    sig = sig.replace(parameters=[p.replace(default=preset.values.get(k, p.default))
+                                  for k, p in sig.parameters.items()])
+    defaults = {k: p.default for k, p in sig.parameters.items()
+                if p.default is not inspect.Parameter.empty}
+
+    def planner(*, robot: RobotConfig, window: WindowConfig, **params: Any
+                ) -> SampledLocalPlanner:
+        return _fuzzy_dwa(preset.name, robot, window, **{**defaults, **params})
+
+    planner.__signature__ = sig  # type: ignore[attr-defined]
+    planner.__name__ = planner.__qualname__ = preset.name.replace("-", "_") + "_planner"
+    planner.__doc__ = (f"fuzzy-dwa with {', '.join(f'{k}={v:g}' for k, v in preset.values.items())}"
+                       f": {preset.source}.")
+    return planner
+
+
+fuzzy_dwa_crowd_planner = PLANNERS.register("fuzzy-dwa-crowd")(
+    _preset_planner(PRESETS["fuzzy-dwa-crowd"]))
+"""fuzzy-dwa set for crowds (:data:`~fuzzydwa.planning.presets.settings.PRESETS`)."""
 
 
 def _fuzzy_dwa(name: str, robot: RobotConfig, window: WindowConfig,

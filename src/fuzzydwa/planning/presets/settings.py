@@ -15,20 +15,23 @@ code. Its **provenance** is one of
 
 The additions' ``paper`` values make the paper's algorithm as one preset, ``fuzzy-dwa-paper``
 (:func:`paper_params`): its rules exactly, the project's readings where it is silent, none of
-the additions. ``fuzzydwa planners --params fuzzy-dwa`` prints the table, and docs/design.md
-holds it as :func:`markdown_table` writes it (a test keeps the two equal).
+the additions. :data:`PRESETS` holds fuzzy-dwa's other presets: fuzzy-dwa itself with other
+defaults for a few keys and where those values were chosen (``fuzzy-dwa-crowd``, the crowd
+setting). ``fuzzydwa planners --params fuzzy-dwa`` prints the table, and docs/design.md holds it
+as :func:`markdown_table` writes it (a test keeps the two equal).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import inspect
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, Literal
 
 __all__ = ["Setting", "FUZZY_DWA_SETTINGS", "BARE_PLANNERS", "paper_params", "rows",
-           "markdown_table", "LAYERS", "defaults_of", "shown"]
+           "markdown_table", "LAYERS", "defaults_of", "shown", "Preset", "PRESETS"]
 
 Provenance = Literal["paper", "reading", "addition"]
 
@@ -151,7 +154,7 @@ FUZZY_DWA_SETTINGS: tuple[Setting, ...] = (
     Setting("anticipation_s", "s", ">= 0 (0: off)", "addition",
             "rank samples lower whose straight way on from the rollout's end meets a "
             "predicted moving obstacle within this long (planning.prediction.Anticipation); "
-            "off by default, the crowd campaigns' setting (CrowdNav's validation cases, "
+            "off by default, on in fuzzy-dwa-crowd (CrowdNav's validation cases, "
             f"{_PERF}, Issue 26)", paper=0.0),
     Setting("anticipation_penalty", "-", "[0, 1]", "addition",
             "share of a sample's score taken for a way on that meets a predicted obstacle "
@@ -172,6 +175,44 @@ BARE_PLANNERS = frozenset({"fuzzy-dwa-paper"})
 """Planners that are the paper's algorithm: :func:`make_planner
 <fuzzydwa.planning.presets.factory.make_planner>` wraps no layer around them (the layers are
 additions; ``fuzzy-dwa`` with its parameters has them)."""
+
+
+@dataclass(frozen=True)
+class Preset:
+    """fuzzy-dwa under another name with other defaults for some keys (every key still given).
+
+    Attributes:
+        name: the registered planner name.
+        values: key -> the preset's default (keys of :data:`FUZZY_DWA_SETTINGS`, no layer).
+        source: where those values come from: the cases they were chosen on, and the document
+            holding the numbers.
+    """
+
+    name: str
+    values: Mapping[str, Any]
+    source: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
+        known = {s.key for s in FUZZY_DWA_SETTINGS} - set(LAYERS)
+        unknown = sorted(set(self.values) - known)
+        if unknown:
+            raise ValueError(f"preset {self.name}: not a key of fuzzy-dwa: {unknown}")
+
+
+PRESETS: Mapping[str, Preset] = MappingProxyType({p.name: p for p in (
+    Preset("fuzzy-dwa-crowd",
+           {"anticipation_s": 8.0, "anticipation_penalty": 0.9, "anticipation_growth_mps": 0.2,
+            "lane_penalty": 0.0, "lane_detour_ratio": 0.0},
+           "the crowd setting: people who do not see the robot walk through wherever it "
+           "stands, so the robot anticipates their straight walks 8 s ahead (discs grown "
+           "0.2 m/s) and keeps no lanes (a crowd's wake is where it is safe to be); chosen on "
+           "CrowdNav's validation cases 0-99 (its phase val, seeds 0-99, none of the 500 test "
+           f"cases): most successes, then fewest collisions, then the shortest time ({_PERF}, "
+           "Issue 26)"),
+)})
+"""fuzzy-dwa's presets by name: fuzzy-dwa with other defaults, and the layers as fuzzy-dwa has
+them (:func:`make_planner <fuzzydwa.planning.presets.factory.make_planner>`)."""
 
 
 def paper_params() -> dict[str, Any]:
@@ -237,11 +278,18 @@ def rows(factory: Callable[..., Any], settings: Sequence[Setting] = FUZZY_DWA_SE
 
 
 def markdown_table(factory: Callable[..., Any], terms: type | None = None) -> str:
-    """:func:`rows` as the Markdown table docs/design.md holds."""
-    lines = ["key | default | unit | range | provenance | fuzzy-dwa-paper | source",
-             "---|---|---|---|---|---|---"]
+    """:func:`rows` as the Markdown table docs/design.md holds, a column per preset.
+
+    A preset's column holds its value where it differs from the default, and is empty where
+    the preset keeps it.
+    """
+    presets = list(PRESETS.values())
+    lines = [" | ".join(["key", "default", "unit", "range", "provenance", "fuzzy-dwa-paper",
+                         *(p.name for p in presets), "source"]),
+             "|".join(["---"] * (7 + len(presets)))]
     for r in rows(factory, terms=terms):
+        own = [shown(p.values[r["key"]]) if r["key"] in p.values else "" for p in presets]
         cells = [f"`{r['key']}`", r["default"], r["unit"], r["range"], r["provenance"],
-                 r["paper"], r["source"]]
+                 r["paper"], *own, r["source"]]
         lines.append(" | ".join(c.replace("|", "/") for c in cells))
     return "\n".join(lines) + "\n"
