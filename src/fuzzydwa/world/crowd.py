@@ -307,34 +307,44 @@ class OrcaHumans:
 
     def decide(self, pos: FloatArray, vel: FloatArray, goals: FloatArray,
                robot: tuple[FloatArray, FloatArray, float] | None) -> FloatArray:
-        """Every person's new velocity ``(N, 2)`` from the state now."""
+        """Every person's new velocity ``(N, 2)`` from the state now.
+
+        Every person's simulator gets every agent's position and velocity anew (a fresh
+        simulator, as CrowdNav's), read once as Python floats for all of them; the others'
+        preferred velocity, zero, is set when the simulator is made (RVO2 never changes it).
+        """
         n = len(pos)
         out = np.zeros((n, 2))
         params = (self.neighbor_dist, self.max_neighbors, self.time_horizon,
                   self.time_horizon_obst)
         pad = 0.01 + self.safety_space
-        for i in range(n):
-            others = [j for j in range(n) if j != i]
-            agents = [(pos[i], vel[i], self.radii[i] + pad, self.v_pref[i])]
-            agents += [(pos[j], vel[j], self.radii[j] + pad, self.max_speed_others)
-                       for j in others]
-            if robot is not None:
-                agents.append((robot[0], robot[1], robot[2] + pad, self.max_speed_others))
-            sim, new = self._sim(i, len(agents))
+        p_all = [(a, b) for a, b in np.asarray(pos, dtype=float).tolist()]
+        v_all = [(a, b) for a, b in np.asarray(vel, dtype=float).tolist()]
+        r_all = [r + pad for r in self.radii.tolist()]
+        v_pref = self.v_pref.tolist()
+        if robot is not None:
+            p_all.append((float(robot[0][0]), float(robot[0][1])))
+            v_all.append((float(robot[1][0]), float(robot[1][1])))
+            r_all.append(float(robot[2]) + pad)
+        m = len(p_all)  # the people, then the robot when it is seen
+        for i, ((px, py), (gx, gy)) in enumerate(zip(p_all[:n], goals.tolist(), strict=True)):
+            order = [i, *range(i), *range(i + 1, m)]  # itself as agent 0, then the others
+            sim, new = self._sim(i, m)
             if new:
-                for p, v, r, vmax in agents:
-                    sim.add_agent((float(p[0]), float(p[1])), *params, float(r), float(vmax),
-                                  (float(v[0]), float(v[1])))
+                for a, j in enumerate(order):
+                    sim.add_agent(p_all[j], *params, r_all[j],
+                                  v_pref[i] if a == 0 else self.max_speed_others, v_all[j])
+                    if a:
+                        sim.set_agent_pref_velocity(a, (0.0, 0.0))
             else:
-                for a, (p, v, _, _) in enumerate(agents):
-                    sim.set_agent_position(a, (float(p[0]), float(p[1])))
-                    sim.set_agent_velocity(a, (float(v[0]), float(v[1])))
-            d = goals[i] - pos[i]
-            speed = math.hypot(float(d[0]), float(d[1]))
-            pref = d / speed * self.v_pref[i] if speed > self.v_pref[i] else d
-            sim.set_agent_pref_velocity(0, (float(pref[0]), float(pref[1])))
-            for a in range(1, len(agents)):
-                sim.set_agent_pref_velocity(a, (0.0, 0.0))
+                for a, j in enumerate(order):
+                    sim.set_agent_position(a, p_all[j])
+                    sim.set_agent_velocity(a, v_all[j])
+            dx, dy = gx - px, gy - py
+            speed = math.hypot(dx, dy)
+            if speed > v_pref[i]:
+                dx, dy = dx / speed * v_pref[i], dy / speed * v_pref[i]
+            sim.set_agent_pref_velocity(0, (dx, dy))
             sim.do_step()
             v_new = sim.get_agent_velocity(0)
             out[i] = (v_new.x, v_new.y)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -329,3 +331,52 @@ def test_a_predictor_whose_observe_takes_no_covariance_is_refused_in_one_line() 
         build_predictor(Old(), "fuzzy-dwa")
     assert "\n" not in str(err.value)
     assert build_predictor(HistoryPredictor(), "fuzzy-dwa") is not None
+
+
+def _first_contact_factors(end, speed, s, t, centres, reach2, horizon_s, span, penalty):
+    """The anticipation factor as its docstring defines it: every step, every obstacle."""
+    out = np.empty(len(end))
+    for b in range(len(end)):
+        ux, uy = speed[b] * math.cos(end[b, 2]), speed[b] * math.sin(end[b, 2])
+        first = math.inf
+        for j in range(len(s)):
+            rx, ry = end[b, 0] + ux * s[j], end[b, 1] + uy * s[j]
+            dx, dy = rx - centres[:, j, 0], ry - centres[:, j, 1]
+            if (dx * dx + dy * dy < reach2[:, j]).any():
+                first = t[j]
+                break
+        late = min(max((horizon_s - first) / span, 0.0), 1.0) if first < math.inf else 0.0
+        out[b] = 1.0 - penalty * late
+    return out
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_anticipation_kernel_skips_only_what_cannot_be_touched(seed) -> None:
+    # the kernel bounds chunks of steps before looking at each: its factors must be those of
+    # the plain loop to the bit, grazing contacts (a way on that ends exactly at a disc's
+    # edge) included
+    from fuzzydwa.planning.core.prediction import _anticipation_kernel
+
+    rng = np.random.default_rng(seed)
+    b, k = 300, 6
+    s = np.minimum(0.1 * np.arange(0, 74), 7.3)
+    t = 0.7 + s
+    end = np.column_stack([rng.uniform(-3, 3, b), rng.uniform(-3, 3, b),
+                           rng.uniform(-np.pi, np.pi, b)])
+    speed = rng.choice([0.0, 0.3, 1.0], b)
+    start = rng.uniform(-5, 5, (k, 1, 2))
+    vel = rng.uniform(-1, 1, (k, 1, 2))
+    centres = np.ascontiguousarray(start + vel * t[None, :, None])
+    reach = 0.35 + 0.2 * t[None, :] + np.zeros((k, 1))
+    reach2 = np.ascontiguousarray(reach * reach)
+    # grazing: sample 0's way on touches obstacle 0 exactly at the edge at step 20
+    j = 20
+    ux, uy = speed[0] * math.cos(end[0, 2]), speed[0] * math.sin(end[0, 2])
+    rx, ry = end[0, 0] + ux * s[j], end[0, 1] + uy * s[j]
+    dx, dy = rx - centres[0, j, 0], ry - centres[0, j, 1]
+    reach2[0, j] = np.nextafter(dx * dx + dy * dy, np.inf)  # just inside
+    got = np.empty(b)
+    _anticipation_kernel(end, speed, s, t, centres, reach2, 8.0, 7.3, 0.9, got)
+    want = _first_contact_factors(end, speed, s, t, centres, reach2, 8.0, 7.3, 0.9)
+    assert np.array_equal(got, want)
+    assert 0 < (got < 1).sum() < b  # some ways on meet someone, some do not

@@ -475,21 +475,76 @@ class Anticipation:
         return out
 
 
+_CHUNK = 8
+"""Steps of the way on bounded together by :func:`_anticipation_kernel` before it looks at
+each step."""
+
+
 @numba.njit(cache=True)
 def _anticipation_kernel(end: FloatArray, speed: FloatArray, s: FloatArray, t: FloatArray,
                          centres: FloatArray, reach2: FloatArray, horizon_s: float, span: float,
                          penalty: float, out: FloatArray) -> None:
-    """:meth:`Anticipation.factor`'s loop: each way on, step by step, to its first contact."""
+    """:meth:`Anticipation.factor`'s loop: each way on, step by step, to its first contact.
+
+    Steps go in chunks of :data:`_CHUNK`. An obstacle whose centres over a chunk lie in a box
+    that the chunk's points of the way on (a box too: ``s`` does not decrease, so each
+    coordinate runs monotonically from the chunk's first point to its last) stay farther
+    from than its largest reach there cannot be touched in it, and is not looked at there.
+    The test is exact, not a tolerance: rounding is monotone, so the computed squared
+    distance of any step of the chunk is at least the computed squared gap of the boxes;
+    every factor is the one of the plain loop over every step and obstacle.
+    """
+    n_s = s.shape[0]
+    n_k = centres.shape[0]
+    n_q = (n_s + _CHUNK - 1) // _CHUNK
+    lo_x = np.empty((n_q, n_k))
+    hi_x = np.empty((n_q, n_k))
+    lo_y = np.empty((n_q, n_k))
+    hi_y = np.empty((n_q, n_k))
+    r2 = np.empty((n_q, n_k))
+    for q in range(n_q):
+        for k in range(n_k):
+            j0 = q * _CHUNK
+            ax, bx = centres[k, j0, 0], centres[k, j0, 0]
+            ay, by = centres[k, j0, 1], centres[k, j0, 1]
+            m = reach2[k, j0]
+            for j in range(j0 + 1, min(j0 + _CHUNK, n_s)):
+                ax = min(ax, centres[k, j, 0])
+                bx = max(bx, centres[k, j, 0])
+                ay = min(ay, centres[k, j, 1])
+                by = max(by, centres[k, j, 1])
+                m = max(m, reach2[k, j])
+            lo_x[q, k], hi_x[q, k], lo_y[q, k], hi_y[q, k], r2[q, k] = ax, bx, ay, by, m
+    near = np.empty(n_k, dtype=np.bool_)
     for b in range(end.shape[0]):
         ex, ey = end[b, 0], end[b, 1]
         ux, uy = speed[b] * math.cos(end[b, 2]), speed[b] * math.sin(end[b, 2])
         first = math.inf
-        for j in range(s.shape[0]):
-            rx, ry = ex + ux * s[j], ey + uy * s[j]
-            for k in range(centres.shape[0]):
-                dx, dy = rx - centres[k, j, 0], ry - centres[k, j, 1]
-                if dx * dx + dy * dy < reach2[k, j]:
-                    first = t[j]
+        for q in range(n_q):
+            j0 = q * _CHUNK
+            j1 = min(j0 + _CHUNK, n_s)
+            xa, xb = ex + ux * s[j0], ex + ux * s[j1 - 1]
+            ya, yb = ey + uy * s[j0], ey + uy * s[j1 - 1]
+            rx_lo, rx_hi = min(xa, xb), max(xa, xb)
+            ry_lo, ry_hi = min(ya, yb), max(ya, yb)
+            any_near = False
+            for k in range(n_k):
+                gx = max(lo_x[q, k] - rx_hi, rx_lo - hi_x[q, k], 0.0)
+                gy = max(lo_y[q, k] - ry_hi, ry_lo - hi_y[q, k], 0.0)
+                near[k] = gx * gx + gy * gy < r2[q, k]
+                any_near = any_near or near[k]
+            if not any_near:
+                continue
+            for j in range(j0, j1):
+                rx, ry = ex + ux * s[j], ey + uy * s[j]
+                for k in range(n_k):
+                    if not near[k]:
+                        continue
+                    dx, dy = rx - centres[k, j, 0], ry - centres[k, j, 1]
+                    if dx * dx + dy * dy < reach2[k, j]:
+                        first = t[j]
+                        break
+                if first < math.inf:
                     break
             if first < math.inf:
                 break
