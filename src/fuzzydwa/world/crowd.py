@@ -152,8 +152,10 @@ class ReactiveMotion(Motion):
         if n == 0:
             return self._p[0].copy(), np.zeros(2)
         last = min(k, n)
-        v = self._v[min(last, n - 1)]
-        p = self._p[last] + v * ((k - last) * tau + dt)
+        vx, vy = self._v[min(last, n - 1)].tolist()
+        px, py = self._p[last].tolist()
+        c = (k - last) * tau + dt
+        p = np.array((px + vx * c, py + vy * c))  # the array arithmetic, on Python floats
         idx = k - 1 if dt < _EPS_T * max(1.0, tau) else k
         shown = np.zeros(2) if idx < 0 else self._v[min(idx, n - 1)].copy()
         return p, shown

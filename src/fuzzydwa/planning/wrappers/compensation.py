@@ -409,8 +409,9 @@ class LatencyEstimator:
             if len(pred) > 2 and len(velocity) > 2:  # a holonomic model's vy
                 errs[d] += abs(pred[2] - velocity[2]) / r.vy_max_mps
         ok = np.isfinite(errs)
-        if ok.sum() >= 2 and np.ptp(errs[ok]) > 1e-9:
-            self.err[ok] = 0.95 * self.err[ok] + 0.05 * errs[ok]
+        seen = errs[ok]
+        if len(seen) >= 2 and seen.max() - seen.min() > 1e-9:  # np.ptp's arithmetic
+            self.err[ok] = 0.95 * self.err[ok] + 0.05 * seen
         best = int(np.argmin(self.err))
         if self.err[best] >= self.err[self.prior] - 1e-12:
             best = self.prior
