@@ -1,13 +1,19 @@
 """CrowdNav's measures of a crowd campaign, beside the published rows of its Table I.
 
-    python benchmarks/crowdnav_table.py RESULTS.sqlite [--campaign NAME]
+    python benchmarks/crowdnav_table.py RESULTS.sqlite [--campaign NAME] [--same-as OTHER.sqlite]
 
 Per source and planner, as CrowdNav's ``crowd_nav/utils/explorer.py`` counts them: success,
 collision and timeout rates (95% Wilson intervals), the mean time of the successes (95%
 bootstrap interval), discomfort frequency (steps with a person closer than the discomfort
 distance over all steps; CrowdNav counts a timeout as ``time_limit / time_step`` steps, here as
 the steps it ran), the mean distance in those steps, the mean of each run's minimum separation,
-the mean discounted reward, and the wall seconds of the runs.
+the mean discounted reward, and the wall seconds of the runs. The runs are read in the order
+of their seeds (the bootstrap resamples by position: in the order the workers stored them, the
+interval's last digit moved from run to run of the same campaign).
+
+``--same-as OTHER.sqlite``: after the table, for each source and planner, how many runs equal
+the run of the same source, planner and seed in OTHER (its outcome and every measure but the
+planner's compute time): the check that a change left every decision as it was.
 
 Published rows: Chen, Liu, Kreiss & Alahi, "Crowd-Robot Interaction: Crowd-aware Robot
 Navigation with Attention-based Deep Reinforcement Learning", ICRA 2019, Table I (invisible
@@ -34,17 +40,39 @@ PUBLISHED = (  # (method, success, collision, time s): Table I, invisible robot
 
 def rows(db: str, campaign: str | None) -> dict[tuple[str, str], list[dict[str, float]]]:
     """Metrics of the finished runs by (source, planner)."""
+    out: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
+    for (source, planner, _), (_, m, wall) in _runs(db, campaign).items():
+        d = dict(m)
+        d["wall_s"] = wall
+        out[(source, planner)].append(d)
+    return out
+
+
+def _runs(db: str, campaign: str | None
+          ) -> dict[tuple[str, str, int], tuple[str, dict[str, float], float]]:
+    """``(outcome, metrics, wall s)`` of each finished run by (source, planner, seed), in order."""
     con = sqlite3.connect(db)
-    q = "select source, planner, metrics_json, wall_s from runs where status = 'ok'"
+    q = "select source, planner, seed, outcome, metrics_json, wall_s from runs where status = 'ok'"
     args: tuple[str, ...] = ()
     if campaign:
         q += " and campaign = ?"
         args = (campaign,)
-    out: dict[tuple[str, str], list[dict[str, float]]] = defaultdict(list)
-    for source, planner, m, wall in con.execute(q, args):
-        d = json.loads(m)
-        d["wall_s"] = wall
-        out[(source, planner)].append(d)
+    q += " order by source, planner, seed"
+    return {(source, planner, int(seed)): (outcome, json.loads(m), wall)
+            for source, planner, seed, outcome, m, wall in con.execute(q, args)}
+
+
+def same_runs(db: str, other: str, campaign: str | None) -> dict[tuple[str, str], tuple[int, int]]:
+    """Per (source, planner): runs equal to ``other``'s of the same seed, and runs."""
+    def decided(run: tuple[str, dict[str, float], float]) -> tuple[str, dict[str, float]]:
+        return run[0], {k: v for k, v in run[1].items() if not k.startswith("compute_")}
+
+    theirs = _runs(other, None)
+    out: dict[tuple[str, str], tuple[int, int]] = {}
+    for key, run in _runs(db, campaign).items():
+        same, n = out.get(key[:2], (0, 0))
+        hit = key in theirs and decided(theirs[key]) == decided(run)
+        out[key[:2]] = (same + int(hit), n + 1)
     return out
 
 
@@ -77,6 +105,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("db")
     p.add_argument("--campaign", default=None)
+    p.add_argument("--same-as", default=None, metavar="OTHER.sqlite")
     a = p.parse_args()
     print("| source | planner | n | success [95%] | collision [95%] | timeout | time (s) [95%] "
           "| disc. freq | disc. dist (m) | min sep (m) | reward | wall (s) |")
@@ -90,6 +119,10 @@ def main() -> None:
               f"| {s['min_sep']:.3f} | {s['reward']:.3f} | {s['wall']:.1f} |")
     for name, su, co, t in PUBLISHED:
         print(f"| invisible | {name} | 500 | {su:.2f} | {co:.2f} | | {t:.2f} | | | | | |")
+    if a.same_as:
+        for (source, planner), (same, n) in same_runs(a.db, a.same_as, a.campaign).items():
+            print(f"{source} / {planner}: {same} of {n} runs equal to {a.same_as}'s (outcome and "
+                  f"every measure but the compute time)")
 
 
 if __name__ == "__main__":

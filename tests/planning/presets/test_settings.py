@@ -180,7 +180,7 @@ def test_planners_lists_the_crowd_preset_with_its_defaults_and_their_source() ->
 def test_the_crowd_campaigns_name_the_preset() -> None:
     from fuzzydwa.bench.spec import load_campaign_file
 
-    for name in ("crowdnav", "crowdnav-dense", "crowdnav-typical"):
+    for name in ("crowdnav", "crowdnav-dense", "crowdnav-typical", "crowdnav-speed"):
         camp = load_campaign_file(REPO / "examples" / "campaigns" / f"{name}.yaml")
         variants = {v.label: v for v in camp.spec.variants()}
         crowd = variants["fuzzy-dwa-crowd"]
