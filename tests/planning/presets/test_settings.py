@@ -185,3 +185,18 @@ def test_the_crowd_campaigns_name_the_preset() -> None:
         variants = {v.label: v for v in camp.spec.variants()}
         crowd = variants["fuzzy-dwa-crowd"]
         assert (crowd.name, crowd.params) == ("fuzzy-dwa-crowd", {}), name
+
+
+def test_run_and_compare_take_the_crowd_preset_by_name(tmp_path) -> None:
+    pytest.importorskip("pyrvo")
+    ref = "crowd:circle_crossing?human_num=2&time_limit_s=2"
+    runner = CliRunner()
+    out = runner.invoke(cli, ["run", ref, "--planner", "fuzzy-dwa-crowd", "--seed", "0"],
+                        terminal_width=200)
+    assert out.exit_code == 0, out.output
+    assert "crowd_steps" in out.output
+    cmp = runner.invoke(cli, ["compare", ref, "--planners", "fuzzy-dwa-crowd,dwa", "--seeds",
+                              "0-1", "--no-figures", "--no-progress", "--subject",
+                              "fuzzy-dwa-crowd", "--out", str(tmp_path)], terminal_width=200)
+    assert cmp.exit_code == 0, cmp.output
+    assert "fuzzy-dwa-crowd" in cmp.output
