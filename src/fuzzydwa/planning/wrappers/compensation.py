@@ -80,6 +80,14 @@ _MANOEUVRE_GATE = 18.47
 """The chi-square 99.9 % quantile for 4 degrees of freedom: an obstacle's innovation beyond it
 is a manoeuvre the constant-velocity filter does not follow."""
 
+_EYE3 = np.eye(3)
+_EYE3.flags.writeable = False
+_EYE4 = np.eye(4)
+_EYE4.flags.writeable = False
+_FLOOR4 = np.full(4, 1e-8)
+_FLOOR4.flags.writeable = False
+"""The filters' identities and the obstacle filter's noise floor, made once (read only)."""
+
 
 @dataclass(frozen=True)
 class CompensationConfig:
@@ -286,7 +294,7 @@ class PoseFilter:
         k = p @ np.linalg.inv(s)
         est = np.asarray(pred, dtype=float) + k @ innov
         self.x = est
-        self.p = (np.eye(3) - k) @ p
+        self.p = (_EYE3 - k) @ p
         return (float(est[0]), float(est[1]), float(est[2])), self.p
 
 
@@ -330,31 +338,34 @@ class ObstacleFilter:
                 x[i] = self._x[idx]
                 p[i] = self._p[idx]
         if known.any():
-            d = dts[known]
-            f = np.broadcast_to(np.eye(4), (len(d), 4, 4)).copy()
+            # every obstacle known (the usual cycle): whole arrays, not a boolean selection
+            # of all of them (the same values, without the copies)
+            sel: slice | NDArray[np.bool_] = slice(None) if known.all() else known
+            d = dts[sel]
+            f = np.broadcast_to(_EYE4, (len(d), 4, 4)).copy()
             f[:, 0, 2] = d
             f[:, 1, 3] = d
-            xk = np.einsum("kij,kj->ki", f, x[known])
+            xk = np.einsum("kij,kj->ki", f, x[sel])
             qa = c.obstacle_accel_mps2 ** 2
             q = np.zeros((len(d), 4, 4))
             q[:, 0, 0] = q[:, 1, 1] = qa * d ** 3 / 3.0
             q[:, 0, 2] = q[:, 2, 0] = q[:, 1, 3] = q[:, 3, 1] = qa * d ** 2 / 2.0
             q[:, 2, 2] = q[:, 3, 3] = qa * d
-            pk = f @ p[known] @ np.transpose(f, (0, 2, 1)) + q
-            s = pk + r[known]
+            pk = f @ p[sel] @ np.transpose(f, (0, 2, 1)) + q
+            s = pk + r[sel]
             s_inv = np.linalg.inv(s)
-            innov = z[known] - xk
+            innov = z[sel] - xk
             nis = np.einsum("ki,kij,kj->k", innov, s_inv, innov)
             gain = pk @ s_inv
             fused = xk + np.einsum("kij,kj->ki", gain, innov)
-            p_fused = (np.eye(4)[None] - gain) @ pk
+            p_fused = (_EYE4[None] - gain) @ pk
             # a manoeuvre (chi-square, 4 degrees of freedom, 99.9 %): start again from it
             jump = nis > _MANOEUVRE_GATE
             if covariance is None and c.adapt_noise and (~jump).any():
                 excess = innov[~jump] ** 2 - np.diagonal(pk[~jump], axis1=1, axis2=2)
-                self.noise = _adapt(self.noise, excess.mean(axis=0), np.full(4, 1e-8))
-            x[known] = np.where(jump[:, None], z[known], fused)
-            p[known] = np.where(jump[:, None, None], r[known], p_fused)
+                self.noise = _adapt(self.noise, excess.mean(axis=0), _FLOOR4)
+            x[sel] = np.where(jump[:, None], z[sel], fused)
+            p[sel] = np.where(jump[:, None, None], r[sel], p_fused)
         for i, idx in enumerate(obstacles.index.tolist()):
             self._x[idx] = x[i].copy()
             self._p[idx] = p[i].copy()
