@@ -357,12 +357,38 @@ def test_inflated_cost_follows_the_ros_inflation_formula() -> None:
         cm.inflated_cost(-0.1, 0.8, 3.0)
 
 
+
+@pytest.mark.parametrize("beyond", [0.0, 0.03])
+def test_returns_short_of_a_face_mark_the_wall_cell_with_mark_beyond(beyond: float) -> None:
+    # A wall whose lower face lies on a cell edge (y = 4.0 on the 0.1 m grid), seen with every
+    # return placed 2 cm short of it, as a pose that drifted since would place them: taken
+    # 3 cm beyond along the beam, each lands in the wall's row (40); taken where it falls, in
+    # the free row in front of it (39), and the gap before the wall is a cell narrower.
+    face = (((1.0, 4.0), (9.0, 4.0)),)
+    sensor = (5.0, 1.0)
+    hits, free = cast(sensor, scan_angles(heading=math.pi / 2), face)
+    u = (hits - np.asarray(sensor)) / np.linalg.norm(hits - np.asarray(sensor), axis=1)[:, None]
+    short = hits - 0.02 * u
+    cm = LocalCostmap(free_map(), CostmapConfig(obstacle_max_m=8.0, raytrace_max_m=8.0,
+                                                mark_beyond_m=beyond), exact_within_m=E)
+    assert cm.update(0.0, sensor, short, free)
+    rows = {iy for _, iy in marked(cm)}
+    assert rows == ({40} if beyond else {39})
+    assert_field_exact(cm.grid)
+    # at most half a cell is used: a wall one cell thick is still marked in its own cell
+    assert CostmapConfig(mark_beyond_m=1.0).mark_beyond_m == 1.0
+    far = LocalCostmap(free_map(), CostmapConfig(obstacle_max_m=8.0, raytrace_max_m=8.0,
+                                                 mark_beyond_m=1.0), exact_within_m=E)
+    far.update(0.0, sensor, hits + 0.001 * u, free)  # 1 mm into row 40: half a cell stays in it
+    assert {iy for _, iy in marked(far)} == {40}
+
 @pytest.mark.parametrize(("field", "value"), [
     ("hit_threshold", 0), ("hit_threshold", 1.5), ("hit_threshold", True), ("clear_scans", 0),
     ("persistence_s", -1.0), ("persistence_s", math.nan), ("persistence_s", "long"),
     ("hidden_persistence_s", -0.5), ("hidden_persistence_s", "soon"),
     ("raytrace_max_m", 0.0), ("raytrace_max_m", math.inf), ("obstacle_max_m", -2.0),
     ("obstacle_max_m", None), ("clearing", "yes"), ("keep_known", 1), ("mark_moving", None),
+    ("mark_beyond_m", -0.01), ("mark_beyond_m", math.nan), ("mark_beyond_m", "far"),
 ])
 def test_bad_config_values_give_a_one_line_config_error(field: str, value: object) -> None:
     with pytest.raises(ConfigError) as err:

@@ -35,8 +35,19 @@ def test_the_pipeline_tracks_the_mover_and_maps_the_unknown_box():
     assert grid[40:45, 60].any()
     trail = grid[20:45, 66:74]  # x 6.6-7.4 m, y 2.0-4.5 m: where the disc has been
     assert not trail.any()
-    # nothing the true world does not hold
-    assert not (grid & ~world.true.occupied).any()
+    # nothing the true world does not hold, but for a cell round a corner: the default
+    # mark_beyond_m takes each return's cell 3 cm beyond it along its beam, and a beam that
+    # meets a face a few millimetres from its corner is carried round it
+    extra = np.argwhere(grid & ~world.true.occupied)
+    occ = world.true.occupied
+    for iy, ix in extra:
+        assert occ[max(iy - 1, 0):iy + 2, max(ix - 1, 0):ix + 2].any()
+    assert len(extra) <= 4  # the box's corners, at most
+    exact = LidarPerception(world, LidarConfig(fov_deg=360, n_beams=720, max_range_m=12.0),
+                            exact_within_m=3.3, mark_beyond_m=0.0)
+    for k in range(30):
+        got = exact.step(0.1 * k, pose, pose, None)
+    assert not (got.grid.occupied & ~world.true.occupied).any()  # marked where they fall
 
 
 def test_the_pipeline_reads_returns_at_the_given_pose():

@@ -133,6 +133,14 @@ class CostmapConfig:
         mark_moving: whether returns flagged by ``exclude_mask`` (explained by tracked moving
             obstacles) are marked all the same; by default they are not (they still clear).
         keep_known: cells occupied in the known static map are never cleared.
+        mark_beyond_m: each return's cell is the one this far beyond it along its beam (m; at
+            most half a cell is used), for returns placed off the surface they hit. A return
+            lies on an obstacle's surface, so the obstacle is beyond it; a return placed a
+            centimetre short of a face (a pose that has drifted since, a range error) marks
+            the free cell in front of it, which on a coarse grid narrows a gap by a whole
+            cell. What it costs: a face lying within this distance of a cell's far edge is
+            marked in the next cell, this much farther than it is. 0 (the default): the
+            cell the return falls in, as ROS's obstacle layer marks.
     """
 
     hit_threshold: int = 1
@@ -144,6 +152,7 @@ class CostmapConfig:
     obstacle_max_m: float = 5.0
     mark_moving: bool = False
     keep_known: bool = True
+    mark_beyond_m: float = 0.0
 
     @property
     def max_hits(self) -> int:
@@ -175,9 +184,15 @@ class CostmapConfig:
                 raise ConfigError(f"{name} must be a number of metres, got {value!r}", where,
                                   name)
             object.__setattr__(self, name, float(value))
+        if not _real(self.mark_beyond_m):
+            raise ConfigError(f"mark_beyond_m must be a number of metres, got "
+                              f"{self.mark_beyond_m!r}", where, "mark_beyond_m")
+        object.__setattr__(self, "mark_beyond_m", float(self.mark_beyond_m))
         validate_values({"raytrace_max_m": self.raytrace_max_m,
-                         "obstacle_max_m": self.obstacle_max_m}, where,
-                        positive=("raytrace_max_m", "obstacle_max_m"))
+                         "obstacle_max_m": self.obstacle_max_m,
+                         "mark_beyond_m": self.mark_beyond_m}, where,
+                        positive=("raytrace_max_m", "obstacle_max_m"),
+                        non_negative=("mark_beyond_m",))
 
 
 @dataclass(frozen=True)
@@ -348,7 +363,7 @@ class LocalCostmap:
             cfg.persistence_s, cfg.clearing, cfg.keep_known, cfg.raytrace_max_m,
             cfg.obstacle_max_m, self._oldest, _RUN_GAP, self._pend, self._pend_t,
             self._cand_buf, self._removed_buf, float(a0), float(inc), reach, bool(full),
-            cfg.hidden_persistence_s)
+            cfg.hidden_persistence_s, _nudge_cells(cfg.mark_beyond_m, grid.resolution_m))
         if n_added == 0 and n_removed == 0:
             return False
         self._refresh(self._cand_buf[:n_added], self._removed_buf[:n_removed])
@@ -455,6 +470,13 @@ _NO_VIEW = np.zeros(0, dtype=np.float64)
 """No view given: every mark counts as seen."""
 _NUDGE = 1e-6
 """How far beyond a return, along its beam, its cell is taken (cells): see _update_kernel."""
+
+
+def _nudge_cells(beyond_m: float, res: float) -> float:
+    """How far beyond a return its cell is taken, in cells: ``_NUDGE`` (a return exactly on a
+    cell edge gives the cell behind the face), or ``beyond_m`` (CostmapConfig.mark_beyond_m)
+    where that is more, at most half a cell."""
+    return max(_NUDGE, min(beyond_m / res, 0.5))
 
 
 @numba.njit(cache=True)
@@ -611,17 +633,19 @@ def _update_kernel(occ: BoolArray, static: BoolArray, hits: NDArray[np.int32],
                    obstacle_max: float, oldest: float, run_gap: int, pend: IntArray,
                    pend_t: FloatArray, cand_buf: IntArray, removed: IntArray,
                    view_a0: float, view_inc: float, view_reach: FloatArray, full_turn: bool,
-                   hidden_persistence: float) -> tuple[int, int, float]:
+                   hidden_persistence: float, nudge_cells: float = _NUDGE
+                   ) -> tuple[int, int, float]:
     """One scan (see :meth:`LocalCostmap.update`); returns ``(added, removed, oldest)``.
 
     The cells newly occupied are written to the front of ``cand_buf`` (after clearing has
     used it), those newly free to ``removed``; ``oldest`` is the oldest last hit of a marked
     cell now (the next expiry sweep is due when it is older than the persistence).
 
-    A return lies on an obstacle's surface, so its cell is the one a millionth of a cell
-    beyond it along its beam (``_NUDGE``): a return exactly on a cell edge (a lidar simulated
-    on a grid, a wall along a cell edge) gives the cell behind the face it hit, not the free
-    one in front of it, whichever side the beam came from.
+    A return lies on an obstacle's surface, so its cell is the one ``nudge_cells`` beyond it
+    along its beam (at least a millionth of a cell, ``_NUDGE``): a return exactly on a cell
+    edge (a lidar simulated on a grid, a wall along a cell edge) gives the cell behind the
+    face it hit, not the free one in front of it, whichever side the beam came from; with
+    ``CostmapConfig.mark_beyond_m`` also one placed that much short of the face.
     """
     m = pts.shape[0]
     has_excl = excl.shape[0] == m and m > 0
@@ -639,7 +663,7 @@ def _update_kernel(occ: BoolArray, static: BoolArray, hits: NDArray[np.int32],
         length = math.hypot(x - sx_m, y - sy_m)
         if length > obstacle_max:
             continue
-        nudge = _NUDGE / length if length > 0.0 else 0.0
+        nudge = nudge_cells / length if length > 0.0 else 0.0
         ix = int(math.floor((x - ox) / res + nudge * (x - sx_m)))
         iy = int(math.floor((y - oy) / res + nudge * (y - sy_m)))
         if ix < 0 or iy < 0 or ix >= w or iy >= h:
@@ -662,7 +686,7 @@ def _update_kernel(occ: BoolArray, static: BoolArray, hits: NDArray[np.int32],
                 continue
             length = math.hypot(x - sx_m, y - sy_m)
             clip_t = raytrace_max / length if length > 0.0 else 2.0
-            nudge = _NUDGE / length if is_hit and length > 0.0 else 0.0
+            nudge = nudge_cells / length if is_hit and length > 0.0 else 0.0
             n_cand = _trace(hits, static, keep, cand, scan, h, w, sx, sy,
                             (x - ox) / res + nudge * (x - sx_m),
                             (y - oy) / res + nudge * (y - sy_m), clip_t, is_hit, keep_known,

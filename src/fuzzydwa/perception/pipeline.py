@@ -111,6 +111,15 @@ class LidarPerception:
             with ``inf``, 9 with 1 s, 8 with 3 s (a one-off script during development, not in
             the repo; the full campaign, ``examples/campaigns/barn-jackal-typical.yaml``, is
             what docs/performance.md reports). What is in view is hit again every scan.
+        mark_beyond_m: each return marks the cell this far beyond it along its beam
+            (:attr:`~fuzzydwa.perception.costmap.CostmapConfig.mark_beyond_m`). The returns
+            are placed with the odometry pose, whose drift changes between scans (1-2 cm per
+            second of driving under ``typical``), so a return short of a wall's face by that
+            much marked the free cell in front of it: on the 0.15 m BARN grid a gap narrowed
+            by a cell, and the robot stood before gaps the ideal world passes. On the 150 BARN
+            worlds under ``typical`` (Jackal, map unknown), 0.03 m took fuzzy-dwa from 140 to
+            146 successes and its BARN score from 0.344 to 0.417 (docs/performance.md,
+            Realism, "Fourth pass").
     """
 
     def __init__(self, world: World, lidar: LidarConfig, *, exact_within_m: float,
@@ -118,14 +127,15 @@ class LidarPerception:
                  static_after_s: float = 1.0, exclude_margin_m: float = 0.15,
                  moving_m: float = 0.4, moving_mps: float = 0.3, dt_s: float = 0.1,
                  prior_tolerance_m: float = 0.15, keep_prior: bool = True,
-                 tracker_settings: Mapping[str, Any] | None = None) -> None:
+                 tracker_settings: Mapping[str, Any] | None = None,
+                 mark_beyond_m: float = 0.03) -> None:
         self.world = world
         self.lidar = Lidar(lidar)
         self.costmap = LocalCostmap(world.known, CostmapConfig(
             raytrace_max_m=min(lidar.max_range_m, 8.0),
             obstacle_max_m=min(lidar.max_range_m, 6.0), persistence_s=persistence_s,
             hidden_persistence_s=hidden_persistence_s,
-            keep_known=keep_prior),
+            keep_known=keep_prior, mark_beyond_m=mark_beyond_m),
             exact_within_m=exact_within_m)
         c = self.lidar.config
         settings: dict[str, Any] = {"accel_std_mps2": 0.5, "manoeuvre_accel_std_mps2": 4.0,
