@@ -119,7 +119,7 @@ class LidarPerception:
             by a cell, and the robot stood before gaps the ideal world passes. On the 150 BARN
             worlds under ``typical`` (Jackal, map unknown), 0.03 m took fuzzy-dwa from 140 to
             146 successes and its BARN score from 0.344 to 0.417 (docs/performance.md,
-            Realism, "Fourth pass").
+            Realism, "Fourth pass"); twice that let it graze faces marked a cell too far.
     """
 
     def __init__(self, world: World, lidar: LidarConfig, *, exact_within_m: float,
