@@ -473,9 +473,11 @@ _NUDGE = 1e-6
 
 
 def _nudge_cells(beyond_m: float, res: float) -> float:
-    """How far beyond a return its cell is taken, in cells: ``_NUDGE`` (a return exactly on a
-    cell edge gives the cell behind the face), or ``beyond_m`` (CostmapConfig.mark_beyond_m)
-    where that is more, at most half a cell."""
+    """How far beyond a return its cell is taken, in cells.
+
+    ``_NUDGE`` (a return exactly on a cell edge gives the cell behind the face), or
+    ``beyond_m`` (CostmapConfig.mark_beyond_m) where that is more, at most half a cell.
+    """
     return max(_NUDGE, min(beyond_m / res, 0.5))
 
 
