@@ -99,3 +99,30 @@ def test_watchdog_zero_velocity_when_scan_is_older_than_the_limit() -> None:
     core.on_odom(OdomData(1.4, (0.1, 0.0, 0.0), (0.5, 0.1)))
     stale = core.cycle(1.4)
     assert stale is not None and stale.mode == "watchdog" and stale.command == (0.0, 0.0)
+
+
+def _seen_velocity(values: dict, odom_velocity: tuple[float, ...]) -> tuple[tuple, tuple]:
+    """The velocity a core's planner is given for ``odom_velocity``, and its command."""
+    core = ControllerCore(controller_settings(values))
+    core.set_goal((0.0, 3.0))
+    seen: list[tuple[float, ...]] = []
+    core.on_scan(_scan(800, t=0.0))
+    core.on_odom(OdomData(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)))
+    assert core.cycle(0.0) is not None  # builds the planner
+    assert core.planner is not None
+    plan = core.planner.plan
+    core.planner.plan = lambda obs: (seen.append(obs.velocity), plan(obs))[1]  # type: ignore
+    core.on_scan(_scan(800, t=0.1))
+    core.on_odom(OdomData(0.1, (0.0, 0.0, 0.0), odom_velocity))
+    r = core.cycle(0.1)
+    assert r is not None
+    return seen[0], r.command
+
+
+def test_an_omni_core_reads_vy_from_odometry_and_commands_three_axes() -> None:
+    seen, cmd = _seen_velocity({"robot.preset": "ridgeback"}, (0.1, 0.0, 0.2))
+    assert seen == (0.1, 0.0, 0.2)
+    assert len(cmd) == 3
+    # a two-axis robot keeps (v, w) of an odometry that has a linear.y
+    seen, cmd = _seen_velocity({}, (0.1, 0.0, 0.2))
+    assert seen == (0.1, 0.0) and len(cmd) == 2

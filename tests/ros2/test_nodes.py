@@ -9,6 +9,7 @@ happens.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -182,3 +183,134 @@ def test_bad_input_one_line_each_and_the_node_keeps_running(
         "[ERROR] [fuzzydwa_controller]: parameter change rejected: fuzzydwa_controller: "
         "cycle_on is read-only at run time"]
     assert any("parameters changed (watchdog_s): planner rebuilt" in ln for ln in lines)
+
+
+# --- an omni robot: vy as cmd_vel's linear.y, and back in the odometry's twist -------------
+
+SIDEWAYS = """\
+name: sideways
+map: {size_m: [8, 8], resolution_m: 0.1, border: true}
+robot: ridgeback
+planner: fuzzy-dwa
+start: {x: 4.0, y: 2.0, theta_deg: 0}
+goal: {x: 4.0, y: 5.0}
+time_limit_s: 10
+seed: 0
+"""
+"""A Ridgeback (``model: omni``) facing +x, its goal 3 m straight to its left (+y)."""
+
+
+def test_omni_controller_publishes_linear_y_towards_a_goal_to_the_side(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    require_rclpy()
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+
+    from fuzzydwa.ros2 import messages as M
+
+    domain = fresh_domain()
+    # forward only (v_min 0): with the Ridgeback's reverse the velocity term's normalisation
+    # divides by a sum of samples symmetric about 0 (a planner matter, not this test's)
+    ctrl = fuzzydwa_cmd("ros2", "controller", "--domain-id", str(domain),
+                        "-p", "robot.preset=ridgeback", "-p", "robot.v_min_mps=0.0",
+                        "-p", "planner=fuzzy-dwa", "-p", "cycle_on=odom")
+    got: list[Any] = []
+    with processes(ctrl, logs=tmp_path / "logs") as (c,):
+        node = _rclpy_node(domain, monkeypatch)
+        try:
+            scan_pub = node.create_publisher(LaserScan, "scan", 10)
+            odom_pub = node.create_publisher(Odometry, "odom", 20)
+            goal_pub = node.create_publisher(M.PoseStamped, "goal_pose", 10)
+            node.create_subscription(Twist, "cmd_vel", got.append, 10)
+            deadline = time.monotonic() + 300  # a cold checkout compiles the omni kernels
+            t = 0.0
+            while not got:
+                assert time.monotonic() < deadline, "no cmd_vel from the controller"
+                assert c.poll() is None, "the controller stopped"
+                if scan_pub.get_subscription_count() and odom_pub.get_subscription_count():
+                    t += 0.1
+                    scan = LaserScan()
+                    scan.header.stamp = M.stamp(t)
+                    scan.angle_min, scan.angle_increment = -math.pi, 2 * math.pi / 720
+                    scan.angle_max = scan.angle_min + 719 * scan.angle_increment
+                    scan.range_min, scan.range_max = 0.15, 12.0
+                    scan.ranges = [math.inf] * 720  # nothing in range (REP 117)
+                    goal_pub.publish(M.pose_msg(t, (0.0, 3.0), "odom"))
+                    scan_pub.publish(scan)
+                    odom_pub.publish(M.odom_msg(t, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), None,
+                                                "odom", "base_link"))
+                rclpy.spin_once(node, timeout_sec=0.2)
+            idle = time.monotonic() + 2.0  # no more data: the controller's cycles end
+            while time.monotonic() < idle:  # before SIGINT (not inside a compiled kernel)
+                rclpy.spin_once(node, timeout_sec=0.1)
+        finally:
+            node.destroy_node()
+            rclpy.shutdown()
+    log = (tmp_path / "logs" / "0.log").read_text()
+    assert "Traceback" not in log
+    cmd = got[0]
+    # the goal is to the robot's left: the first step of the window is sideways, +y
+    assert cmd.linear.y > 0.1, (cmd.linear.x, cmd.linear.y, cmd.angular.z)
+
+
+def test_omni_sim_moves_the_robot_sideways_for_linear_y(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    require_rclpy()
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import LaserScan
+
+    from fuzzydwa.planning.core.base import Decision, PlanStatus
+    from fuzzydwa.ros2 import messages as M
+    from fuzzydwa.ros2.simsetup import lidar_setup
+    from fuzzydwa.sim.simulator import Simulator
+
+    scenario = tmp_path / "sideways.yaml"
+    scenario.write_text(SIDEWAYS)
+    domain = fresh_domain()
+    out = tmp_path / "out"
+    sim = fuzzydwa_cmd("ros2", "sim", str(scenario), "--domain-id", str(domain),
+                       "--time-limit", "1", "--wait", "120", "--out", str(out))
+    odoms: list[Any] = []
+    cmd = Twist()
+    cmd.linear.y = 0.5  # sideways only, to the left
+
+    def on_odom(m: Any) -> None:
+        odoms.append(M.odom_data(m))
+        pub.publish(cmd)  # lock-step: the command of this cycle
+
+    with processes(sim, logs=tmp_path / "logs") as (s,):
+        node = _rclpy_node(domain, monkeypatch)
+        try:
+            pub = node.create_publisher(Twist, "cmd_vel", 10)
+            node.create_subscription(LaserScan, "scan", lambda m: None, 10)
+            node.create_subscription(Odometry, "odom", on_odom, 20)
+            deadline = time.monotonic() + 180
+            while s.poll() is None:
+                assert time.monotonic() < deadline, "the simulator did not finish"
+                rclpy.spin_once(node, timeout_sec=0.1)
+        finally:
+            node.destroy_node()
+            rclpy.shutdown()
+    assert s.returncode == 0, (tmp_path / "logs" / "0.log").read_text()[-3000:]
+    run = json.loads((out / "run.json").read_text())
+    ros = json.loads((out / "ros2.json").read_text())
+    assert ros["missed_commands"] == 0 and ros["cmd_vy"] == [0.5] * 10
+    # fuzzydwa's own simulator, the same commands: the same states, bit for bit
+    setup = dataclasses.replace(lidar_setup(str(scenario), None, None, None)[0],
+                                time_limit_s=1.0)
+    ref = Simulator(setup).start()
+    while not ref.done:
+        ref.advance(Decision((0.0, 0.0, 0.5), PlanStatus.OK, setup.goal_xy, ()))
+    ep = ref.episode("ref")
+    for k in ("x", "y", "theta", "vy"):
+        assert run["series"][k] == pytest.approx(ep.series[k].tolist(), abs=1e-12), k
+    x, y = np.asarray(run["series"]["x"]), np.asarray(run["series"]["y"])
+    assert np.all(x == 4.0) and np.all(np.asarray(run["series"]["theta"]) == 0.0)
+    assert y[-1] - y[0] > 0.3  # 1 s at up to 0.5 m/s, from rest at 2.5 m/s^2
+    # the odometry's twist carries vy (linear.y) back
+    assert odoms[-1].velocity[2] == pytest.approx(0.5)
+    assert odoms[-1].pose[1] > odoms[0].pose[1] + 0.25

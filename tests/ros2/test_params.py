@@ -106,3 +106,17 @@ def test_cli_without_rclpy_names_the_extra() -> None:
         "error: ros2: rclpy is not installed; install the extra: pip install "
         "'fuzzydwa[ros2]' (the ROS 2 wheels: rclpy, the message packages and "
         "rmw_fastrtps_cpp)"]
+
+
+def test_robot_model_and_sideways_limits_are_parameters() -> None:
+    s = controller_settings({"robot.preset": "ridgeback"})
+    assert s.robot == ROBOT_PRESETS["ridgeback"] and s["robot.model"] == "omni"
+    assert s.window.max_samples_vy == 7  # the preset's window
+    s = controller_settings({"robot.model": "omni", "robot.vy_max_mps": 0.4,
+                             "robot.a_vy_mps2": 1.0})
+    assert (s.robot.model, s.robot.vy_max_mps, s.robot.a_vy_mps2) == ("omni", 0.4, 1.0)
+    with pytest.raises(ConfigError) as err:  # an omni robot without its sideways limits
+        controller_settings({"robot.model": "omni"})
+    assert str(err.value) == ("fuzzydwa_controller: vy_max_mps must be > 0 for model 'omni', "
+                              "got 0.0")
+    assert err.value.field == "robot.vy_max_mps"

@@ -9,6 +9,10 @@ command rolled out), ``~/markers`` (visualization_msgs/MarkerArray: the chosen a
 ``publish_rollouts``, the evaluated rollouts, and the tracks) and ``diagnostics``
 (diagnostic_msgs/DiagnosticArray: mode, status, weights, terms, cycle time).
 
+An omni robot (``robot.model: omni``, e.g. ``robot.preset: ridgeback``) commands ``(v, w,
+vy)``: ``vy``, its body-frame sideways speed, is ``cmd_vel``'s ``linear.y`` (0 for a two-axis
+robot), and its velocity's ``vy`` is read from the odometry's ``twist.twist.linear.y``.
+
 Bad input never raises out of a callback: a scan that cannot be read, a map that cannot, a
 rejected parameter change are one logged line each (once per distinct problem), and the node
 keeps running; the watchdog stops the robot while the data are missing.
@@ -318,15 +322,18 @@ class ControllerNode(Node):
                                                 ok=result.mode != "watchdog",
                                                 message=result.mode))
 
-    def _publish_cmd(self, command: tuple[float, float], now: float) -> None:
+    def _publish_cmd(self, command: tuple[float, ...], now: float) -> None:
+        """Publish ``command`` on cmd_vel: ``(v, w)``, or an omni robot's ``(v, w, vy)``.
+
+        ``vy`` is ``linear.y`` (0 for a two-axis command).
+        """
         if self.stamped:
             m = TwistStamped()
             m.header.stamp = M.stamp(now)
             m.header.frame_id = str(self.settings["robot_base_frame"])
-            m.twist.linear.x, m.twist.angular.z = command
+            M.set_twist(m.twist, command)
         else:
-            m = Twist()
-            m.linear.x, m.angular.z = command
+            m = M.set_twist(Twist(), command)
         self.cmd_pub.publish(m)
 
 

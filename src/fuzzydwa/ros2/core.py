@@ -75,13 +75,14 @@ class OdomData:
     Attributes:
         time_s: its stamp (s).
         pose: ``(x, y, theta)`` in the global frame.
-        velocity: ``(v, w)`` in the robot frame.
+        velocity: ``(v, w)`` or ``(v, w, vy)`` in the robot frame (``vy``: the twist's
+            ``linear.y``; the controller reads as many axes as its robot model commands).
         covariance: ``(3, 3)`` of ``(x, y, theta)`` (None: not given).
     """
 
     time_s: float
     pose: tuple[float, float, float]
-    velocity: tuple[float, float]
+    velocity: tuple[float, ...]
     covariance: FloatArray | None = None
 
 
@@ -90,7 +91,8 @@ class CycleResult:
     """One cycle.
 
     Attributes:
-        command: ``(v, w)`` to publish.
+        command: ``(v, w)`` to publish; ``(v, w, vy)`` for an omni robot (its model's
+            ``command_axes``; ``vy`` is the Twist's ``linear.y``).
         mode: ``nominal`` or a recovery's, ``watchdog``, ``goal_reached``.
         time_s: the cycle's time (s).
         age_s: age of the oldest of scan and odometry (s).
@@ -100,7 +102,7 @@ class CycleResult:
         local_plan: ``(K, 2)`` the chosen command rolled out over the horizon.
     """
 
-    command: tuple[float, float]
+    command: tuple[float, ...]
     mode: str
     time_s: float
     age_s: float
@@ -273,7 +275,12 @@ class ControllerCore:
         self.planner.reset(Problem(pose, self.goal, grid, s.robot, s.window))
         self._reset_needed = False
 
-    def local_plan(self, pose: tuple[float, float, float], command: tuple[float, float]
+    def _axes(self, values: tuple[float, ...]) -> tuple[float, ...]:
+        """``values`` on the model's command axes: cut to them, missing ones 0 (``vy``)."""
+        n = len(self._model.command_axes)
+        return tuple([float(v) for v in values[:n]]) + (0.0,) * (n - len(values))
+
+    def local_plan(self, pose: tuple[float, float, float], command: tuple[float, ...]
                    ) -> FloatArray:
         """``(K + 1, 2)`` the robot's path over the horizon at ``command`` (as rolled out)."""
         w = self.settings.window
@@ -295,12 +302,13 @@ class ControllerCore:
         pose = odom.pose
         age = self.data_age(now)
         s = self.settings
+        stop = self._axes(())
         if age > float(s["watchdog_s"]):
-            return CycleResult((0.0, 0.0), "watchdog", now, age, 0.0, None, self._perceived,
+            return CycleResult(stop, "watchdog", now, age, 0.0, None, self._perceived,
                                np.asarray([pose[:2]], dtype=float))
         gx, gy = self.goal
         if math.hypot(gx - pose[0], gy - pose[1]) <= s.window.goal_tolerance_m:
-            return CycleResult((0.0, 0.0), "goal_reached", now, age, 0.0, None,
+            return CycleResult(stop, "goal_reached", now, age, 0.0, None,
                                self._perceived, np.asarray([pose[:2]], dtype=float))
         if self._reset_needed or self.planner is None:
             self._build(pose)
@@ -317,15 +325,15 @@ class ControllerCore:
             self._perceived, self._perceived_t = p, scan.time_s
         p = self._perceived
         given = self.given_obstacles
-        obs = Observation(now, pose, odom.velocity, p.grid, self._version,
+        obs = Observation(now, pose, self._axes(odom.velocity), p.grid, self._version,
                           p.obstacles if given is None else given,
                           self.goal, pose_covariance=odom.covariance,
                           obstacle_covariance=p.covariance if given is None else None,
                           age_s=max(0.0, now - scan.time_s))
         decision = self.planner.plan(obs)
-        cmd = (float(decision.command[0]), float(decision.command[1]))
-        if not (math.isfinite(cmd[0]) and math.isfinite(cmd[1])):
-            cmd = (0.0, 0.0)
+        cmd = self._axes(tuple(decision.command))  # a two-axis one on omni: vy = 0
+        if not all(math.isfinite(c) for c in cmd):
+            cmd = stop
         ms = (self._clock() - t0) * 1e3  # type: ignore[operator]
         self.cycles += 1
         return CycleResult(cmd, decision.mode, now, age, ms, decision, p,
@@ -337,6 +345,8 @@ def diagnostics(result: CycleResult) -> Mapping[str, str]:
     out = {"mode": result.mode, "cycle_ms": f"{result.cycle_ms:.3f}",
            "age_s": f"{result.age_s:.3f}", "v": f"{result.command[0]:.4f}",
            "w": f"{result.command[1]:.4f}"}
+    if len(result.command) > 2:
+        out["vy"] = f"{result.command[2]:.4f}"
     d = result.decision
     if d is not None:
         out["status"] = d.status.value

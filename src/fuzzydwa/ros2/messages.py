@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PoseStamped, Quaternion
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Odometry, Path
 from numpy.typing import NDArray
@@ -26,8 +26,8 @@ from fuzzydwa.world.lidar import LidarConfig
 from fuzzydwa.world.world import ObstacleState
 
 __all__ = ["stamp", "seconds", "quaternion", "yaw_of", "scan_msg", "scan_data", "odom_msg",
-           "odom_data", "grid_msg", "grid_of", "path_msg", "pose_msg", "marker_array",
-           "diagnostics_msg", "OCCUPIED", "FREE", "UNKNOWN"]
+           "odom_data", "set_twist", "twist_command", "grid_msg", "grid_of", "path_msg",
+           "pose_msg", "marker_array", "diagnostics_msg", "OCCUPIED", "FREE", "UNKNOWN"]
 
 OCCUPIED, FREE, UNKNOWN = 100, 0, -1
 """nav_msgs/OccupancyGrid cell values."""
@@ -80,7 +80,9 @@ def scan_data(m: LaserScan) -> ScanData:
 
 def odom_msg(t: float, pose: Sequence[float], velocity: Sequence[float],
              covariance: NDArray[np.float64] | None, frame: str, child: str) -> Odometry:
-    """An Odometry of ``pose`` ``(x, y, theta)`` and ``velocity`` ``(v, w)``.
+    """An Odometry of ``pose`` ``(x, y, theta)`` and ``velocity`` ``(v, w)`` or ``(v, w, vy)``.
+
+    ``vy`` (an omni robot's body-frame sideways speed) is the twist's ``linear.y`` (0 without).
 
     ``covariance``: ``(3, 3)`` of ``(x, y, theta)``, written to the x, y and yaw entries.
     """
@@ -90,8 +92,7 @@ def odom_msg(t: float, pose: Sequence[float], velocity: Sequence[float],
     m.child_frame_id = child
     m.pose.pose.position.x, m.pose.pose.position.y = float(pose[0]), float(pose[1])
     m.pose.pose.orientation = quaternion(float(pose[2]))
-    m.twist.twist.linear.x = float(velocity[0])
-    m.twist.twist.angular.z = float(velocity[1])
+    set_twist(m.twist.twist, velocity)
     if covariance is not None:
         c = np.zeros((6, 6))
         idx = (0, 1, 5)
@@ -103,6 +104,9 @@ def odom_msg(t: float, pose: Sequence[float], velocity: Sequence[float],
 def odom_data(m: Odometry) -> OdomData:
     """The numbers of an Odometry: its pose's yaw, its own theta kept as given.
 
+    The velocity is ``(v, w, vy)``, ``vy`` the twist's ``linear.y`` (the controller keeps the
+    axes its robot model has: :meth:`fuzzydwa.ros2.core.ControllerCore.cycle`).
+
     The covariance is read when it is not all zero (ROS's "unknown").
     """
     p = m.pose.pose
@@ -110,7 +114,27 @@ def odom_data(m: Odometry) -> OdomData:
     c3 = cov[np.ix_((0, 1, 5), (0, 1, 5))] if cov.any() else None
     return OdomData(seconds(m.header.stamp), (float(p.position.x), float(p.position.y),
                                               yaw_of(p.orientation)),
-                    (float(m.twist.twist.linear.x), float(m.twist.twist.angular.z)), c3)
+                    twist_command(m.twist.twist, 3), c3)
+
+
+def set_twist(tw: Twist, command: Sequence[float]) -> Twist:
+    """``tw`` set to ``command`` ``(v, w)`` or ``(v, w, vy)``.
+
+    ``linear.x`` and ``angular.z``, and ``linear.y`` the body-frame sideways speed of an omni
+    robot (REP 103's y, to the left; 0 for a two-axis command).
+    """
+    tw.linear.x, tw.angular.z = float(command[0]), float(command[1])
+    tw.linear.y = float(command[2]) if len(command) > 2 else 0.0
+    return tw
+
+
+def twist_command(tw: Twist, axes: int) -> tuple[float, ...]:
+    """The command of a Twist on ``axes`` axes: ``(v, w)``, or ``(v, w, vy)`` for 3 (omni).
+
+    A two-axis robot ignores ``linear.y``.
+    """
+    cmd = (float(tw.linear.x), float(tw.angular.z), float(tw.linear.y))
+    return cmd[:axes]
 
 
 def grid_msg(t: float, grid: OccupancyGrid, frame: str) -> GridMsg:

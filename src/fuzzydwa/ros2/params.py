@@ -28,6 +28,7 @@ from fuzzydwa.config import RobotConfig, WindowConfig, preset_window, robot_pres
 from fuzzydwa.errors import ConfigError, FuzzyDWAError
 from fuzzydwa.planning.wrappers.compensation import CompensationConfig
 from fuzzydwa.registry import suggest
+from fuzzydwa.robot import ROBOT_MODELS, robot_model
 
 __all__ = ["NODE_NAME", "ParamSpec", "PARAMS", "CYCLE_TRIGGERS", "ControllerSettings",
            "load_params_file", "controller_settings", "param_specs", "check_value",
@@ -75,6 +76,10 @@ _ROBOT_RANGES: Mapping[str, tuple[float, float, str]] = {
     "radius_m": (0.01, 5.0, "footprint disc radius (m)"),
     "safety_margin_m": (0.0, 2.0, "clearance kept beyond the footprint where possible (m)"),
     "margin_speed_mps": (0.01, 10.0, "speed cap inside the safety margin (m/s)"),
+    "vy_max_mps": (0.0, 10.0, "highest sideways speed, both ways, of an omni robot (m/s; "
+                   "0: none)"),
+    "a_vy_mps2": (0.0, 50.0, "sideways acceleration and braking limit of an omni robot "
+                  "(m/s^2; 0: none)"),
 }
 _WINDOW_RANGES: Mapping[str, tuple[float, float, str]] = {
     "dt_s": (0.01, 1.0, "rollout step (s); the control period of the planner's model"),
@@ -83,14 +88,15 @@ _WINDOW_RANGES: Mapping[str, tuple[float, float, str]] = {
     "w_resolution_radps": (1e-4, 1.0, "angular velocity sample spacing (rad/s)"),
     "max_samples_v": (1, 1001, "cap on linear velocity samples"),
     "max_samples_w": (1, 1001, "cap on angular velocity samples"),
+    "max_samples_vy": (1, 1001, "cap on sideways velocity samples (omni robots)"),
     "clearance_cap_m": (0.01, 20.0, "d_max of the clearance term (m)"),
     "goal_tolerance_m": (0.01, 10.0, "goal reached within this distance (m)"),
     "subgoal_radius_m": (0.01, 20.0, "switch to the next key sub-goal within this (m)"),
     "conflict_radius_m": (0.0, 10.0, "a moving obstacle this close to a rollout conflicts (m)"),
 }
-_INT_WINDOW = ("max_samples_v", "max_samples_w")
+_INT_WINDOW = ("max_samples_v", "max_samples_w", "max_samples_vy")
 
-REBUILD_PARAMS = ("planner", "weights", "recovery", "compensation", "watchdog_s",
+REBUILD_PARAMS = ("planner", "weights", "recovery", "compensation", "watchdog_s", "robot.model",
                   *(f"robot.{k}" for k in _ROBOT_RANGES), *(f"window.{k}" for k in _WINDOW_RANGES))
 """Parameters whose change at run time rebuilds the planner (see the module docstring)."""
 
@@ -137,6 +143,10 @@ def param_specs(robot: RobotConfig | None = None, window: WindowConfig | None = 
                   read_only=ro),
         ParamSpec("robot_base_frame", "str", "base_link", "the robot's frame", read_only=ro),
     ]
+    specs.append(ParamSpec("robot.model", "str", robot.model, "the robot's kinematics: "
+                           "diff-drive and ackermann command (v, w), omni (v, w, vy), its "
+                           "sideways speed published as cmd_vel's linear.y",
+                           choices=tuple(ROBOT_MODELS.names())))
     for k, (lo, hi, d) in _ROBOT_RANGES.items():
         specs.append(ParamSpec(f"robot.{k}", "float", float(getattr(robot, k)), d, lo, hi))
     for k, (lo, hi, d) in _WINDOW_RANGES.items():
@@ -324,9 +334,11 @@ def controller_settings(values: Mapping[str, Any], where: str = NODE_NAME
             raise ConfigError(f"unknown parameter '{name}'{hint}", where, name)
         out[name] = check_value(spec, value, where)
     try:
-        robot = dataclasses.replace(robot0, **{k: out[f"robot.{k}"] for k in _ROBOT_RANGES})
+        robot = dataclasses.replace(robot0, model=out["robot.model"],
+                                    **{k: out[f"robot.{k}"] for k in _ROBOT_RANGES})
         window = WindowConfig(**{**dataclasses.asdict(window0),
                                  **{k: out[f"window.{k}"] for k in _WINDOW_RANGES}})
+        robot_model(robot)  # the model's own limits (omni: vy_max_mps, a_vy_mps2 > 0)
     except ConfigError as exc:
         section = "robot" if exc.where == "robot" else "window"
         name = f"{section}.{exc.field}" if exc.field else section

@@ -7,9 +7,12 @@ scan, :mod:`fuzzydwa.world.lidar`, with its noise and dropouts), ``odom`` (the o
 pose, velocity and the localiser's covariance), ``map`` (the known map, transient-local),
 ``goal_pose`` (transient-local) and ``obstacles`` (the true moving obstacles as markers); takes
 ``cmd_vel`` (Twist, or TwistStamped) and applies it as the planner's command is applied in
-``fuzzydwa run``. The episode is recorded as ``fuzzydwa run`` records it (``run.json``), with
-the ROS loop's own numbers beside it (``ros2.json``: the wall time from publishing a cycle's
-data to the command's arrival, per cycle).
+``fuzzydwa run``: ``(linear.x, angular.z)``, and for an omni robot (``model: omni``) its
+body-frame sideways speed ``linear.y`` as the command's ``vy`` (the odometry's twist carries
+it back in ``linear.y``; a two-axis robot ignores ``linear.y``). The episode is recorded as
+``fuzzydwa run`` records it (``run.json``), with the ROS loop's own numbers beside it
+(``ros2.json``: the wall time from publishing a cycle's data to the command's arrival, per
+cycle; ``cmd_vy`` for an omni robot).
 
 Two ways to step:
 
@@ -48,6 +51,7 @@ from sensor_msgs.msg import LaserScan
 
 from fuzzydwa.errors import FuzzyDWAError
 from fuzzydwa.planning.core.base import Decision, PlanStatus
+from fuzzydwa.robot import robot_model
 from fuzzydwa.ros2 import messages as M
 from fuzzydwa.sim.episode import Episode
 from fuzzydwa.sim.simulator import SimRun, SimSetup
@@ -97,13 +101,13 @@ class SimResult:
             NaN: missed).
         controller_ms: the controller's own cycle times by the time stamp of its cycle (from
             its diagnostics; a fuzzydwa controller's perception and planning).
-        commands: per cycle, the command applied ``(v, w)``.
+        commands: per cycle, the command applied ``(v, w)``; ``(v, w, vy)`` for an omni robot.
         missed: cycles without a command in time.
         wall_s: wall time of the episode.
     """
 
     round_trip_ms: list[float] = field(default_factory=list)
-    commands: list[tuple[float, float]] = field(default_factory=list)
+    commands: list[tuple[float, ...]] = field(default_factory=list)
     missed: int = 0
     wall_s: float = 0.0
     controller_ms: dict[float, float] = field(default_factory=dict)
@@ -136,7 +140,9 @@ class SimResult:
                 "round_trip_ms": [None if not math.isfinite(v) else round(v, 4)
                                   for v in self.round_trip_ms],
                 "cmd_v": [round(c[0], 6) for c in self.commands],
-                "cmd_w": [round(c[1], 6) for c in self.commands]}
+                "cmd_w": [round(c[1], 6) for c in self.commands],
+                **({"cmd_vy": [round(c[2], 6) for c in self.commands]}
+                   if self.commands and len(self.commands[0]) > 2 else {})}
 
 
 class SimNode(Node):
@@ -165,16 +171,17 @@ class SimNode(Node):
         self.epoch = 0.0
         """Added to every stamp and the clock: 0 in lock-step; in real time the wall clock's
         time at the start, so a controller on the wall clock reads the stamps' ages right."""
-        self.command: tuple[float, float] = (0.0, 0.0)
+        self._axes = len(robot_model(setup.robot).command_axes)
+        self.command: tuple[float, ...] = (0.0,) * self._axes
         self.received = 0  # commands received so far
 
     def _on_cmd(self, msg: Any) -> None:
         tw = msg.twist if isinstance(msg, TwistStamped) else msg
-        v, w = float(tw.linear.x), float(tw.angular.z)
-        if not (math.isfinite(v) and math.isfinite(w)):
+        cmd = M.twist_command(tw, self._axes)  # linear.y: an omni robot's vy
+        if not all(math.isfinite(c) for c in cmd):
             self.get_logger().error("cmd_vel ignored: not finite")
             return
-        self.command = (v, w)
+        self.command = cmd
         self.received += 1
         if self.recorder is not None:
             self.recorder.write("cmd_vel", msg, self._t)
