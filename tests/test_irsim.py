@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -147,3 +148,94 @@ def test_run_ours_refuses_irsims_own_behaviours() -> None:
 
     with pytest.raises(FuzzyDWAError, match="behaviour 'rvo' is IR-SIM's own"):
         run_ours(str(WORLDS / "rvo.yaml"), "rvo", 0, 10)
+
+
+# --- an omnidirectional robot: IR-SIM's omni_angular as fuzzydwa's omni ----------------------
+
+OMNI_WORLD = """\
+world: {height: 10, width: 10, step_time: 0.1, sample_time: 0.1, offset: [0, 0],
+        collision_mode: 'stop', control_mode: 'auto'}
+robot:
+  - kinematics: {name: '%s'}
+    shape: {name: 'circle', radius: 0.3}
+    state: [5, 2, 0.6]
+    goal: [3.2, 5.3, 0]
+    vel_min: [0, -0.8, -1.0]
+    vel_max: [0.8, 0.8, 1.0]
+    acce: [1.0, 1.5, 2.0]
+    goal_threshold: 0.3
+    behavior: {name: 'fuzzy_dwa'}
+    sensors:
+      - {type: 'lidar2d', range_min: 0.05, range_max: 6, angle_range: 6.2832, number: 360}
+"""
+"""An open room, the robot heading 0.6 rad, its goal 3.8 m away, nearly straight to its left."""
+
+
+def test_an_omni_robot_in_irsim_moves_as_fuzzydwas_simulator_for_the_same_commands(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import fuzzydwa.irsim as fi
+    from fuzzydwa.planning.core.base import Decision, PlanStatus
+    from fuzzydwa.scenario.build import Scenario
+    from fuzzydwa.scenario.schema import parse_scenario
+    from fuzzydwa.sim.simulator import Simulator
+
+    world = tmp_path / "omni.yaml"
+    world.write_text(OMNI_WORLD % "omni_angular")
+    commands: list[tuple[float, ...]] = []
+    action = fi.irsim_action
+
+    def recorded(kinematics: str | None, command: tuple[float, ...]) -> np.ndarray:
+        commands.append(tuple(command))
+        return action(kinematics, command)
+
+    monkeypatch.setattr(fi, "irsim_action", recorded)
+    env = irsim.make(str(world), display=False, headless=True, seed=0, log_level="ERROR")
+    env.load_behavior("fuzzydwa.irsim")
+    states = []
+    for _ in range(25):
+        env.step()
+        states.append(env.robot.state.reshape(-1)[:3].astype(float).copy())
+    assert not env.robot.collision and not env.robot.arrive
+    env.end(0)
+    assert len(commands) == 25 and all(len(c) == 3 for c in commands)  # (v, w, vy)
+    # the same world in fuzzydwa's simulator, driven by the commands the planner gave IR-SIM
+    spec = fi.world_scenario(str(world), seed=0)
+    assert spec["robot"]["model"] == "omni" and spec["robot"]["vy_max_mps"] == 0.8
+    sc = Scenario(parse_scenario(spec, str(world)), str(world))
+    run = Simulator(sc.setup(0)).start()
+    ours = []
+    for c in commands:
+        run.advance(Decision(c, PlanStatus.OK, (3.2, 5.3), ()))
+        ours.append(run.pose)
+    # both take the explicit Euler step with the heading before it (IR-SIM's
+    # omni_angular_kinematics, fuzzydwa's omni_step), from the same start and commands within
+    # both sets of limits: only rounding differs (and IR-SIM wraps theta to [-pi, pi], which
+    # it never reaches here). A world-frame action, or vy and w swapped, is off by about
+    # |v| dt = 8 cm from the first steps on.
+    np.testing.assert_allclose(np.asarray(states), np.asarray(ours), rtol=0, atol=1e-9)
+    # sideways: the robot's own lateral speed, and the path's share off its heading
+    vy = np.asarray([c[2] for c in commands])
+    assert vy.max() > 0.3
+    start = np.array([5.0, 2.0])
+    left = np.array([-math.sin(0.6), math.cos(0.6)])  # the start's body y, to the left
+    ahead = np.array([math.cos(0.6), math.sin(0.6)])
+    # the goal is 84 degrees to the start's left (3.7 m left, 0.4 m ahead): in its first
+    # second the robot moves more to its left than ahead (a diff-drive robot moves ahead
+    # only), at up to 0.8 m/s sideways
+    moved = states[9][:2] - start
+    assert moved @ left > 0.3 and moved @ left > moved @ ahead
+
+
+def test_irsims_plain_omni_is_refused_in_one_line(tmp_path: Path) -> None:
+    from fuzzydwa.irsim import run_world, world_scenario
+
+    world = tmp_path / "omni.yaml"
+    world.write_text(OMNI_WORLD % "omni")
+    text = ("fuzzydwa's planners drive IR-SIM kinematics diff, omni_angular, not 'omni' "
+            "(IR-SIM's 'omni' has no yaw rate; an omnidirectional robot is kinematics: "
+            "{name: omni_angular})")
+    for call in (lambda: run_world(str(world), "fuzzy_dwa", 0, 5),
+                 lambda: world_scenario(str(world), 0)):
+        with pytest.raises(FuzzyDWAError) as err:
+            call()
+        assert str(err.value).endswith(text) and "\n" not in str(err.value)

@@ -1,8 +1,9 @@
 """fuzzydwa's planners as IR-SIM behaviours (extra ``[irsim]``; IR-SIM is PyPI ``ir-sim``).
 
 Importing this module registers ``fuzzy_dwa``, ``astar_dwa`` and ``dwa`` for differential-drive
-objects in IR-SIM's behaviour registry (``irsim.lib.register_behavior_class``), so a world YAML
-names them as it names IR-SIM's own ``dash`` and ``rvo``::
+(``diff``) and omnidirectional (``omni_angular``) objects in IR-SIM's behaviour registry
+(``irsim.lib.register_behavior_class``), so a world YAML names them as it names IR-SIM's own
+``dash`` and ``rvo``::
 
     robot:
       - kinematics: {name: diff}
@@ -25,6 +26,17 @@ The robot's limits are IR-SIM's: ``vel_min``/``vel_max`` (v, w), ``acce`` (an un
 clips every command to ``vel_min``, so the recovery layer's back-up reverses no faster than
 ``-vel_min[0]`` and is left out on a robot that cannot reverse (``vel_min[0] >= 0``: IR-SIM
 would hold it still for the back-up's 4 s; docs/performance.md, "ROS 2 and IR-SIM").
+
+An omnidirectional robot: the behaviours also drive IR-SIM's ``omni_angular`` kinematics as
+fuzzydwa's ``omni`` model (:data:`KINEMATICS`). Frames: IR-SIM's (>= 2.12) ``omni`` and
+``omni_angular`` actions are body-frame velocities, ``[forward, lateral(, yaw_rate)]``, turned
+into the world frame by the heading inside IR-SIM's step (``omni_angular_kinematics``: ``x +=
+(fwd cos(theta) - lat sin(theta)) dt``, ``theta += yaw_rate dt``, the Euler step of
+:func:`fuzzydwa.robot.omni_step`), so fuzzydwa's body-frame ``(v, w, vy)`` goes over as
+``[[v], [vy], [w]]`` with no rotation; a world-frame ``(vx, vy)`` would be IR-SIM's
+``velocity_xy``, not its action. Limits: ``vel_max = [v, vy, w]``, ``acce`` likewise (``vy``
+symmetric: the smaller of ``vel_max[1]`` and ``-vel_min[1]``). IR-SIM's plain ``omni`` has no
+yaw rate, which fuzzydwa's planners command: a behaviour on it is refused in one line.
 """
 
 from __future__ import annotations
@@ -41,12 +53,17 @@ import numpy as np
 from fuzzydwa.errors import FuzzyDWAError
 from fuzzydwa.world.world import ObstacleState
 
-__all__ = ["BEHAVIOURS", "IRSIM_BEHAVIOURS", "PlannerBehaviour", "register", "run_world",
-           "run_ours", "run_layout", "world_scenario", "reverse_limited", "IRSIM_EXTRA_HINT"]
+__all__ = ["BEHAVIOURS", "KINEMATICS", "IRSIM_BEHAVIOURS", "PlannerBehaviour", "register",
+           "run_world", "run_ours", "run_layout", "world_scenario", "reverse_limited",
+           "robot_model_of", "irsim_action", "IRSIM_EXTRA_HINT"]
 
 BEHAVIOURS: Mapping[str, str] = MappingProxyType(
     {"fuzzy_dwa": "fuzzy-dwa", "astar_dwa": "astar-dwa", "dwa": "dwa"})
 """IR-SIM behaviour name -> fuzzydwa planner."""
+
+KINEMATICS: Mapping[str, str] = MappingProxyType({"diff": "diff-drive", "omni_angular": "omni"})
+"""IR-SIM kinematics the behaviours drive -> fuzzydwa robot model (its command ``(v, w)``,
+``(v, w, vy)``)."""
 
 IRSIM_EXTRA_HINT = "IR-SIM is not installed; install the extra: pip install 'fuzzydwa[irsim]'"
 
@@ -72,32 +89,40 @@ class PlannerBehaviour:
         from fuzzydwa.ros2.params import controller_settings
 
         o = self.options
-        vmin, vmax = _col(ego.vel_min), _col(ego.vel_max)
-        acce = _col(ego.info.acce)
-        a_v, a_w = (float(a) if math.isfinite(a) else _UNBOUNDED_ACCEL for a in acce[:2])
+        where = f"irsim behaviour {self.planner}"
+        model = robot_model_of(ego.kinematics, f"{where}: {ego.name}")
+        limits = _limits(ego, model)
         dt = float(ego._world_param.step_time)
         values: dict[str, Any] = {
-            "planner": self.planner, "robot.v_min_mps": max(0.0, float(vmin[0])),
-            "robot.v_max_mps": float(vmax[0]), "robot.w_max_radps": float(vmax[1]),
-            "robot.a_v_mps2": a_v, "robot.a_w_radps2": a_w,
+            "planner": self.planner, **{f"robot.{k}": v for k, v in limits.items()},
             "robot.radius_m": float(ego.radius), "window.dt_s": dt,
             "window.horizon_s": float(o.get("horizon_s", 2.0)),
             "window.goal_tolerance_m": float(ego.goal_threshold),
             "map_size_m": float(o.get("map_size_m", 30.0)),
             "map_resolution_m": float(o.get("map_resolution_m", 0.1)),
             "watchdog_s": max(0.5, 3 * dt)}
-        values.update(dict(o.get("params", {})))
-        settings = controller_settings(values, f"irsim behaviour {self.planner}")
-        return _reverse_limited(settings, float(vmin[0]))
+        params = dict(o.get("params", {}))
+        given = params.get("robot.model", model)
+        if given != model:
+            raise FuzzyDWAError(f"robot.model '{given}' cannot drive IR-SIM kinematics "
+                                f"'{ego.kinematics}' (its model is '{model}')", where)
+        values.update(params)
+        settings = controller_settings(values, where)
+        return _reverse_limited(settings, float(_col(ego.vel_min)[0]))
 
     def __call__(self, ego_object: Any = None, external_objects: list[Any] | None = None,
                  **_: Any) -> np.ndarray:
-        """The command ``[[v], [w]]`` for this step (IR-SIM's behaviour call)."""
+        """The action for this step (IR-SIM's behaviour call).
+
+        ``[[v], [w]]`` for ``diff``, ``[[v], [vy], [w]]`` (body frame) for ``omni_angular``.
+        """
         from fuzzydwa.ros2.core import ControllerCore, OdomData, ScanData
 
         ego = ego_object
+        omni = ego.kinematics == "omni_angular"
+        stop = np.zeros((3 if omni else 2, 1))
         if ego.goal is None:
-            return np.zeros((2, 1))
+            return stop
         if self.core is None:
             self.core = ControllerCore(self._settings(ego))
         core = self.core
@@ -107,9 +132,10 @@ class PlannerBehaviour:
         goal = _col(ego.goal)
         core.set_goal((float(goal[0]), float(goal[1])))
         state = _col(ego.state)
-        vel = _col(ego.velocity)
-        core.on_odom(OdomData(t, (float(state[0]), float(state[1]), float(state[2])),
-                              (float(vel[0]), float(vel[1]))))
+        vel = [float(v) for v in _col(ego.velocity)]
+        # IR-SIM's [forward, lateral, yaw_rate] (body frame) is fuzzydwa's (v, w, vy)
+        ours = (vel[0], vel[2], vel[1]) if omni else (vel[0], vel[1])
+        core.on_odom(OdomData(t, (float(state[0]), float(state[1]), float(state[2])), ours))
         scan = ego.get_lidar_scan() if ego.lidar is not None else None
         if scan is None:
             raise FuzzyDWAError("the robot needs a lidar2d sensor", "irsim behaviour")
@@ -124,8 +150,8 @@ class PlannerBehaviour:
             self._list_obstacles(external_objects or [])
         result = core.cycle(t)
         if result is None:
-            return np.zeros((2, 1))
-        return np.array([[result.command[0]], [result.command[1]]])
+            return stop
+        return irsim_action(ego.kinematics, result.command)
 
     def _list_obstacles(self, objects: list[Any]) -> None:
         """Give the planner IR-SIM's moving obstacles instead of the tracks."""
@@ -137,6 +163,55 @@ class PlannerBehaviour:
         self.core.given_obstacles = ObstacleState(
             pos, vxy, size, np.zeros(len(moving), dtype=bool),
             np.arange(len(moving), dtype=np.int64))
+
+
+def robot_model_of(kinematics: str | None, where: str = "irsim") -> str:
+    """The fuzzydwa robot model that drives IR-SIM ``kinematics`` (:data:`KINEMATICS`).
+
+    Raises:
+        FuzzyDWAError: kinematics the behaviours do not drive (one line; IR-SIM's ``omni``
+            has no yaw rate, ``omni_angular`` is the omnidirectional robot they drive).
+    """
+    model = KINEMATICS.get(str(kinematics))
+    if model is None:
+        hint = (" (IR-SIM's 'omni' has no yaw rate; an omnidirectional robot is "
+                "kinematics: {name: omni_angular})" if kinematics == "omni" else "")
+        raise FuzzyDWAError(f"fuzzydwa's planners drive IR-SIM kinematics "
+                            f"{', '.join(KINEMATICS)}, not '{kinematics}'{hint}", where)
+    return model
+
+
+def _limits(obj: Any, model: str) -> dict[str, Any]:
+    """An IR-SIM robot's ``vel_min``, ``vel_max`` and ``acce`` as fuzzydwa robot settings.
+
+    ``diff``: ``[v, w]``; ``omni_angular``: ``[v, vy, w]`` (``vy`` symmetric in fuzzydwa: the
+    smaller of ``vel_max[1]`` and ``-vel_min[1]``, within IR-SIM's clip both ways). The
+    forward speed's lower limit is at least 0 (the planner samples forward motion; see
+    :func:`reverse_limited`); an unbounded ``acce`` is :data:`_UNBOUNDED_ACCEL`.
+    """
+    vmin, vmax = _col(obj.vel_min), _col(obj.vel_max)
+    acce = [float(a) if math.isfinite(a) else _UNBOUNDED_ACCEL for a in _col(obj.info.acce)]
+    w = 2 if model == "omni" else 1
+    out: dict[str, Any] = {"v_min_mps": max(0.0, float(vmin[0])),
+                           "v_max_mps": float(vmax[0]), "w_max_radps": float(vmax[w]),
+                           "a_v_mps2": acce[0], "a_w_radps2": acce[w]}
+    if model == "omni":
+        out.update({"model": model, "vy_max_mps": min(float(vmax[1]), -float(vmin[1])),
+                    "a_vy_mps2": acce[1]})
+    return out
+
+
+def irsim_action(kinematics: str | None, command: tuple[float, ...]) -> np.ndarray:
+    """A fuzzydwa command as IR-SIM's action for ``kinematics``.
+
+    ``diff``: ``[[v], [w]]``. ``omni_angular``: ``[[v], [vy], [w]]``, as it is: IR-SIM's omni
+    action is the body-frame ``[forward, lateral, yaw_rate]`` (the module docstring), the
+    frame of fuzzydwa's ``(v, w, vy)``; a two-axis command has ``vy = 0``.
+    """
+    if kinematics == "omni_angular":
+        vy = float(command[2]) if len(command) > 2 else 0.0
+        return np.array([[float(command[0])], [vy], [float(command[1])]])
+    return np.array([[float(command[0])], [float(command[1])]])
 
 
 def reverse_limited(recovery: Mapping[str, Any], v_min: float) -> dict[str, Any]:
@@ -186,15 +261,18 @@ def run_world(world: str, behaviour: str, seed: int, max_steps: int = 1000) -> t
     register()
     from irsim.lib.behavior.behavior_registry import behaviors_class_map, behaviors_map
 
-    known = sorted({a for k, a in (*behaviors_class_map, *behaviors_map) if k == "diff"})
-    if behaviour not in known:
-        from fuzzydwa.registry import suggest
-
-        hint = suggest(behaviour, known, " (known: " + ", ".join(known) + ")")
-        raise FuzzyDWAError(f"unknown behaviour '{behaviour}'{hint}", "--behaviours")
     env = _env(world, seed)
     try:
         robot = env.robot
+        kin = robot.kinematics
+        known = sorted({a for k, a in (*behaviors_class_map, *behaviors_map) if k == kin})
+        if behaviour not in known:
+            if behaviour in BEHAVIOURS:  # ours, on kinematics they do not drive
+                robot_model_of(kin, f"{world}: {robot.name}")
+            from fuzzydwa.registry import suggest
+
+            hint = suggest(behaviour, known, " (known: " + ", ".join(known) + ")")
+            raise FuzzyDWAError(f"unknown behaviour '{behaviour}'{hint}", "--behaviours")
         beh = robot.obj_behavior
         beh.behavior_dict = {**(beh.behavior_dict or {}), "name": behaviour}
         beh._init_behavior_class()
@@ -264,7 +342,8 @@ def world_scenario(world: str, seed: int = 0, max_steps: int = 1000,
                    resolution_m: float = 0.1) -> dict[str, Any]:
     """An IR-SIM world, as IR-SIM lays it out for ``seed``, as a fuzzydwa scenario mapping.
 
-    The robot (its disc, ``vel_min``/``vel_max``, ``acce``, ``goal_threshold``), its start and
+    The robot (its disc, ``vel_min``/``vel_max``, ``acce``, ``goal_threshold``; on
+    ``omni_angular`` kinematics fuzzydwa's ``omni`` model, :func:`_limits`), its start and
     goal, the step and ``max_steps`` of them as the time limit. Every static obstacle is
     ``new`` (the map starts unknown, as for the behaviours in IR-SIM): an axis-aligned
     rectangle as a ``rect``, a circle as a ``disc``, any other shape as the map cells whose
@@ -276,8 +355,8 @@ def world_scenario(world: str, seed: int = 0, max_steps: int = 1000,
     (:func:`reverse_limited`).
 
     Raises:
-        FuzzyDWAError: IR-SIM is missing, the world file is not there, a moving obstacle is
-            not a circle.
+        FuzzyDWAError: IR-SIM is missing, the world file is not there, the robot's
+            kinematics are not in :data:`KINEMATICS`, a moving obstacle is not a circle.
     """
     env = _env(world, seed)
     try:
@@ -286,8 +365,8 @@ def world_scenario(world: str, seed: int = 0, max_steps: int = 1000,
         width, height = float(w.width), float(w.height)
         dt = float(w.step_time)
         r = env.robot
-        vmin, vmax = _col(r.vel_min), _col(r.vel_max)
-        acce = [float(a) if math.isfinite(a) else _UNBOUNDED_ACCEL for a in _col(r.info.acce)[:2]]
+        limits = _limits(r, robot_model_of(r.kinematics, f"{world}: {r.name}"))
+        vmin = _col(r.vel_min)
         start, goal = _col(r.state), _col(r.goal)
         new: list[dict[str, Any]] = []
         dynamic: list[dict[str, Any]] = []
@@ -318,9 +397,7 @@ def world_scenario(world: str, seed: int = 0, max_steps: int = 1000,
             "seed": int(seed),
             "map": {"size_m": [width, height], "resolution_m": resolution_m,
                     "origin_xy_m": [ox, oy], "border": False},
-            "robot": {"radius_m": float(r.radius), "v_min_mps": max(0.0, float(vmin[0])),
-                      "v_max_mps": float(vmax[0]), "w_max_radps": float(vmax[1]),
-                      "a_v_mps2": acce[0], "a_w_radps2": acce[1]},
+            "robot": {"radius_m": float(r.radius), **limits},
             "window": {"dt_s": dt, "horizon_s": 2.0,
                        "goal_tolerance_m": float(r.goal_threshold)},
             "realism": {"preset": "ideal", "perception": "lidar", "lidar": "rplidar-a2"},
@@ -404,10 +481,12 @@ def register(behaviours: Mapping[str, str] = BEHAVIOURS) -> list[str]:
         raise FuzzyDWAError(IRSIM_EXTRA_HINT, "irsim") from None
     done = []
     for name, planner in behaviours.items():
-        if ("diff", name) in behaviors_class_map:
-            continue
-        register_behavior_class("diff", name)(_behaviour_class(name, planner))
-        done.append(name)
+        for kinematics in KINEMATICS:
+            if (kinematics, name) in behaviors_class_map:
+                continue
+            register_behavior_class(kinematics, name)(_behaviour_class(name, planner))
+            if name not in done:
+                done.append(name)
     return done
 
 
