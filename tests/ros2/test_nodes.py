@@ -56,7 +56,8 @@ def in_process(scenario: str, seed: int) -> Any:
     return simulate(sc, None, seed)[0]
 
 
-def _compare(tmp: Path, scenario: str, seed: int) -> None:
+def _compare(tmp: Path, scenario: str, seed: int) -> tuple[dict, dict]:
+    """The two-process episode against run's; its run.json and ros2.json."""
     run, ros, ctrl_log, _ = ros_episode(tmp, scenario, seed)
     ref = in_process(scenario, seed)
     assert "Traceback" not in ctrl_log
@@ -72,6 +73,7 @@ def _compare(tmp: Path, scenario: str, seed: int) -> None:
           f"median {np.median(rt):.2f} ms (p95 {np.percentile(rt, 95):.2f}), the planner in "
           f"process {np.median(own):.2f} ms: DDS and the nodes add "
           f"{np.median(rt) - np.median(own):.2f} ms a cycle")
+    return run, ros
 
 
 def test_open_field_two_processes_reach_the_goal_as_run_does(tmp_path: Path) -> None:
@@ -198,6 +200,15 @@ time_limit_s: 10
 seed: 0
 """
 """A Ridgeback (``model: omni``) facing +x, its goal 3 m straight to its left (+y)."""
+
+
+def test_an_omni_robot_two_processes_as_run_does(tmp_path: Path) -> None:
+    # vy goes out as cmd_vel's linear.y and back as the odometry's: run's decisions
+    scenario = tmp_path / "sideways.yaml"
+    scenario.write_text(SIDEWAYS)
+    run, ros = _compare(tmp_path, str(scenario), 0)
+    assert run["outcome"] == "reached"
+    assert max(ros["cmd_vy"]) > 0.5 and run["series"]["vy"] != [0.0] * len(run["series"]["vy"])
 
 
 def test_omni_controller_publishes_linear_y_towards_a_goal_to_the_side(
