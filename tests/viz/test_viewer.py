@@ -141,6 +141,72 @@ def test_seed_data_round_trips(comparison) -> None:
     k = data["obstacles"]["k"]
     assert k == len(setup.world.dynamic) == 2
     assert data["obstacles"]["xy"].shape == (data["obstacles"]["n"] * k * 2,)
+    # Without people who react every planner shares the one table: no goals, no own tracks.
+    ts = np.arange(data["obstacles"]["n"]) * data["dt"]
+    want = np.stack([d.motion.position(ts) for d in setup.world.dynamic], axis=1)
+    np.testing.assert_array_equal(data["obstacles"]["xy"], want.astype(np.float32).ravel())
+    assert "goal" not in data["obstacles"]
+    assert not any("obstacles_xy" in p for p in data["planners"])
+
+
+PEOPLE = """name: people-viewer
+map: {size_m: [8, 5], resolution_m: 0.1, border: true}
+start: {x: 1.0, y: 2.5, theta_deg: 0}
+goal: {x: 7.0, y: 2.5}
+obstacles:
+  dynamic:
+    - {shape: disc, size_m: 0.3, motion: {type: orca, start: [5, 2.3], goal: [1, 2.3]}}
+    - {shape: disc, size_m: 0.3, motion: {type: sfm, start: [5, 3.3], goal: [1, 3.0]}}
+    - {shape: disc, size_m: 0.2,
+       motion: {type: back_and_forth, a: [4, 0.8], b: [4, 4.2], speed_mps: 0.5}}
+time_limit_s: 3
+"""
+
+
+@pytest.fixture(scope="module")
+def people(tmp_path_factory: pytest.TempPathFactory):
+    """Two planners on a scene with people who see the robot (ORCA, SFM) and a shuttle."""
+    from fuzzydwa.study.run import simulate
+
+    out = tmp_path_factory.mktemp("viewer-people")
+    (out / "people.yaml").write_text(PEOPLE)
+    sc = load_scenario(out / "people.yaml")
+    eps = [simulate(sc, p, 0)[0] for p in ("dwa", "fuzzy-dwa")]  # obstacles recorded
+    return sc, eps, out
+
+
+def test_each_planner_has_its_own_people(people) -> None:
+    # People react to the robot, so each planner's run has its own; the viewer walks them
+    # again along each episode's path and gives every planner the positions its run recorded.
+    sc, eps, _ = people
+    setup = sc.setup(0)
+    data = decode_seed(encode_seed(setup, eps))
+    o = data["obstacles"]
+    assert o["k"] == 3 and o["xy"] is None
+    assert o["goal"] == [[1.0, 2.3], [1.0, 3.0], None]  # the shuttle is no person
+    tracks = []
+    for p, ep in zip(data["planners"], eps, strict=True):
+        xy = p["obstacles_xy"].reshape(p["n"], 3, 2)
+        np.testing.assert_array_equal(xy, ep.obstacle_positions.astype(np.float32))
+        tracks.append(xy)
+    n = min(len(t) for t in tracks)
+    moved = np.abs(tracks[0][:n] - tracks[1][:n]).max(axis=(0, 2))
+    assert moved[0] > 0.01  # the ORCA person walked differently around each robot
+    assert moved[2] == 0.0  # the scripted shuttle is the same for both
+    # the setup is left as it was given: the people at their starts
+    assert all(m.now[0].tolist() == list(m.start) for m in setup.world.crowd.motions)
+
+
+def test_people_viewer_in_headless_chromium(people, tmp_path: Path) -> None:
+    exe = _need_chromium()
+    sc, eps, out = people
+    write_viewer(out / VIEWER_FILE, sc, {0: eps})
+    r = _selftest(exe, out / VIEWER_FILE, tmp_path)
+    assert r["errors"] == [], r["errors"]
+    assert r["ok"] is True and r["planners"] == 2
+    c = r["at0"]["counters"]
+    assert c["obstacles"] == 6 and c["people_goals"] == 4  # side by side: 3 and 2 per panel
+    assert r["overlay"]["counters"]["people_goals"] == 2
 
 
 def test_sensor_replay_finds_what_the_simulator_saw(comparison) -> None:

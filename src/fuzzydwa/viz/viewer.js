@@ -178,7 +178,8 @@
     g.setTransform(dpr, 0, 0, dpr, 0, 0);
     g.fillStyle = '#fff'; g.fillRect(0, 0, W, H);
     var counters = { robots: 0, obstacles: 0, rollouts: 0, chosen: 0, seen_cells: 0, panels: 0,
-                     estimated: 0, tracks: 0, scan_points: 0, route_points: 0 };
+                     estimated: 0, tracks: 0, scan_points: 0, route_points: 0,
+                     people_goals: 0 };
     S.routes = {};  // the route drawn for each planner: its index and first point
     panels(W, H).forEach(function (pn) {
       counters.panels++;
@@ -188,7 +189,7 @@
       var shown = S.layout === 'side' ? [pn.planner] : d.planners.map(function (_, k) { return k; });
       var knower = S.layout === 'side' ? pn.planner : S.focus;
       drawStatic(g, T, d, knower, counters);
-      drawObstacles(g, T, d, counters);
+      drawObstacles(g, T, d, knower, counters);
       shown.forEach(function (k) { drawPlanner(g, T, d, k, k === knower, counters); });
       drawGoal(g, T, d);
       g.restore();
@@ -228,9 +229,11 @@
       counters.seen_cells++;
     }
   }
-  function drawObstacles(g, T, d, counters) {
-    var o = d.obstacles;
+  function drawObstacles(g, T, d, knower, counters) {
+    // People who react (a crowd) walk differently for each planner: its own track, if any.
+    var o = d.obstacles, own = d.planners[knower].obstacles_xy;
     if (!o.k) return;
+    if (own) o = { k: o.k, n: d.planners[knower].n, size: o.size, square: o.square, xy: own };
     var i = Math.min(S.i, o.n - 1);
     g.setLineDash([2, 3]); g.strokeStyle = COLORS.movingPath; g.lineWidth = 1;
     for (var q = 0; q < o.k; q++) {
@@ -252,6 +255,18 @@
       else g.arc(T.X(x), T.Y(y), sz * T.s, 0, 2 * Math.PI);
       g.fill(); g.stroke();
       counters.obstacles++;
+    }
+    var goals = d.obstacles.goal;  // a person's goal: a small cross
+    if (!goals) return;
+    g.strokeStyle = COLORS.movingEdge; g.lineWidth = 1.5;
+    for (q = 0; q < o.k; q++) {
+      if (!goals[q]) continue;
+      var gx = T.X(goals[q][0]), gy = T.Y(goals[q][1]), h = 4;
+      g.beginPath();
+      g.moveTo(gx - h, gy - h); g.lineTo(gx + h, gy + h);
+      g.moveTo(gx - h, gy + h); g.lineTo(gx + h, gy - h);
+      g.stroke();
+      counters.people_goals++;
     }
   }
   function chosenArc(d, p, i) {

@@ -43,6 +43,14 @@ semi-axes and the major axis' angle, zeros when the covariance is unknown) and `
 offsets, ``xy``: int16 centimetres relative to the robot's true position at the cycle; null
 when left out).
 
+Moving obstacles (``obstacles``: ``k``, ``n``, ``size``, ``square``, ``name``, ``xy``: float32
+``(n, k, 2)`` positions at ``i * dt``) are the same for every planner, except in a world with
+people who react (a crowd, :mod:`fuzzydwa.world.crowd`): they walk differently for each robot,
+so ``xy`` is null and each planner holds its own ``obstacles_xy`` (float32 ``(planner n, k,
+2)``: every moving obstacle of its run, the people walked again along its recorded path by
+:func:`~fuzzydwa.sim.simulator.replay_crowd`), and ``obstacles.goal`` holds each person's
+goal ``[x, y]`` (null for an obstacle that is not a person), drawn as a small cross.
+
 Self-test: opened with ``#selftest`` the page moves its own slider, switches layout and seed,
 presses play, and writes what it drew (hashes of the canvas pixels before and after, draw
 counters, script errors) as JSON into ``<pre id="selftest">`` (used by
@@ -69,7 +77,7 @@ from numpy.typing import NDArray
 
 from fuzzydwa.scenario.build import ScenarioLike
 from fuzzydwa.sim.episode import Episode
-from fuzzydwa.sim.simulator import SimSetup
+from fuzzydwa.sim.simulator import SimSetup, replay_crowd
 from fuzzydwa.viz.plots import KNOWN_COLOR, MOVING_FACE, MOVING_PATH, NEW_COLOR, planner_color
 from fuzzydwa.world.sensor import RangeSensor
 
@@ -338,9 +346,11 @@ def _encode(setup: SimSetup, episodes: Sequence[Episode], *, rollouts: bool,
     n_states = max((len(e.series["t"]) for e in episodes), default=1)
     ts = np.arange(n_states, dtype=np.float64) * window.dt_s
     dyn = world.dynamic
-    if dyn:
+    people = world.crowd is not None and len(world.crowd.motions) > 0
+    obs_xy: NDArray[np.float64] | None = None  # with people: each planner's own, in its entry
+    if dyn and not people:
         obs_xy = np.stack([np.asarray(d.motion.position(ts), dtype=float) for d in dyn], axis=1)
-    else:
+    elif not dyn:
         obs_xy = np.zeros((n_states, 0, 2))
     weight_names: list[str] = []
     weight_aliases: dict[str, list[str]] = {}
@@ -386,7 +396,10 @@ def _encode(setup: SimSetup, episodes: Sequence[Episode], *, rollouts: bool,
             "input_names": list(ep.input_names),
             "rollouts": _rollouts(p, ep) if rollouts else None,
             **_realism(p, ep, scan),
+            **({"obstacles_xy": _people_xy(p, setup, ep, ts)} if people else {}),
         })
+    if people:
+        world.reset_crowd()  # the setup as it was given: the people at their starts
     data = {
         "scenario": setup.name, "seed": int(setup.seed), "dt": window.dt_s,
         "steps": window.steps, "radius": robot.radius_m, "sensor_range": setup.sensor.range_m,
@@ -399,12 +412,35 @@ def _encode(setup: SimSetup, episodes: Sequence[Episode], *, rollouts: bool,
         "obstacles": {"k": len(dyn), "n": n_states,
                       "size": [float(d.size_m) for d in dyn],
                       "square": [bool(d.is_square) for d in dyn],
-                      "name": [d.name for d in dyn], "xy": p.f32(obs_xy)},
+                      "name": [d.name for d in dyn], "xy": p.f32(obs_xy),
+                      **({"goal": _people_goals(world)} if people else {})},
         "planners": planners, "weight_names": weight_names,
         "weight_labels": {t: " / ".join([t, *weight_aliases.get(t, [])]) for t in weight_names},
         "input_names": input_names,
     }
     return zlib.compress(p.pack(data), 6)
+
+
+def _people_xy(p: _Packer, setup: SimSetup, ep: Episode, ts: NDArray[np.float64]
+               ) -> dict[str, int] | None:
+    """Every moving obstacle of ``ep``'s run over its states, the people walked again.
+
+    The people who react (:func:`~fuzzydwa.sim.simulator.replay_crowd`) walk along the
+    episode's recorded robot path, so these are the positions the run recorded
+    (``Episode.obstacle_positions``), which differ from planner to planner.
+    """
+    replay_crowd(setup, ep)
+    t = ts[:len(ep.series["t"])]
+    return p.f32(np.stack([np.asarray(d.motion.position(t), dtype=float)
+                           for d in setup.world.dynamic], axis=1))
+
+
+def _people_goals(world: Any) -> list[list[float] | None]:
+    """Each moving obstacle's goal ``[x, y]`` for a person who walks to one, None otherwise."""
+    goals: list[list[float] | None] = [None] * len(world.dynamic)
+    for i, m in zip(world.crowd.index.tolist(), world.crowd.motions, strict=True):
+        goals[i] = [float(m.goal[0]), float(m.goal[1])]
+    return goals
 
 
 def _footprint(robot: Any) -> list[list[float]] | None:
