@@ -464,3 +464,58 @@ def test_every_figure_of_a_one_seed_comparison_keeps_its_text_inside(tmp_path, m
             planner_params={"dwa": {"weights": (0.08, 0.2, 0.1)}})
     assert {"seeds.png", "trajectories.png", "snapshots.png", "summary.png"} <= set(cut)
     assert cut == {name: [] for name in cut}
+
+
+PEOPLE = """name: people-report
+map: {size_m: [8, 5], resolution_m: 0.1, border: true}
+start: {x: 1.0, y: 2.5, theta_deg: 0}
+goal: {x: 7.0, y: 2.5}
+obstacles:
+  dynamic:
+    - {shape: disc, size_m: 0.3, motion: {type: orca, start: [5, 2.3], goal: [1, 2.3]}}
+    - {shape: disc, size_m: 0.3, motion: {type: sfm, start: [5, 3.3], goal: [1, 3.0]}}
+time_limit_s: 3
+"""
+
+
+def test_the_report_draws_the_people_of_the_run_it_draws(tmp_path, monkeypatch):
+    # People who react walk differently around each robot, and a setup rebuilt from the
+    # seed has them at their starts: the snapshots draw the subject's people as its run had
+    # them, each planner's GIF its own.
+    import types
+
+    import numpy as np
+
+    from fuzzydwa.scenario.build import load_scenario
+    from fuzzydwa.viz import animate, plots
+
+    drawn: dict[str, np.ndarray] = {}
+
+    def people(world, ep):
+        return np.array([world.obstacles_at(t).position for t in ep.series["t"]])
+
+    def snapshots(eps, world, goal, **kw):
+        (sub,) = [e for e in eps if e.planner == "fuzzy-dwa"]
+        drawn["snapshots"] = people(world, sub)
+        return real_snapshots(eps, world, goal, **kw)
+
+    def gif(ep, world, goal, path, **kw):
+        drawn[f"gif {ep.planner}"] = people(world, ep)
+        path.write_bytes(b"GIF89a")
+        return types.SimpleNamespace(path=path)
+
+    real_snapshots = plots.plot_snapshots
+    monkeypatch.setattr(plots, "plot_snapshots", snapshots)
+    monkeypatch.setattr(animate, "animate_episode", gif)
+    f = tmp_path / "people.yaml"
+    f.write_text(PEOPLE)
+    result = compare(str(f), "dwa,fuzzy-dwa", 1, out_dir=tmp_path / "out", progress=False,
+                     animate=True)
+    assert not result.figure_errors, result.figure_errors
+    sc = load_scenario(f)
+    ran = {p: run_mod.simulate(sc, p, 0)[0].obstacle_positions for p in ("dwa", "fuzzy-dwa")}
+    np.testing.assert_array_equal(drawn["snapshots"], ran["fuzzy-dwa"])
+    for p in ("dwa", "fuzzy-dwa"):
+        np.testing.assert_array_equal(drawn[f"gif {p}"], ran[p])
+    n = min(len(ran["dwa"]), len(ran["fuzzy-dwa"]))
+    assert np.abs(ran["dwa"][:n] - ran["fuzzy-dwa"][:n]).max() > 0.01  # each its own

@@ -67,7 +67,7 @@ from fuzzydwa.scenario.build import (
 )
 from fuzzydwa.scenario.selection import Selection, parse_seeds
 from fuzzydwa.sim.episode import Episode
-from fuzzydwa.sim.simulator import SimSetup, Simulator
+from fuzzydwa.sim.simulator import SimSetup, Simulator, replay_crowd
 from fuzzydwa.study.progress import Progress
 from fuzzydwa.study.records import stable_hash, write_json, write_runs
 from fuzzydwa.study.run import run_record
@@ -363,9 +363,26 @@ def _typical(result: CompareResult) -> str:
     return f": the median of {show.n} {show.planner} runs by time"
 
 
-def _setup(result: CompareResult, seed: int) -> SimSetup:
-    """The setup of ``seed`` (its world, start and goal), from any kind of scenario."""
-    return result.scenario.setup(seed)
+def _setup(result: CompareResult, seed: int, episode: Episode | None = None) -> SimSetup:
+    """The setup of ``seed`` (its world, start and goal), from any kind of scenario.
+
+    With ``episode``, its people who react (a crowd) walk as they did in that run
+    (:func:`~fuzzydwa.sim.simulator.replay_crowd`); rebuilt from the seed they would stand at
+    their starts.
+    """
+    setup = result.scenario.setup(seed)
+    if episode is not None:
+        replay_crowd(setup, episode)
+    return setup
+
+
+def _drawn(result: CompareResult, eps: list[Episode]) -> Episode | None:
+    """The episode whose people a figure of several planners draws.
+
+    The subject's, else the first: people react to one robot (the GIFs and the viewer show
+    each planner's own).
+    """
+    return next((e for e in eps if e.planner == result.subject), eps[0] if eps else None)
 
 
 def _render_figures(result: CompareResult, out: Path) -> dict[str, Path]:
@@ -379,7 +396,7 @@ def _render_figures(result: CompareResult, out: Path) -> dict[str, Path]:
     wtag = result.weights_tag()
     wline = f"\n{wtag}" if wtag else ""
     if seed is not None and eps:
-        setup = _setup(result, seed)
+        setup = _setup(result, seed, _drawn(result, eps))
         world, goal, radius = setup.world, setup.goal_xy, setup.robot.radius_m
         tag = f"{sc.name}, seed {seed}{_typical(result)}"
         jobs += [
@@ -420,8 +437,8 @@ def _render_figures(result: CompareResult, out: Path) -> dict[str, Path]:
 def _seed_grid(result: CompareResult, plots: Any, wline: str) -> Any:
     panels = []
     for s in result.figure_seeds:
-        setup = _setup(result, s)
         eps = [e for e in (result.episode(p, s) for p in result.planners) if e is not None]
+        setup = _setup(result, s, _drawn(result, eps))
         errors = {r.planner: r.error or "error" for r in result.runs
                   if r.seed == s and not r.ok}
         panels.append(plots.SeedPanel(s, setup.world, setup.goal_xy, eps, errors))
@@ -441,6 +458,7 @@ def _render_gifs(result: CompareResult, out: Path) -> None:
         if ep is None:
             continue
         name = f"anim_{p}.gif"
+        replay_crowd(setup, ep)  # this planner's people
         try:
             info = animate_episode(ep, setup.world, setup.goal_xy, out / name,
                                    robot_radius_m=setup.robot.radius_m)
