@@ -9,9 +9,10 @@ bootstrap interval), discomfort frequency (steps with a person closer than the d
 distance over all steps; CrowdNav counts a timeout as ``time_limit / time_step`` steps, here as
 the steps it ran), the mean distance in those steps, the mean of each run's minimum separation,
 the mean discounted reward, the wall seconds of the runs and the planner's compute per cycle (the
-mean over the runs of each run's mean, ms). The runs are read in the order
-of their seeds (the bootstrap resamples by position: in the order the workers stored them, the
-interval's last digit moved from run to run of the same campaign).
+median over the runs of each run's mean, ms: a worker's first run of a planner compiles its
+kernels, up to seconds a cycle, which a mean over 100 runs would carry). The runs are read in
+the order of their seeds (the bootstrap resamples by position: in the order the workers stored
+them, the interval's last digit moved from run to run of the same campaign).
 
 ``--same-as OTHER.sqlite``: after the table, for each source and planner, how many runs equal
 the run of the same source, planner and seed in OTHER (its outcome and every measure but the
@@ -106,7 +107,7 @@ def summary(runs: list[dict[str, float]]) -> dict[str, object]:
         "min_sep": float(np.mean([r["min_separation_m"] for r in runs])),
         "reward": float(np.mean([r["crowdnav_reward"] for r in runs])),
         "wall": sum(r["wall_s"] for r in runs),
-        "compute": float(np.mean([r.get("compute_ms_per_cycle_mean", np.nan) for r in runs])),
+        "compute": float(np.median([r.get("compute_ms_per_cycle_mean", np.nan) for r in runs])),
     }
 
 

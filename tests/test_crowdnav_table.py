@@ -35,7 +35,9 @@ def db(tmp_path: Path) -> Path:
     rows = []
     for seed in range(10):
         rows.append(("crowd", "a", seed, _metrics(seed < 8, seed >= 8, 1.0)))
-        rows.append(("crowd", "b", seed, _metrics(seed < 4 or seed == 8, 4 <= seed < 8, 3.0)))
+        compile_ms = 900.0 if seed == 0 else 3.0  # a first run that compiled: the median is 3
+        rows.append(("crowd", "b", seed, _metrics(seed < 4 or seed == 8, 4 <= seed < 8,
+                                                  compile_ms)))
     rows.append(("other", "c", 0, _metrics(True, False, 2.0)))
     with sqlite3.connect(path) as con:
         con.execute("create table runs (campaign text, source text, planner text, seed int, "
