@@ -24,7 +24,8 @@ first contact (the step a contact begins), the script reports:
 The predictor is asked at the last OK cycle itself: a stateful one (``history``) asked after the
 contact would use the track up to the contact and report errors of zero that no planner had.
 Only first contacts with moving obstacles are described (static contacts have no prediction).
-Prints one JSON line per contact, then a summary line.
+Prints one JSON line per contact, then a summary line. ``--source NAME`` replays only that
+source's runs (a campaign with several, e.g. peers-crowd.yaml's invisible and visible robot).
 """
 
 from __future__ import annotations
@@ -167,12 +168,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("campaign", type=Path, help="the campaign file the database was made from")
     ap.add_argument("db", type=Path, help="its results database")
     ap.add_argument("--planner", default="fuzzy-dwa", help="planner label (default fuzzy-dwa)")
+    ap.add_argument("--source", default=None, help="only this source's runs (default: all)")
     args = ap.parse_args(argv)
     if not args.db.is_file():
         print(f"collision_story: no results database at {args.db}", file=sys.stderr)
         return 2
     wanted = collided_runs(args.db, args.planner)
-    tasks = [t for t in plan_runs(load_campaign_file(args.campaign))
+    planned = plan_runs(load_campaign_file(args.campaign))
+    if args.source is not None:
+        names = sorted({t.source for t in planned})
+        if args.source not in names:
+            print(f"collision_story: --source {args.source!r} is not a source of "
+                  f"{args.campaign} ({', '.join(names)})", file=sys.stderr)
+            return 2
+        planned = [t for t in planned if t.source == args.source]
+    tasks = [t for t in planned
              if t.planner == args.planner and (t.source, t.world, t.seed) in wanted]
     contacts: list[Contact] = []
     for task in tasks:

@@ -74,3 +74,10 @@ def test_a_missing_database_is_a_one_line_error(tmp_path, capsys):
     assert story.main([str(tmp_path / "c.yaml"), str(tmp_path / "none.sqlite")]) == 2
     err = capsys.readouterr().err.strip()
     assert "none.sqlite" in err and len(err.splitlines()) == 1
+
+
+def test_an_unknown_source_is_a_one_line_error_naming_the_sources(moving_campaign, capsys):
+    camp, db = moving_campaign
+    assert story.main([str(camp), str(db), "--planner", "dwa", "--source", "randon"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "'randon'" in err and "(random)" in err
