@@ -3,9 +3,10 @@
 Usage::
 
     .venv/bin/python benchmarks/bench_crowd.py [--planner fuzzy-dwa-crowd] [--source invisible]
-        [--cases 40] [--first 0] [--breakdown]
+        [--cases 40] [--first 0] [--breakdown] [--campaign examples/campaigns/crowdnav.yaml]
 
-Runs ``--planner`` (a label of ``examples/campaigns/crowdnav.yaml``) on that campaign's source
+Runs ``--planner`` (a label of ``--campaign``, by default ``examples/campaigns/crowdnav.yaml``;
+``examples/campaigns/peers-crowd.yaml`` has ``mppi``) on that campaign's source
 ``--source``, test cases ``first .. first + cases - 1``, each as ``fuzzydwa bench`` runs it
 (:func:`fuzzydwa.bench.runner.run_task`), after one untimed run of the first case (numba's
 kernels loaded from their cache, imports done). Prints one JSON object: the CPU seconds of this
@@ -106,12 +107,13 @@ def main() -> None:
     ap.add_argument("--first", type=int, default=0)
     ap.add_argument("--cases", type=int, default=40)
     ap.add_argument("--breakdown", action="store_true")
+    ap.add_argument("--campaign", type=Path, default=CAMPAIGN)
     a = ap.parse_args()
-    camp = load_campaign_file(CAMPAIGN)
+    camp = load_campaign_file(a.campaign)
     tasks = [t for t in plan_runs(camp) if t.planner == a.planner and t.source == a.source
              and a.first <= t.seed < a.first + a.cases]
     if not tasks:
-        raise SystemExit(f"no runs of {a.planner} on {a.source} in {CAMPAIGN.name}")
+        raise SystemExit(f"no runs of {a.planner} on {a.source} in {a.campaign.name}")
     run_task(tasks[0])  # untimed: kernels loaded, imports done
     sampler = Sampler() if a.breakdown else None
     cycles = 0
