@@ -53,7 +53,7 @@ from fuzzydwa.world.grid import bilinear_at
 __all__ = ["RobotModelBase", "DiffDrive", "Ackermann", "Omni", "ROBOT_MODELS", "robot_model",
            "unicycle_rollout", "reachable_window", "stop_time", "braking_factor", "arc_brake",
            "unicycle_heading", "unicycle_step", "along", "turn", "rotate", "omni_step",
-           "omni_stop_time", "planar_speed"]
+           "omni_stop_time", "sideways_window", "omni_brake", "planar_speed"]
 
 FloatArray = NDArray[np.float64]
 
@@ -151,6 +151,26 @@ def omni_stop_time(v: float, w: float, vy: float, a_v: float, a_w: float, a_vy: 
     The three speeds reach zero together, at the rate of the one that takes longest.
     """
     return max(max(abs(v) / a_v, abs(w) / a_w), abs(vy) / a_vy)
+
+
+@numba.njit(cache=True, inline="always")
+def sideways_window(vy_c: float, dt: float, vy_max: float, a_vy: float) -> tuple[float, float]:
+    """``(vy_lo, vy_hi)``: the sideways speeds one ``dt`` reaches from ``vy_c``, within ``vy_max``.
+
+    The third axis of :meth:`Omni.reachable` (and of :meth:`Omni.clamp` and the fused cycle's
+    ``"omni"`` window), as :func:`reachable_window` is the first two.
+    """
+    return max(-vy_max, vy_c - a_vy * dt), min(vy_max, vy_c + a_vy * dt)
+
+
+@numba.njit(cache=True, inline="always")
+def omni_brake(v: float, w: float, vy: float, dt: float, a_v: float, a_w: float, a_vy: float
+               ) -> tuple[float, float, float]:
+    """One ``dt`` of :meth:`Omni.brake` from ``(v, w, vy)``: the three scaled down together."""
+    s = braking_factor(dt, omni_stop_time(v, w, vy, a_v, a_w, a_vy))
+    if s == 0.0:
+        return 0.0, 0.0, 0.0
+    return v * s, w * s, vy * s
 
 
 @numba.njit(cache=True, inline="always")
@@ -479,7 +499,11 @@ class Omni(DiffDrive):
 
     mppi_motion_model = "omni"
     command_axes = ("v", "w", "vy")
-    fused_motion = None  # the fused cycle compiles the unicycle only: the named parts run
+    fused_motion: str | None = "omni"
+    """Its window (:func:`reachable_window`, :func:`sideways_window`), brake
+    (:func:`omni_brake`), rollouts and continuations (its kernels, the continuations' rule
+    compiled with ``_OMNI``): the fused cycle's ``"omni"`` motion, the same rules specialised
+    there."""
 
     def __init__(self, config: RobotConfig) -> None:
         for name in ("vy_max_mps", "a_vy_mps2"):
@@ -495,8 +519,7 @@ class Omni(DiffDrive):
         v, w, u = _three(velocity)
         v_lo, v_hi, w_lo, w_hi = _reachable_window(
             v, w, float(dt), r.v_min_mps, r.v_max_mps, r.w_max_radps, r.a_v_mps2, r.a_w_radps2)
-        u_lo = max(-r.vy_max_mps, u - r.a_vy_mps2 * dt)
-        u_hi = min(r.vy_max_mps, u + r.a_vy_mps2 * dt)
+        u_lo, u_hi = _sideways_window(u, float(dt), r.vy_max_mps, r.a_vy_mps2)
         return (v_lo, v_hi), (w_lo, w_hi), (u_lo, u_hi)
 
     def clamp(self, command: tuple[float, ...], current: tuple[float, ...], dt: float, *,
@@ -511,9 +534,8 @@ class Omni(DiffDrive):
         if not (math.isfinite(v) and math.isfinite(w) and math.isfinite(u)):
             v, w, u = 0.0, 0.0, 0.0
         v, w = DiffDrive.clamp(self, (v, w), current, dt, reverse_mps=reverse_mps)
-        u_c = _three(current)[2]
-        u_lo = max(-r.vy_max_mps, u_c - r.a_vy_mps2 * dt)
-        u_hi = min(r.vy_max_mps, u_c + r.a_vy_mps2 * dt)
+        u_lo, u_hi = _sideways_window(_three(current)[2], float(dt), r.vy_max_mps,
+                                      r.a_vy_mps2)
         return v, w, min(max(u, u_lo), u_hi)
 
     def step(self, pose: tuple[float, float, float], velocity: tuple[float, ...], dt: float
@@ -530,10 +552,7 @@ class Omni(DiffDrive):
         """
         r = self.config
         v, w, u = _three(velocity)
-        s = braking_factor(dt, omni_stop_time(v, w, u, r.a_v_mps2, r.a_w_radps2, r.a_vy_mps2))
-        if s == 0.0:
-            return 0.0, 0.0, 0.0
-        return v * s, w * s, u * s
+        return _omni_brake(v, w, u, float(dt), r.a_v_mps2, r.a_w_radps2, r.a_vy_mps2)
 
     def stop_time(self, commands: FloatArray) -> float:
         """The longest time any of ``commands`` ``(B, 2 or 3)`` takes to brake to a stop (s)."""
@@ -785,6 +804,18 @@ def _omni_rollout_kernel(x0: float, y0: float, th0: float, commands: FloatArray,
 def _omni_step(x: float, y: float, th: float, v: float, w: float, vy: float, dt: float
                ) -> tuple[float, float, float]:
     return omni_step(x, y, th, v, w, vy, dt)
+
+
+@numba.njit(cache=True)
+def _sideways_window(vy_c: float, dt: float, vy_max: float, a_vy: float
+                     ) -> tuple[float, float]:
+    return sideways_window(vy_c, dt, vy_max, a_vy)
+
+
+@numba.njit(cache=True)
+def _omni_brake(v: float, w: float, vy: float, dt: float, a_v: float, a_w: float, a_vy: float
+                ) -> tuple[float, float, float]:
+    return omni_brake(v, w, vy, dt, a_v, a_w, a_vy)
 
 
 @numba.njit(cache=True)

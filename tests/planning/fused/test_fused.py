@@ -21,7 +21,7 @@ import pytest
 
 import fuzzydwa.planning.core.window as window_mod
 import fuzzydwa.planning.fused.cycle as fused
-from fuzzydwa.config import RobotConfig, WindowConfig
+from fuzzydwa.config import ROBOT_PRESETS, RobotConfig, WindowConfig
 from fuzzydwa.planning.core.base import Decision, Observation, Problem
 from fuzzydwa.planning.core.parts import CRITICS, Cycle
 from fuzzydwa.planning.core.scoring import pairwise_sum
@@ -70,8 +70,10 @@ def _state(rng: np.random.Generator, grid: OccupancyGrid, robot: RobotConfig, k:
         x, y = rng.uniform(0.5, side - 0.5, 2)
         if float(grid.distance.lookup(np.array([x, y]))) > robot.radius_m * rng.uniform(0.3, 1.6):
             break
-    vel = (float(rng.uniform(robot.v_min_mps, robot.v_max_mps)),
-           float(rng.uniform(-robot.w_max_radps, robot.w_max_radps)))
+    vel: tuple[float, ...] = (float(rng.uniform(robot.v_min_mps, robot.v_max_mps)),
+                              float(rng.uniform(-robot.w_max_radps, robot.w_max_radps)))
+    if robot.model == "omni":  # (v, w, vy)
+        vel += (float(rng.uniform(-robot.vy_max_mps, robot.vy_max_mps)),)
     ang = rng.uniform(-math.pi, math.pi, k)
     dist = rng.uniform(0.3, 4.0, k)
     pos = np.column_stack([x + dist * np.cos(ang), y + dist * np.sin(ang)])
@@ -93,13 +95,14 @@ def _fields(d: Decision) -> tuple[object, ...]:
 class _Count:
     """Counts the generic path's evasive continuations and the fused path's hand-backs."""
 
-    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+    def __init__(self, monkeypatch: pytest.MonkeyPatch, motion: str = "unicycle") -> None:
         self.evasions = 0
         self.handed_back = 0
         self.exact_reruns = 0
         self.band_factors = 0
+        self.phases = 0
         evasion, run = window_mod.evasion_check, fused.FusedCycle.run
-        phase, threaded = fused._PHASES["unicycle"]
+        phase, threaded = fused._PHASES[motion]
         band = fused._exact_band
 
         def count_evasion(*a, **k):
@@ -113,6 +116,7 @@ class _Count:
 
         def count_phase(*a):
             phase(*a)
+            self.phases += 1
             self.exact_reruns += int(a[-2][fused._R_NEXACT])  # (..., out, threads)
 
         def count_band(*a):
@@ -122,7 +126,7 @@ class _Count:
         monkeypatch.setattr(fused, "_exact_band", count_band)
         monkeypatch.setattr(window_mod, "evasion_check", count_evasion)
         monkeypatch.setattr(fused.FusedCycle, "run", count_run)
-        monkeypatch.setitem(fused._PHASES, "unicycle", (count_phase, threaded))
+        monkeypatch.setitem(fused._PHASES, motion, (count_phase, threaded))
 
 
 def _pair(planner_name: str, robot: RobotConfig, params: dict, rng: np.random.Generator,
@@ -418,8 +422,8 @@ def test_rollout_clearances_and_continuation_floors_on_long_rows(margin, predict
             except Exception:  # noqa: BLE001 - a goal inside an obstacle: another state
                 continue
             for a in calls:
-                (x0, y0, th0, _, _, p, steps, _, _, field, ox, oy, res, obs_xy, size, square) \
-                    = a[:16]
+                (x0, y0, th0, _, _, _, p, steps, _, _, field, ox, oy, res, obs_xy, size,
+                 square) = a[:17]
                 ws, out = a[-4], a[-2]
                 wk = fused._views.py_func(ws)  # the workspace's named rows
                 b = int(out[fused._R_B])
@@ -455,6 +459,37 @@ def test_fused_cycle_decides_as_the_parts_do_on_long_rows(margin, predict) -> No
     checked, _ = _pair("dwa", robot, {"predict_obstacles": predict}, rng, _FINE_WINDOW,
                        _FINE_WINDOW, fuse_b=False, worlds=2, states=5, world=_point_world)
     assert checked > 15
+
+
+OMNI_ROBOTS = {
+    # a disc that slides sideways about as fast as it drives
+    "omni disc": (RobotConfig(model="omni", w_max_radps=math.radians(60), a_v_mps2=2.0,
+                              a_w_radps2=math.radians(150), vy_max_mps=0.6, a_vy_mps2=2.0),
+                  WindowConfig(max_samples_v=7, max_samples_w=9, max_samples_vy=5)),
+    # the Ridgeback preset (a polygon footprint) with its preset window's caps, fewer samples
+    "ridgeback": (ROBOT_PRESETS["ridgeback"],
+                  WindowConfig(max_samples_v=5, max_samples_w=7, max_samples_vy=5)),
+}
+
+
+@pytest.mark.parametrize("robot", sorted(OMNI_ROBOTS))
+@pytest.mark.parametrize("planner,params", [
+    ("dwa", {"predict_obstacles": True}), ("fuzzy-dwa", {}),
+    ("fuzzy-dwa", {"predict_obstacles": False})])
+def test_omni_fused_cycle_decides_as_its_parts_do(robot, planner, params, monkeypatch) -> None:
+    """The omni model's fused cycle (its window's third axis, its kernels): every decision
+    field of the parts', static and moving obstacles, predicted or held."""
+    count = _Count(monkeypatch, "omni")
+    rob, win = OMNI_ROBOTS[robot]
+    assert fused.fused_motion(robot_model(rob)) == "omni"
+    rng = np.random.default_rng(zlib.crc32(f"omni/{robot}/{planner}/{sorted(params)}".encode())
+                                % 1000)
+    checked, _ = _pair(planner, rob, params, rng, win, win, fuse_b=False, worlds=2, states=6)
+    assert checked > 20
+    # the fused cycle decided (three axes: (v, w, vy) commands), and met evasive continuations
+    assert count.phases >= checked
+    assert count.handed_back < checked
+    assert count.evasions > 0
 
 
 class _Renamed(DiffDrive):

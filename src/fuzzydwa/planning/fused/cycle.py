@@ -81,6 +81,7 @@ from fuzzydwa.planning.core.parts import Critic, FusedTerm, SampleScale
 from fuzzydwa.planning.core.scoring import scaled_argmax, weighted_total
 from fuzzydwa.planning.core.window import (
     Prediction,
+    _clearance_disc_kernel,
     _clearance_kernel,
     axis_samples_into,
     contact_threshold,
@@ -108,11 +109,17 @@ from fuzzydwa.robot import (
     RobotModelBase,
     _braking_disc_kernel,
     _continuation_kernel,
+    _omni_braking_disc_kernel,
+    _omni_continuation_kernel,
+    _omni_rollout_kernel,
     along,
     arc_brake,
+    omni_brake,
+    omni_stop_time,
     reachable_window,
     robot_model,
     rotate,
+    sideways_window,
     stop_time,
     turn,
     unicycle_heading,
@@ -191,7 +198,7 @@ def fused_motion(model: RobotModelBase) -> str | None:
 class Workspace(NamedTuple):
     """Named views of the float workspace, one value per candidate of the cycle.
 
-    The storage is one ``(22, columns)`` array (columns: candidates, the brake command last),
+    The storage is one ``(23, columns)`` array (columns: candidates, the brake command last),
     which is what crosses into compiled code; each compiled phase names its rows with
     :func:`_views` (the only place the row order is written). Blocks of neighbouring rows a
     kernel reads together have views of their own.
@@ -250,9 +257,11 @@ class Workspace(NamedTuple):
     """``(2, columns)``: rows ``dyt``, ``dym`` (NumPy's arctan2 of both bearings, one call)."""
     dx: FloatArray
     """``(2, columns)``: rows ``dxt``, ``dxm``."""
+    vy: FloatArray
+    """Sideways speed of each candidate command (m/s; 0 but for the ``"omni"`` motion)."""
 
 
-_ROWS = 22
+_ROWS = 23
 
 
 class Rollouts(NamedTuple):
@@ -341,15 +350,18 @@ def _views(ws: FloatArray) -> Workspace:
     """The named views of the workspace storage ``ws`` (:class:`Workspace`)."""
     return Workspace(ws[0], ws[1], ws[2], ws[3], ws[4], ws[5], ws[6], ws[7], ws[8], ws[9],
                      ws[10], ws[11], ws[12], ws[13], ws[14], ws[15], ws[16], ws[17], ws[18],
-                     ws[19], ws[20], ws[21], ws[0:2], ws[9:13], ws[15:17], ws[17:19])
+                     ws[19], ws[20], ws[21], ws[0:2], ws[9:13], ws[15:17], ws[17:19],
+                     ws[22])
 
 
 # Indices of the parameter vector ``p``.
 (_P_VMIN, _P_VMAX, _P_WMAX, _P_AV, _P_AW, _P_DT, _P_VRES, _P_WRES, _P_RADIUS, _P_DYN,
- _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND, _P_REST) = range(16)
-_NP = 16
+ _P_MARGIN, _P_MSPEED, _P_CAP, _P_LONGEST, _P_FIELD_ROUND, _P_REST, _P_VYMAX, _P_AVY,
+ _P_CAPVY) = range(19)
+_NP = 19
 # _P_REST: steps a braking continuation stands still beyond its stop against predicted tracks
-# (continuation_check's rest_horizon_s).
+# (continuation_check's rest_horizon_s). _P_VYMAX, _P_AVY, _P_CAPVY: the sideways axis of the
+# "omni" motion (vy_max_mps, a_vy_mps2, max_samples_vy).
 # Integer results of phase 1.
 _R_B, _R_NADM, _R_NCONTACT, _R_NMARGIN, _R_BRAKE_OK, _R_NONE, _R_NEXACT, _R_N = range(8)
 
@@ -1247,17 +1259,24 @@ def _clearance_now(x0: float, y0: float, th0: float, field: FloatArray, ox: floa
     return r_s[0], r_d[0]
 
 
-@numba.njit(cache=True)
-def _evasion(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
-             steps: int, nc: int, field: FloatArray, ox: float, oy: float, res: float,
-             obs_xy: FloatArray, obs_size: FloatArray, obs_square: NDArray[np.bool_],
-             kind: int, inradius: float, outline: FloatArray, interior: FloatArray,
-             vertices: FloatArray, lip: float, clamp: float, thr_s: float, thr_d: float,
-             ws: FloatArray) -> None:
+_OMNI = False
+"""Compile-time switch of :func:`_window_phase_py` and :func:`_evasion_py`: True in their
+``"omni"`` specialisations (commands ``(v, w, vy)``: the window's third axis, the omni brake,
+rollouts and continuations by :class:`fuzzydwa.robot.Omni`'s kernels, the speed over the
+ground in the tiers), as ``fuzzydwa.robot._OMNI`` is the continuations'."""
+
+
+def _evasion_py(x0: float, y0: float, th0: float, vc: float, wc: float, uc: float,
+                p: FloatArray, steps: int, nc: int, field: FloatArray, ox: float, oy: float,
+                res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                obs_square: NDArray[np.bool_], kind: int, inradius: float,
+                outline: FloatArray, interior: FloatArray, vertices: FloatArray, lip: float,
+                clamp: float, thr_s: float, thr_d: float, ws: FloatArray) -> None:
     """The evasive continuations where braking keeps clear of the map but not of a mover.
 
     :func:`~fuzzydwa.planning.core.window.evasion_candidates` and
-    :func:`~fuzzydwa.planning.core.window.merge_evasion`, as the reference's evaluate_window.
+    :func:`~fuzzydwa.planning.core.window.merge_evasion`, as the reference's evaluate_window
+    (with ``_OMNI``: the commands ``(v, w, vy)`` from the velocity ``(vc, wc, uc)``).
     """
     wk = _views(ws)
     need = np.empty(nc, dtype=np.int64)
@@ -1267,30 +1286,51 @@ def _evasion(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArr
     dt = p[_P_DT]
     hold = steps
     n_e = hold + int(math.ceil(p[_P_LONGEST] / dt - 1e-9)) + 1
-    sub = np.empty((n_need, 2))
-    acc = np.empty((n_need, 2))
+    width = 3 if _OMNI else 2
+    sub = np.empty((n_need, width))
+    acc = np.empty((n_need, width))
     for r in range(n_need):
         sub[r, 0] = wk.v[need[r]]
         sub[r, 1] = wk.w[need[r]]
         acc[r, 0] = sub[r, 0] - vc
         acc[r, 1] = sub[r, 1] - wc
-    e_ms, e_md, _ = _continuation_kernel(
-        x0, y0, th0, sub, acc, hold, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX], dt, n_e, p[_P_AV],
-        p[_P_AW], field, ox, oy, res, _prefix(obs_xy, n_e), obs_size, obs_square, p[_P_RADIUS],
-        p[_P_DYN], thr_s, thr_d, kind, inradius, outline, interior, vertices, lip, clamp)
+        if _OMNI:
+            sub[r, 2] = wk.vy[need[r]]
+            acc[r, 2] = sub[r, 2] - uc
+    if _OMNI:
+        e_ms, e_md, _ = _omni_continuation_kernel(
+            x0, y0, th0, sub, acc, hold, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX], dt, n_e,
+            p[_P_AV], p[_P_AW], field, ox, oy, res, _prefix(obs_xy, n_e), obs_size,
+            obs_square, p[_P_RADIUS], p[_P_DYN], thr_s, thr_d, kind, inradius, outline,
+            interior, vertices, lip, clamp, p[_P_VYMAX], p[_P_AVY])
+    else:
+        e_ms, e_md, _ = _continuation_kernel(
+            x0, y0, th0, sub, acc, hold, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX], dt, n_e, p[_P_AV],
+            p[_P_AW], field, ox, oy, res, _prefix(obs_xy, n_e), obs_size, obs_square,
+            p[_P_RADIUS], p[_P_DYN], thr_s, thr_d, kind, inradius, outline, interior, vertices,
+            lip, clamp)
     merge_evasion(wk.cms, wk.cmd, need, n_need, e_ms, e_md, thr_s, thr_d)
 
 
+_evasion = numba.njit(cache=True)(_evasion_py)
+# (its "omni" specialisation, _omni_evasion, at the end of the module: a specialisation copies
+# the module's globals when it is made, so after every function it calls)
+
+
 @numba.njit(cache=True)
-def _classify(b: int, p: FloatArray, thr_s: float, thr_d: float, ws: FloatArray,
-              ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
-    """The tiers (window.tiers_kernel) and the margin factor (window.margin_factor)."""
+def _classify(b: int, p: FloatArray, thr_s: float, thr_d: float, speed: FloatArray,
+              ws: FloatArray, ok: NDArray[np.bool_], out: NDArray[np.int64]) -> None:
+    """The tiers (window.tiers_kernel) and the margin factor (window.margin_factor).
+
+    ``speed``: each candidate's speed over the ground (``v``, or ``hypot(v, vy)``: the
+    reference's ``window._speeds``).
+    """
     wk = _views(ws)
     nc = b + 1
     margin = p[_P_MARGIN]
     contact = np.empty(nc, dtype=np.bool_)
     n_adm, n_contact, n_margin, tier = tiers_kernel(
-        wk.cms[:nc], wk.cmd[:nc], wk.v[:nc], nc, thr_s, thr_d, margin, p[_P_MSPEED], ok,
+        wk.cms[:nc], wk.cmd[:nc], speed, nc, thr_s, thr_d, margin, p[_P_MSPEED], ok,
         contact)
     out[_R_BRAKE_OK] = 1 if contact[b] else 0
     out[_R_NADM] = n_adm
@@ -1307,27 +1347,34 @@ def _classify(b: int, p: FloatArray, thr_s: float, thr_d: float, ws: FloatArray,
 
 
 @numba.njit(cache=True)
-def _candidates(axis_v: FloatArray, axis_w: FloatArray, nv: int, nw: int, vc: float,
-                wc: float, dt: float, a_v: float, a_w: float, ws: FloatArray
-                ) -> tuple[float, float]:
-    """The candidates' commands, and their largest ``|v|`` and ``|w|``.
+def _candidates(axis_v: FloatArray, axis_w: FloatArray, axis_u: FloatArray, nv: int, nw: int,
+                nu: int, brake_v: float, brake_w: float, brake_u: float, ws: FloatArray
+                ) -> tuple[float, float, float]:
+    """The candidates' commands, and their largest ``|v|``, ``|w|`` and ``|vy|``.
 
-    The window's samples row by row of ``v``, then the arc-keeping brake
-    (:func:`~fuzzydwa.robot.arc_brake`).
+    The window's samples row by row of ``v``, then of ``w``, then ``vy`` (``sample_window``'s
+    order; one ``vy``, 0, but for the ``"omni"`` motion), then the brake.
     """
     wk = _views(ws)
-    b = nv * nw
+    b = nv * nw * nu
     for i in range(nv):
         for j in range(nw):
-            wk.v[i * nw + j] = axis_v[i]
-            wk.w[i * nw + j] = axis_w[j]
-    wk.v[b], wk.w[b] = arc_brake(vc, wc, dt, a_v, a_w)
+            for q in range(nu):
+                c = (i * nw + j) * nu + q
+                wk.v[c] = axis_v[i]
+                wk.w[c] = axis_w[j]
+                wk.vy[c] = axis_u[q]
+    wk.v[b] = brake_v
+    wk.w[b] = brake_w
+    wk.vy[b] = brake_u
     v_abs = 0.0
     w_abs = 0.0
+    u_abs = 0.0
     for i in range(b + 1):
         v_abs = max(v_abs, abs(wk.v[i]))
         w_abs = max(w_abs, abs(wk.w[i]))
-    return v_abs, w_abs
+        u_abs = max(u_abs, abs(wk.vy[i]))
+    return v_abs, w_abs, u_abs
 
 
 @numba.njit(cache=True)
@@ -1339,14 +1386,92 @@ def _no_rollout(i: int, ws: FloatArray) -> None:
 
 
 @numba.njit(cache=True)
-def _commands(nc: int, ws: FloatArray) -> FloatArray:
-    """The first ``nc`` candidates' commands ``(nc, 2)``."""
+def _commands(nc: int, ws: FloatArray, width: int = 2) -> FloatArray:
+    """The first ``nc`` candidates' commands ``(nc, width)`` (``(v, w)``, or ``(v, w, vy)``)."""
     wk = _views(ws)
-    cmds = np.empty((nc, 2))
+    cmds = np.empty((nc, width))
     for i in range(nc):
         cmds[i, 0] = wk.v[i]
         cmds[i, 1] = wk.w[i]
+        if width > 2:
+            cmds[i, 2] = wk.vy[i]
     return cmds
+
+
+@numba.njit(cache=True)
+def _planar_speeds(nc: int, ws: FloatArray) -> FloatArray:
+    """The first ``nc`` candidates' speeds over the ground, ``hypot(v, vy)``.
+
+    ``window._speeds``' values (libm's hypot, which NumPy's calls too).
+    """
+    wk = _views(ws)
+    out = np.empty(nc)
+    for i in range(nc):
+        out[i] = math.hypot(wk.v[i], wk.vy[i])
+    return out
+
+
+@numba.njit(cache=True)
+def _omni_rollouts(b: int, x0: float, y0: float, th0: float, tx: float, ty: float,
+                   p: FloatArray, steps: int, field: FloatArray, ox: float, oy: float,
+                   res: float, obs_xy: FloatArray, obs_size: FloatArray,
+                   obs_square: NDArray[np.bool_], kind: int, inradius: float,
+                   outline: FloatArray, interior: FloatArray, vertices: FloatArray, lip: float,
+                   clamp: float, ws: FloatArray) -> None:
+    """Rollouts of the ``"omni"`` motion's ``b`` samples and their clearance (phase 1).
+
+    The reference's own kernels (:meth:`fuzzydwa.robot.Omni.rollout`'s and
+    ``window.clearance_along``'s) on the commands ``(v, w, vy)``, so their values bit for
+    bit; none of the unicycle's bounds (the rollouts give their continuations no floors).
+    """
+    wk = _views(ws)
+    rolls = _omni_rollout_kernel(x0, y0, th0, _commands(b, ws, 3), p[_P_DT], steps)
+    radius = p[_P_RADIUS]
+    dyn = p[_P_DYN]
+    if kind == 0:
+        ms, md, _ = _clearance_disc_kernel(rolls[:, :, 0], rolls[:, :, 1], field, ox, oy, res,
+                                           obs_xy, obs_size, obs_square, radius, dyn)
+    else:
+        ms, md, _ = _clearance_kernel(rolls[:, :, 0], rolls[:, :, 1], rolls[:, :, 2], field,
+                                      ox, oy, res, obs_xy, obs_size, obs_square, radius, dyn,
+                                      kind, inradius, outline, interior, vertices, lip, clamp)
+    last = steps - 1
+    for i in range(b):
+        wk.mc[i] = min(ms[i], md[i])
+        wk.rls[i] = -np.inf
+        wk.rld[i] = -np.inf
+        _end_point(i, rolls[i, last, 0], rolls[i, last, 1], rolls[i, last, 2], x0, y0, tx, ty,
+                   ws)
+
+
+@numba.njit(cache=True)
+def _omni_braking(nc: int, x0: float, y0: float, th0: float, p: FloatArray, n: int,
+                  field: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
+                  obs_size: FloatArray, obs_square: NDArray[np.bool_], thr_s: float,
+                  thr_d: float, kind: int, inradius: float, outline: FloatArray,
+                  interior: FloatArray, vertices: FloatArray, lip: float, clamp: float,
+                  ws: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The exact braking continuations of the ``"omni"`` motion's ``nc`` candidates.
+
+    :meth:`fuzzydwa.robot.Omni.continuation`'s kernels (the braking disc's for a disc), ``n``
+    steps: ``(min_static, min_dynamic)``.
+    """
+    cmds = _commands(nc, ws, 3)
+    none2 = np.empty((0, 2))
+    none3 = np.empty((0, 3))
+    radius = p[_P_RADIUS]
+    if kind == 0:
+        ms, md, _ = _omni_braking_disc_kernel(
+            x0, y0, th0, cmds, none3, 1, 0.0, 0.0, 0.0, p[_P_DT], n, p[_P_AV], p[_P_AW],
+            field, ox, oy, res, obs_xy, obs_size, obs_square, radius, p[_P_DYN], thr_s, thr_d,
+            0, radius, none3, none3, none2, np.inf, np.inf, p[_P_VYMAX], p[_P_AVY])
+    else:
+        ms, md, _ = _omni_continuation_kernel(
+            x0, y0, th0, cmds, np.zeros((nc, 3)), 1, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX],
+            p[_P_DT], n, p[_P_AV], p[_P_AW], field, ox, oy, res, obs_xy, obs_size, obs_square,
+            radius, p[_P_DYN], thr_s, thr_d, kind, inradius, outline, interior, vertices, lip,
+            clamp, p[_P_VYMAX], p[_P_AVY])
+    return ms, md
 
 
 @numba.njit(cache=True)
@@ -1359,20 +1484,27 @@ def _exact_continuations(nc: int, e_ms: FloatArray, e_md: FloatArray, ws: FloatA
         wk.band[i] = 0.0
 
 
-def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: FloatArray,
-                  steps: int, cap_v: int, cap_w: int, field: FloatArray, ox: float, oy: float,
-                  res: float, obs_xy: FloatArray, obs_size: FloatArray,
+def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, uc: float,
+                  p: FloatArray, steps: int, cap_v: int, cap_w: int, field: FloatArray,
+                  ox: float, oy: float, res: float, obs_xy: FloatArray, obs_size: FloatArray,
                   obs_square: NDArray[np.bool_], now_xy: FloatArray, now_size: FloatArray,
                   now_square: NDArray[np.bool_], kind: int, inradius: float,
                   outline: FloatArray, interior: FloatArray, vertices: FloatArray,
-                  axis_v: FloatArray, axis_w: FloatArray, lip: float, clamp: float,
-                  lip_r: float, clamp_r: float, tx: float, ty: float, ws: FloatArray,
-                  ok: NDArray[np.bool_], out: NDArray[np.int64], threads: int) -> None:
+                  axis_v: FloatArray, axis_w: FloatArray, axis_u: FloatArray, lip: float,
+                  clamp: float, lip_r: float, clamp_r: float, tx: float, ty: float,
+                  ws: FloatArray, ok: NDArray[np.bool_], out: NDArray[np.int64],
+                  threads: int) -> None:
     """Phase 1 of a fused cycle: sample, roll out, check, classify (module docstring).
 
     Writes the candidates and their per-sample values into ``ws`` (:class:`Workspace`), the
     admissible mask into ``ok`` and the counts into ``out``. ``out[_R_B]`` is the number of
     samples B, or ``-needed`` columns when ``ws`` is too small (nothing else is written then).
+
+    With ``_OMNI`` (the ``"omni"`` motion, :func:`_omni_window_phase`) the window has the
+    third axis ``vy`` (from the current ``uc``; ``axis_u`` holds its samples) and the samples
+    are rolled out and their braking continuations run by the omni model's own kernels, exact
+    (:func:`_omni_rollouts`, :func:`_omni_braking`); the window, the tiers, the evasive
+    continuations and the scoring are the same rules.
     """
     v_min = p[_P_VMIN]
     v_max = p[_P_VMAX]
@@ -1386,20 +1518,35 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     v_lo, v_hi, w_lo, w_hi = reachable_window(vc, wc, dt, v_min, v_max, w_max, a_v, a_w)
     nv = axis_samples_into(v_lo, v_hi, p[_P_VRES], cap_v, axis_v)
     nw = axis_samples_into(w_lo, w_hi, p[_P_WRES], cap_w, axis_w)
-    b = nv * nw
+    if _OMNI:  # the third axis (Omni.reachable; sample_window samples it at v's resolution)
+        u_lo, u_hi = sideways_window(uc, dt, p[_P_VYMAX], p[_P_AVY])
+        nu = axis_samples_into(u_lo, u_hi, p[_P_VRES], int(p[_P_CAPVY]), axis_u)
+    else:
+        axis_u[0] = 0.0
+        nu = 1
+    b = nv * nw * nu
     if b + 1 > ws.shape[1]:
         out[_R_B] = -(b + 1)
         return
     out[_R_B] = b
-    v_abs, w_abs = _candidates(axis_v, axis_w, nv, nw, vc, wc, dt, a_v, a_w, ws)
+    if _OMNI:
+        brake_v, brake_w, brake_u = omni_brake(vc, wc, uc, dt, a_v, a_w, p[_P_AVY])
+    else:
+        brake_v, brake_w = arc_brake(vc, wc, dt, a_v, a_w)
+        brake_u = 0.0
+    v_abs, w_abs, u_abs = _candidates(axis_v, axis_w, axis_u, nv, nw, nu, brake_v, brake_w,
+                                      brake_u, ws)
     nc = b + 1
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
     # -- tracks that can reach a rollout / a continuation within what matters ------------------
     # the longest stop: the largest of the samples' max(|v| / a_v, |w| / a_w), two divisions
     # in all (a correctly rounded quotient by a positive number is monotone in the dividend:
-    # the same float as the largest of the quotients)
-    t_max = stop_time(v_abs, w_abs, a_v, a_w)
+    # the same float as the largest of the quotients); with _OMNI |vy| / a_vy too
+    if _OMNI:
+        t_max = omni_stop_time(v_abs, w_abs, u_abs, a_v, a_w, p[_P_AVY])
+    else:
+        t_max = stop_time(v_abs, w_abs, a_v, a_w)
     n = max(steps, int(math.ceil(t_max / dt - 1e-9)) + 1)
     if k > 0 and tk > 1:
         n += int(p[_P_REST])  # continuation_check's rest horizon (predicted tracks only)
@@ -1411,40 +1558,45 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     # rounding of the continuations' positions (bounds and floors)
     eps = _continuation_error(x0, y0, th0, v_abs, w_max, dt, n)
     # -- rollouts and their clearance (unicycle_rollout + the clearance kernels, fused) -------
-    inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
-    flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
-    c0 = math.cos(th0)
-    s0 = math.sin(th0)
-    # The rollouts' positions, a block of up to _LANES samples of one row at a time, step by
-    # step (the samples' recurrences are independent: the CPU overlaps them), their headings'
-    # cosines and sines from one table for every row (_heading_table: one sincos per w, not
-    # per sample, and no rotation per sample-step); then each sample's lookups over its
-    # stored positions. With threads, blocks of samples are dealt round the
-    # threads, each with its own scratch.
-    nt = max(1, min(threads, b))
-    kp = _padded(k)  # each thread's scratch rows in cache lines of their own
-    idx_t = np.empty((nt, kp), dtype=np.int64)
-    bud_t = np.empty((nt, kp))
-    use_t = np.empty((nt, kp))
-    rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
-    _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
-    px_t = np.empty((nt, max(steps, 1) * _LANES))  # flat rows (see _roll_lanes)
-    py_t = np.empty((nt, max(steps, 1) * _LANES))
-    # On one thread the whole window is one range: each call of a range kernel counts the
-    # references of its arrays (two atomic operations each, some twenty arrays) and allocates
-    # its scratch, which cost more than the blocks saved.
-    deal = _DEAL if nt > 1 else max(b, 1)
-    blocks = (b + deal - 1) // deal
-    start = (x0, y0, th0)
-    roll = Rollouts(dt, steps, nw, rot)
-    grid = MapLookup(field, flat, ox, oy, res, clamp_r, inv_lip_r)
-    shape = FootprintShape(kind, inradius, outline, interior, vertices)
-    tracks = Tracks(obs_xy, obs_size, obs_square, gap, spr_r, track_step, slack_d)
-    for t in numba.prange(nt):
-        scratch = Scratch(idx_t[t], bud_t[t], use_t[t], px_t[t], py_t[t])
-        for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
-            _rollout_range(blk * deal, min(b, (blk + 1) * deal), start, (tx, ty), roll, p,
-                           grid, shape, tracks, scratch, eps, ws)
+    if _OMNI:
+        _omni_rollouts(b, x0, y0, th0, tx, ty, p, steps, field, ox, oy, res, obs_xy, obs_size,
+                       obs_square, kind, inradius, outline, interior, vertices, lip_r,
+                       clamp_r, ws)
+    else:
+        inv_lip_r = (1.0 / lip_r) * (1.0 - 1e-12)
+        flat = field.ravel()  # a view of a C-ordered field (a copy of any other)
+        c0 = math.cos(th0)
+        s0 = math.sin(th0)
+        # The rollouts' positions, a block of up to _LANES samples of one row at a time, step by
+        # step (the samples' recurrences are independent: the CPU overlaps them), their headings'
+        # cosines and sines from one table for every row (_heading_table: one sincos per w, not
+        # per sample, and no rotation per sample-step); then each sample's lookups over its
+        # stored positions. With threads, blocks of samples are dealt round the
+        # threads, each with its own scratch.
+        nt = max(1, min(threads, b))
+        kp = _padded(k)  # each thread's scratch rows in cache lines of their own
+        idx_t = np.empty((nt, kp), dtype=np.int64)
+        bud_t = np.empty((nt, kp))
+        use_t = np.empty((nt, kp))
+        rot = np.empty((2, max(steps, 1), max(nw, 1)))  # read by every thread
+        _heading_table(axis_w, nw, c0, s0, dt, steps, rot)
+        px_t = np.empty((nt, max(steps, 1) * _LANES))  # flat rows (see _roll_lanes)
+        py_t = np.empty((nt, max(steps, 1) * _LANES))
+        # On one thread the whole window is one range: each call of a range kernel counts the
+        # references of its arrays (two atomic operations each, some twenty arrays) and allocates
+        # its scratch, which cost more than the blocks saved.
+        deal = _DEAL if nt > 1 else max(b, 1)
+        blocks = (b + deal - 1) // deal
+        start = (x0, y0, th0)
+        roll = Rollouts(dt, steps, nw, rot)
+        grid = MapLookup(field, flat, ox, oy, res, clamp_r, inv_lip_r)
+        shape = FootprintShape(kind, inradius, outline, interior, vertices)
+        tracks = Tracks(obs_xy, obs_size, obs_square, gap, spr_r, track_step, slack_d)
+        for t in numba.prange(nt):
+            scratch = Scratch(idx_t[t], bud_t[t], use_t[t], px_t[t], py_t[t])
+            for blk in range(t, blocks, nt):  # blocks dealt round, so costs even out
+                _rollout_range(blk * deal, min(b, (blk + 1) * deal), start, (tx, ty), roll, p,
+                               grid, shape, tracks, scratch, eps, ws)
     # -- the clearance now, as current_clearance computes it -----------------------------------
     now_s, now_d = _clearance_now(x0, y0, th0, field, ox, oy, res, now_xy, now_size,
                                   now_square, radius, dyn, kind, inradius, outline, interior,
@@ -1454,7 +1606,13 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     # -- braking continuations --------------------------------------------------------------------
     n_exact = 0
     exact_rows = np.empty(nc, dtype=np.int64)
-    if kind == 0:
+    if _OMNI:
+        e_ms, e_md = _omni_braking(nc, x0, y0, th0, p, n, field, ox, oy, res,
+                                   _prefix(obs_xy, n), obs_size, obs_square, thr_s, thr_d, kind,
+                                   inradius, outline, interior, vertices, lip, clamp, ws)
+        _exact_continuations(nc, e_ms, e_md, ws)
+        n_exact = nc
+    elif kind == 0:
         _no_rollout(b, ws)  # the brake's
         eps_d = 2.0 * eps + 16.0 * _U * (abs(x0) + abs(y0) + v_abs * dt * n + 1.0
                                          + _largest(obs_xy))
@@ -1491,11 +1649,19 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, p: 
     out[_R_N] = n
     # -- evasive continuations where braking keeps clear of the map but not of a mover -------
     if now_xy.shape[0] > 0:
-        _evasion(x0, y0, th0, vc, wc, p, steps, nc, field, ox, oy, res, obs_xy, obs_size,
-                 obs_square, kind, inradius, outline, interior, vertices, lip, clamp, thr_s,
-                 thr_d, ws)
-    # -- the tiers and the margin factor ---------------------------------------------------------
-    _classify(b, p, thr_s, thr_d, ws, ok, out)
+        if _OMNI:
+            _omni_evasion(x0, y0, th0, vc, wc, uc, p, steps, nc, field, ox, oy, res, obs_xy,
+                          obs_size, obs_square, kind, inradius, outline, interior, vertices,
+                          lip, clamp, thr_s, thr_d, ws)
+        else:
+            _evasion(x0, y0, th0, vc, wc, uc, p, steps, nc, field, ox, oy, res, obs_xy,
+                     obs_size, obs_square, kind, inradius, outline, interior, vertices, lip,
+                     clamp, thr_s, thr_d, ws)
+    # -- the tiers (by the speed over the ground) and the margin factor -------------------------
+    if _OMNI:
+        _classify(b, p, thr_s, thr_d, _planar_speeds(nc, ws), ws, ok, out)
+    else:
+        _classify(b, p, thr_s, thr_d, ws[0, :nc], ws, ok, out)
 
 
 _window_phase = numba.njit(cache=True)(_window_phase_py)
@@ -1505,8 +1671,7 @@ _window_phase = numba.njit(cache=True)(_window_phase_py)
 _window_phase_threads_py = specialised(_window_phase_py, "_window_phase_threads_py")
 _window_phase_threads = numba.njit(cache=True, parallel=True)(_window_phase_threads_py)
 
-_PHASES = {"unicycle": (_window_phase, _window_phase_threads)}
-"""Phase 1 by the robot model's fused motion (:func:`fused_motion`): serial, threaded."""
+# (_PHASES, phase 1 by the robot model's fused motion, at the end of the module)
 
 
 @numba.njit(cache=True)
@@ -1722,7 +1887,12 @@ class FusedCycle:
         rest = (int(math.ceil(rest_horizon_s / window.dt_s - 1e-9))
                 if rest_horizon_s > 0 and predict is not False else 0)
         p[_P_REST] = rest
+        p[_P_VYMAX] = robot.vy_max_mps
+        p[_P_AVY] = robot.a_vy_mps2
+        p[_P_CAPVY] = window.max_samples_vy
         self._p = p
+        # a decision's command: (v, w), or (v, w, vy) for the "omni" motion
+        self._width = 3 if motion == "omni" else 2
         # Clamp of the map's certificate: a metre above the margin the continuations are
         # checked against (well below where locally updated fields may jump).
         self._clamp = float(robot.radius_m) + robot.safety_margin_m + 1.0
@@ -1744,6 +1914,8 @@ class FusedCycle:
         self._cap_w = int(window.max_samples_w)
         self._axis_v = np.empty(self._cap_v)
         self._axis_w = np.empty(self._cap_w)
+        cap_u = int(window.max_samples_vy) if self._width > 2 else 1
+        self._axis_u = np.zeros(max(cap_u, 1))
         self._out = np.zeros(8, dtype=np.int64)
         self._kinds = np.asarray([t.kind for t in terms], dtype=np.int64)
         width = max([len(t.params) for t in terms] + [1])
@@ -1769,7 +1941,14 @@ class FusedCycle:
         self._empty3 = np.zeros((0, 1, 2))
         self._empty1 = np.zeros(0)
         self._emptyb = np.zeros(0, dtype=bool)
-        self._grow(max(64, min(self._cap_v * self._cap_w, 4096)) + 1)
+        self._grow(max(64, min(self._cap_v * self._cap_w * cap_u, 4096)) + 1)
+
+    def _command(self, i: int) -> tuple[float, ...]:
+        """Candidate ``i``'s command (``command_tuple`` of its row)."""
+        wk = self._wk
+        if self._width > 2:
+            return (float(wk.v[i]), float(wk.w[i]), float(wk.vy[i]))
+        return (float(wk.v[i]), float(wk.w[i]))
 
     def _grow(self, columns: int) -> None:
         self._ws = np.zeros((_ROWS, columns))
@@ -1817,6 +1996,7 @@ class FusedCycle:
         pose = obs.pose
         x0, y0, th0 = float(pose[0]), float(pose[1]), float(pose[2])
         vc, wc = float(obs.velocity[0]), float(obs.velocity[1])
+        uc = float(obs.velocity[2]) if len(obs.velocity) > 2 else 0.0
         out = self._out
         values = field.values
         tx, ty = float(target[0]), float(target[1])
@@ -1844,11 +2024,11 @@ class FusedCycle:
         ox, oy = field.origin_xy_m
         res = field.resolution_m
         while True:
-            phase(x0, y0, th0, vc, wc, self._p, self._steps, self._cap_v, self._cap_w,
-                          values, ox, oy, res, obs_xy, size, square, pos, size, square,
-                          self._kind, self._inradius, self._outline, self._interior,
-                          self._vertices, self._axis_v, self._axis_w, lip, self._clamp_c,
-                          lip_r, self._clamp_r, tx, ty, self._ws, self._ok, out, self._threads)
+            phase(x0, y0, th0, vc, wc, uc, self._p, self._steps, self._cap_v, self._cap_w,
+                  values, ox, oy, res, obs_xy, size, square, pos, size, square, self._kind,
+                  self._inradius, self._outline, self._interior, self._vertices, self._axis_v,
+                  self._axis_w, self._axis_u, lip, self._clamp_c, lip_r, self._clamp_r, tx, ty,
+                  self._ws, self._ok, out, self._threads)
             if out[_R_B] >= 0:
                 break
             self._grow(int(-out[_R_B]))
@@ -1869,9 +2049,8 @@ class FusedCycle:
         if n_adm == 0:
             if not counts[_R_BRAKE_OK]:
                 return None  # the fallback compares exact continuations: generic path
-            brake = (float(wk.v[b]), float(wk.w[b]))
-            return nominal_decision(brake, PlanStatus.NO_ADMISSIBLE, target, weights, (), b, 0,
-                                    rejected, -1, info, names)
+            return nominal_decision(self._command(b), PlanStatus.NO_ADMISSIBLE, target,
+                                    weights, (), b, 0, rejected, -1, info, names)
         bear = self._bear
         nb = self._bearings
         if nb:  # NumPy's arctan2 (the reference's), both bearings in one call
@@ -1918,6 +2097,22 @@ class FusedCycle:
             return None
         raw, nrm = self._best_terms.tolist()
         breakdown = term_scores(names, raw, nrm, weights)
-        return nominal_decision((float(wk.v[best]), float(wk.w[best])), PlanStatus.OK,
+        return nominal_decision(self._command(best), PlanStatus.OK,
                                 target, weights, breakdown, b, n_adm, rejected,
                                 best, info, names)
+
+
+# The "omni" motion (fuzzydwa.robot.Omni): phase 1 and its evasive continuations specialised
+# with _OMNI (fuzzydwa.compiled.specialised; made here, after every function they call, since a
+# specialisation copies the module's globals when it is made). Its rollouts and continuations
+# are the omni model's exact kernels, one sample after another: the threaded entry is the
+# serial one.
+_omni_evasion = numba.njit(cache=True)(specialised(_evasion_py, "_omni_evasion_py",
+                                                   _OMNI=True))
+_omni_window_phase = numba.njit(cache=True)(
+    specialised(_window_phase_py, "_omni_window_phase_py", _OMNI=True))
+"""Phase 1 of the ``"omni"`` motion."""
+
+_PHASES = {"unicycle": (_window_phase, _window_phase_threads),
+           "omni": (_omni_window_phase, _omni_window_phase)}
+"""Phase 1 by the robot model's fused motion (:func:`fused_motion`): serial, threaded."""
