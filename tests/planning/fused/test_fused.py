@@ -32,6 +32,7 @@ from fuzzydwa.robot import (
     ROBOT_MODELS,
     DiffDrive,
     _braking_disc_kernel,
+    _omni_braking_disc_kernel,
     _rollout_kernel,
     robot_model,
 )
@@ -490,6 +491,59 @@ def test_omni_fused_cycle_decides_as_its_parts_do(robot, planner, params, monkey
     assert count.phases >= checked
     assert count.handed_back < checked
     assert count.evasions > 0
+
+
+def test_omni_braking_continuations_are_the_kernels_where_a_test_can_tell() -> None:
+    """The omni disc's braking continuations with lookups skipped: the exact kernel's float
+    wherever it is below the cut the cycle's tests compare with, at least the cut elsewhere."""
+    rng = np.random.default_rng(5)
+    robot, win = OMNI_ROBOTS["omni disc"]
+    cyc = fused.FusedCycle(robot, win, fused.fused_terms(
+        make_planner("dwa", robot, win).critics), predict=True, dynamic_margin_m=0.05)
+    p = cyc._p.copy()
+    radius, dyn, margin = p[fused._P_RADIUS], p[fused._P_DYN], p[fused._P_MARGIN]
+    below = {"static": 0, "moving": 0}
+    for trial in range(12):
+        field = _world(rng).distance
+        clamp = cyc._clamp
+        step, mag = field.certificate(clamp)
+        lip = max(math.sqrt(2.0) * step / field.resolution_m * (1.0 + 1e-9), 1e-300)
+        p[fused._P_FIELD_ROUND] = 32.0 * 2.0 ** -53 * (mag + 1.0)
+        x0, y0 = rng.uniform(1.0, 11.0, 2)
+        th0 = float(rng.uniform(-7, 7))
+        nc, n, k = 60, int(rng.integers(20, 50)), int(rng.integers(0, 6))
+        cmds = np.column_stack([rng.uniform(-0.2, robot.v_max_mps, nc),
+                                rng.uniform(-robot.w_max_radps, robot.w_max_radps, nc),
+                                rng.uniform(-robot.vy_max_mps, robot.vy_max_mps, nc)])
+        pos = np.column_stack([x0 + rng.uniform(-3, 3, k), y0 + rng.uniform(-3, 3, k)])
+        times = p[fused._P_DT] * np.arange(1, n + 1)
+        obs_xy = np.ascontiguousarray(
+            pos[:, None, :] + rng.uniform(-1, 1, (k, 1, 2)) * times[None, :, None]
+            if trial % 2 else pos[:, None, :])
+        size, square = rng.uniform(0.1, 0.4, k), rng.random(k) < 0.5
+        thr_s, thr_d = rng.uniform(-0.1, 0.1, 2)
+        track_step = fused._track_reach(obs_xy, size, square, x0, y0, radius + dyn, win.steps,
+                                        n)[3]
+        ws = np.zeros((fused._ROWS, nc))
+        wk = fused._views.py_func(ws)
+        wk.v[:], wk.w[:], wk.vy[:] = cmds.T
+        ox, oy = field.origin_xy_m
+        fused._omni_braking_disc(nc, x0, y0, th0, p, n, field.values, ox, oy,
+                                 field.resolution_m, obs_xy, size, square, track_step, lip,
+                                 clamp, thr_s, thr_d, ws)
+        none2, none3 = np.empty((0, 2)), np.empty((0, 3))
+        e_s, e_d, _ = _omni_braking_disc_kernel(
+            x0, y0, th0, cmds, none3, 1, 0.0, 0.0, 0.0, p[fused._P_DT], n, p[fused._P_AV],
+            p[fused._P_AW], field.values, ox, oy, field.resolution_m, obs_xy, size, square,
+            radius, dyn, thr_s, thr_d, 0, radius, none3, none3, none2, np.inf, np.inf,
+            robot.vy_max_mps, robot.a_vy_mps2)
+        for kind, got, exact, cut in (("static", wk.cms, e_s, max(margin, thr_s)),
+                                      ("moving", wk.cmd, e_d, max(margin, thr_d))):
+            low = exact < cut
+            assert np.array_equal(got[low], exact[low]), kind
+            assert np.all(got[~low] >= cut), kind
+            below[kind] += int(low.sum())
+    assert below["static"] > 20 and below["moving"] > 20
 
 
 class _Renamed(DiffDrive):

@@ -114,7 +114,9 @@ from fuzzydwa.robot import (
     _omni_rollout_kernel,
     along,
     arc_brake,
+    braking_factor,
     omni_brake,
+    omni_step,
     omni_stop_time,
     reachable_window,
     robot_model,
@@ -1445,6 +1447,115 @@ def _omni_rollouts(b: int, x0: float, y0: float, th0: float, tx: float, ty: floa
 
 
 @numba.njit(cache=True)
+def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray, n: int,
+                       field: FloatArray, ox: float, oy: float, res: float,
+                       obs_xy: FloatArray, obs_size: FloatArray,
+                       obs_square: NDArray[np.bool_], track_step: FloatArray, lip: float,
+                       clamp: float, thr_s: float, thr_d: float, ws: FloatArray) -> None:
+    """The braking continuations of the ``"omni"`` motion's candidates, a disc (``cms``, ``cmd``).
+
+    Their values where a test of the cycle can tell, lookups skipped elsewhere:
+    :func:`fuzzydwa.robot._omni_braking_disc_kernel`'s steps (:func:`~fuzzydwa.robot.omni_step`
+    with the brake's factors: the same positions, bit for bit), its lookups skipped where they
+    cannot lower a clearance below what the tiers and the margin factor compare it with
+    (``max(margin, threshold)``, the cut of :func:`_continuation_range`): the map by its
+    certificate ``lip`` of the field clamped at ``clamp`` (the path since the last lookup
+    against its budget), each track by distance (the longest step plus the track's own
+    ``track_step`` per step). A continuation whose later steps all lie within every budget
+    stops there. So each clearance is the exact kernel's float where it is below the cut and
+    at least the cut where that is, which every test of the cycle tells alike.
+    """
+    wk = _views(ws)
+    dt = p[_P_DT]
+    a_v = p[_P_AV]
+    a_w = p[_P_AW]
+    a_vy = p[_P_AVY]
+    radius = p[_P_RADIUS]
+    rdm = radius + p[_P_DYN]
+    margin = p[_P_MARGIN]
+    hi_s = max(margin, thr_s)
+    hi_d = max(margin, thr_d)
+    fh, fw = field.shape
+    flat = field.ravel()
+    inv_lip = (1.0 / lip) * (1.0 - 1e-12)
+    rnd = p[_P_FIELD_ROUND] + 16.0 * _U * (clamp + 1.0)  # rounding of a clamped lookup
+    k = obs_xy.shape[0]
+    tk = obs_xy.shape[1]
+    reach = 0.0  # the longest path of a continuation
+    for i in range(nc):
+        reach = max(reach, math.hypot(wk.v[i], wk.vy[i]) * dt * n)
+    slack_d = 16.0 * _U * (abs(x0) + abs(y0) + reach + _largest(obs_xy)
+                           + _largest_size(obs_size) + 1.0)
+    due = np.empty(max(k, 1))
+    for i in range(nc):
+        vb = wk.v[i]
+        wb = wk.w[i]
+        ub = wk.vy[i]
+        t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy)
+        inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
+        hyp = math.hypot(vb, ub) * (1.0 + 1e-9)  # a step at factor s is at most hyp s dt long
+        step_max = hyp * dt
+        # the path after step j is at most hyp dt times the braking factors still to come,
+        # at most their integral (they fall linearly): hyp t_stop / 2 (1 - j dt / t_stop)^2
+        rest_scale = hyp * (0.5 * t_stop) * (1.0 + 1e-6)
+        x = x0
+        y = y0
+        th = th0
+        ms = np.inf
+        md = np.inf
+        since = 0.0
+        budget = -1.0
+        for q in range(k):
+            due[q] = 0.0
+        for j in range(n):
+            s = 1.0 if j < 1 else braking_factor(j * dt, t_stop)
+            if s > 0.0:
+                x, y, th = omni_step(x, y, th, vb * s, wb * s, ub * s, dt)
+                since += hyp * s * dt
+                if since > budget:
+                    d, low = bilinear_flat_low_at(flat, fh, fw, ox, oy, res, x, y, clamp)
+                    d -= radius
+                    if d < ms:
+                        ms = d
+                    since = 0.0
+                    cut = _cut(ms, hi_s, radius)
+                    budget = min((low - rnd - cut) * inv_lip,
+                                 edge_distance(field, ox, oy, res, x, y)) \
+                        - 1e-9 * (1.0 + abs(x) + abs(y))
+            elif k == 0 or tk == 1:
+                break  # stopped: nothing changes any more
+            tracks_done = True
+            if k > 0:
+                jj = j if tk > 1 else 0
+                cut_d = _cut(md, hi_d, rdm)
+                dd = np.inf
+                for q in range(k):
+                    if due[q] <= j:
+                        e = surface_distance(x, y, obs_xy[q, jj, 0], obs_xy[q, jj, 1],
+                                             obs_size[q], obs_square[q])
+                        span = step_max + track_step[q]
+                        due[q] = j + 1 + (_steps_within(e - cut_d - slack_d, 1.0 / span, n)
+                                          if span > 0.0 else n)
+                        if e < dd:
+                            dd = e
+                    if due[q] < n:
+                        tracks_done = False
+                dd -= rdm
+                if dd < md:
+                    md = dd
+            if tracks_done:
+                rest = 0.0
+                if s > 0.0 and inv_t > 0.0:
+                    f = max(1.0 - j * dt * inv_t, 0.0) + 1e-12
+                    rest = rest_scale * f * f + 1e-12 * (1.0 + hyp * dt * n)
+                if s == 0.0 or (since + rest) * (1.0 + 1e-6) <= budget:
+                    break  # every later step within every budget
+        wk.cms[i] = ms
+        wk.cmd[i] = md
+        wk.band[i] = 0.0
+
+
+@numba.njit(cache=True)
 def _omni_braking(nc: int, x0: float, y0: float, th0: float, p: FloatArray, n: int,
                   field: FloatArray, ox: float, oy: float, res: float, obs_xy: FloatArray,
                   obs_size: FloatArray, obs_square: NDArray[np.bool_], thr_s: float,
@@ -1606,7 +1717,10 @@ def _window_phase_py(x0: float, y0: float, th0: float, vc: float, wc: float, uc:
     # -- braking continuations --------------------------------------------------------------------
     n_exact = 0
     exact_rows = np.empty(nc, dtype=np.int64)
-    if _OMNI:
+    if _OMNI and kind == 0:
+        _omni_braking_disc(nc, x0, y0, th0, p, n, field, ox, oy, res, obs_xy, obs_size,
+                           obs_square, track_step, lip, clamp, thr_s, thr_d, ws)
+    elif _OMNI:
         e_ms, e_md = _omni_braking(nc, x0, y0, th0, p, n, field, ox, oy, res,
                                    _prefix(obs_xy, n), obs_size, obs_square, thr_s, thr_d, kind,
                                    inradius, outline, interior, vertices, lip, clamp, ws)
