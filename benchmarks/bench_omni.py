@@ -134,6 +134,7 @@ def room_loop(pname: str, robot: RobotConfig, window: WindowConfig, cycles: int,
         planners.append(pl)
     pose, vel = start, tuple(0.0 for _ in model.command_axes)
     times: list[list[float]] = [[] for _ in planners]
+    samples = []
     for c in range(cycles):
         obs = Observation(0.1 * c, pose, vel, grid, c, ObstacleState.empty(), goal)
         commands = []
@@ -142,10 +143,13 @@ def room_loop(pname: str, robot: RobotConfig, window: WindowConfig, cycles: int,
             d = pl.plan(obs)
             ts.append(time.perf_counter() - t0)
             commands.append(d.command)
+        samples.append(d.n_samples)
         assert all(cmd == commands[0] for cmd in commands), (pname, c)
         vel = model.clamp(commands[0], vel, window.dt_s)
         pose = model.step(pose, vel, window.dt_s)
-    out = {"fused_ms": round(1e3 * float(np.median(times[0][2:])), 3)}
+    out = {"fused_ms": round(1e3 * float(np.median(times[0][2:])), 3),
+           "samples_median": float(np.median(samples[2:]))}
+    out["fused_us_per_sample"] = round(1e3 * out["fused_ms"] / out["samples_median"], 3)
     if parts:
         out["parts_ms"] = round(1e3 * float(np.median(times[1][2:])), 3)
         out["speedup"] = round(out["parts_ms"] / out["fused_ms"], 2)

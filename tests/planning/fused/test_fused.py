@@ -33,6 +33,7 @@ from fuzzydwa.robot import (
     DiffDrive,
     _braking_disc_kernel,
     _omni_braking_disc_kernel,
+    _omni_continuation_kernel,
     _rollout_kernel,
     robot_model,
 )
@@ -516,14 +517,15 @@ def test_omni_braking_continuations_are_the_kernels_where_a_test_can_tell() -> N
                                 rng.uniform(-robot.w_max_radps, robot.w_max_radps, nc),
                                 rng.uniform(-robot.vy_max_mps, robot.vy_max_mps, nc)])
         pos = np.column_stack([x0 + rng.uniform(-3, 3, k), y0 + rng.uniform(-3, 3, k)])
-        times = p[fused._P_DT] * np.arange(1, n + 1)
+        hold = win.steps  # (the evasive continuations': n + hold steps in all)
+        times = p[fused._P_DT] * np.arange(1, n + hold + 1)
         obs_xy = np.ascontiguousarray(
             pos[:, None, :] + rng.uniform(-1, 1, (k, 1, 2)) * times[None, :, None]
             if trial % 2 else pos[:, None, :])
         size, square = rng.uniform(0.1, 0.4, k), rng.random(k) < 0.5
         thr_s, thr_d = rng.uniform(-0.1, 0.1, 2)
         track_step = fused._track_reach(obs_xy, size, square, x0, y0, radius + dyn, win.steps,
-                                        n)[3]
+                                        n + hold)[3]
         ws = np.zeros((fused._ROWS, nc))
         wk = fused._views.py_func(ws)
         wk.v[:], wk.w[:], wk.vy[:] = cmds.T
@@ -534,11 +536,24 @@ def test_omni_braking_continuations_are_the_kernels_where_a_test_can_tell() -> N
         none2, none3 = np.empty((0, 2)), np.empty((0, 3))
         e_s, e_d, _ = _omni_braking_disc_kernel(
             x0, y0, th0, cmds, none3, 1, 0.0, 0.0, 0.0, p[fused._P_DT], n, p[fused._P_AV],
-            p[fused._P_AW], field.values, ox, oy, field.resolution_m, obs_xy, size, square,
-            radius, dyn, thr_s, thr_d, 0, radius, none3, none3, none2, np.inf, np.inf,
-            robot.vy_max_mps, robot.a_vy_mps2)
+            p[fused._P_AW], field.values, ox, oy, field.resolution_m, fused._prefix(obs_xy, n),
+            size, square, radius, dyn, thr_s, thr_d, 0, radius, none3, none3, none2, np.inf,
+            np.inf, robot.vy_max_mps, robot.a_vy_mps2)
+        # the evasive continuations: the command changed by accel for ``hold`` steps, then braking
+        accel = rng.uniform(-0.05, 0.05, (nc, 3))
+        ev_s, ev_d = np.empty(nc), np.empty(nc)
+        fused._omni_disc_continuations(x0, y0, th0, cmds, accel, hold, p, n + hold,
+                                       field.values, ox, oy, field.resolution_m, obs_xy, size,
+                                       square, track_step, lip, clamp, thr_s, thr_d, ev_s, ev_d)
+        ex_s, ex_d, _ = _omni_continuation_kernel(
+            x0, y0, th0, cmds, accel, hold, robot.v_min_mps, robot.v_max_mps, robot.w_max_radps,
+            p[fused._P_DT], n + hold, p[fused._P_AV], p[fused._P_AW], field.values, ox, oy,
+            field.resolution_m, obs_xy, size, square, radius, dyn, thr_s, thr_d, 0, radius,
+            none3, none3, none2, np.inf, np.inf, robot.vy_max_mps, robot.a_vy_mps2)
         for kind, got, exact, cut in (("static", wk.cms, e_s, max(margin, thr_s)),
-                                      ("moving", wk.cmd, e_d, max(margin, thr_d))):
+                                      ("moving", wk.cmd, e_d, max(margin, thr_d)),
+                                      ("static", ev_s, ex_s, max(margin, thr_s)),
+                                      ("moving", ev_d, ex_d, max(margin, thr_d))):
             low = exact < cut
             assert np.array_equal(got[low], exact[low]), kind
             assert np.all(got[~low] >= cut), kind

@@ -54,8 +54,18 @@ A cycle with no admissible sample whose brake is not clear either (the fallback 
 continuation values of every candidate) is handed back to the generic path, which recomputes
 it from scratch. Polygon footprints run the exact general continuation kernel (no bounds); a
 robot model runs fused when it declares a compiled motion the cycle has
-(:func:`fused_motion`: ``DiffDrive.fused_motion = "unicycle"``); other models, and tracks that
-are not one per sensed obstacle, run the parts.
+(:func:`fused_motion`, :data:`_PHASES`: ``DiffDrive.fused_motion = "unicycle"``,
+``Omni.fused_motion = "omni"``); other models, and tracks that are not one per sensed
+obstacle, run the parts.
+
+The ``"omni"`` motion (commands ``(v, w, vy)``) is phase 1 compiled again with the switch
+``_OMNI`` (:func:`fuzzydwa.compiled.specialised`, as :mod:`fuzzydwa.robot` compiles its
+continuations): the window's third axis (:func:`~fuzzydwa.robot.sideways_window`, sampled as
+``sample_window`` samples it), the omni brake, the tiers by the speed over the ground, the
+evasive continuations by the omni kernel, and the rollouts and their clearance by the omni
+model's own kernels (exact: none of the unicycle's row bounds and floors, which rest on its
+geometry). Its braking and evasive continuations of a disc skip the lookups no test can
+tell (:func:`_omni_disc_continuations`, exact positions); a polygon's run the exact kernel.
 """
 
 from __future__ import annotations
@@ -1299,7 +1309,16 @@ def _evasion_py(x0: float, y0: float, th0: float, vc: float, wc: float, uc: floa
         if _OMNI:
             sub[r, 2] = wk.vy[need[r]]
             acc[r, 2] = sub[r, 2] - uc
-    if _OMNI:
+    if _OMNI and kind == 0:
+        # a disc: lookups skipped where no test can tell (_omni_disc_continuations)
+        e_ms = np.empty(n_need)
+        e_md = np.empty(n_need)
+        track_step = _track_reach(obs_xy, obs_size, obs_square, x0, y0,
+                                  p[_P_RADIUS] + p[_P_DYN], steps, n_e)[3]
+        _omni_disc_continuations(x0, y0, th0, sub, acc, hold, p, n_e, field, ox, oy, res,
+                                 obs_xy, obs_size, obs_square, track_step, lip, clamp, thr_s,
+                                 thr_d, e_ms, e_md)
+    elif _OMNI:
         e_ms, e_md, _ = _omni_continuation_kernel(
             x0, y0, th0, sub, acc, hold, p[_P_VMIN], p[_P_VMAX], p[_P_WMAX], dt, n_e,
             p[_P_AV], p[_P_AW], field, ox, oy, res, _prefix(obs_xy, n_e), obs_size,
@@ -1447,29 +1466,36 @@ def _omni_rollouts(b: int, x0: float, y0: float, th0: float, tx: float, ty: floa
 
 
 @numba.njit(cache=True)
-def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray, n: int,
-                       field: FloatArray, ox: float, oy: float, res: float,
-                       obs_xy: FloatArray, obs_size: FloatArray,
-                       obs_square: NDArray[np.bool_], track_step: FloatArray, lip: float,
-                       clamp: float, thr_s: float, thr_d: float, ws: FloatArray) -> None:
-    """The braking continuations of the ``"omni"`` motion's candidates, a disc (``cms``, ``cmd``).
+def _omni_disc_continuations(x0: float, y0: float, th0: float, cmds: FloatArray,
+                             accel: FloatArray, hold: int, p: FloatArray, n: int,
+                             field: FloatArray, ox: float, oy: float, res: float,
+                             obs_xy: FloatArray, obs_size: FloatArray,
+                             obs_square: NDArray[np.bool_], track_step: FloatArray, lip: float,
+                             clamp: float, thr_s: float, thr_d: float, ms_out: FloatArray,
+                             md_out: FloatArray) -> None:
+    """Continuations of the ``"omni"`` motion's commands ``cmds`` ``(m, 3)``, a disc.
 
-    Their values where a test of the cycle can tell, lookups skipped elsewhere:
-    :func:`fuzzydwa.robot._omni_braking_disc_kernel`'s steps (:func:`~fuzzydwa.robot.omni_step`
-    with the brake's factors: the same positions, bit for bit), its lookups skipped where they
-    cannot lower a clearance below what the tiers and the margin factor compare it with
-    (``max(margin, threshold)``, the cut of :func:`_continuation_range`): the map by its
-    certificate ``lip`` of the field clamped at ``clamp`` (the path since the last lookup
-    against its budget), each track by distance (the longest step plus the track's own
-    ``track_step`` per step). A continuation whose later steps all lie within every budget
-    stops there. So each clearance is the exact kernel's float where it is below the cut and
-    at least the cut where that is, which every test of the cycle tells alike.
+    Their clearances (into ``ms_out``, ``md_out``) where a test of the cycle can tell, lookups
+    skipped elsewhere: :func:`fuzzydwa.robot._omni_continuation_kernel`'s steps (``hold`` steps
+    from the command, changed by ``accel`` per step within the limits, then the brake; the
+    same :func:`~fuzzydwa.robot.omni_step` positions, bit for bit), its lookups skipped where
+    they cannot lower a clearance below what the tiers, the evasion's merge and the margin
+    factor compare it with (``max(margin, threshold)``, the cut of
+    :func:`_continuation_range`): the map by its certificate ``lip`` of the field clamped at
+    ``clamp`` (the path since the last lookup against its budget), each track by distance (the
+    longest step plus the track's own ``track_step`` per step). A continuation whose later
+    braking steps all lie within every budget stops there. So each clearance is the exact
+    kernel's float where it is below the cut and at least the cut where that is, which every
+    test of the cycle tells alike.
     """
-    wk = _views(ws)
     dt = p[_P_DT]
     a_v = p[_P_AV]
     a_w = p[_P_AW]
     a_vy = p[_P_AVY]
+    v_lo = p[_P_VMIN]
+    v_hi = p[_P_VMAX]
+    w_hi = p[_P_WMAX]
+    vy_hi = p[_P_VYMAX]
     radius = p[_P_RADIUS]
     rdm = radius + p[_P_DYN]
     margin = p[_P_MARGIN]
@@ -1481,23 +1507,23 @@ def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray,
     rnd = p[_P_FIELD_ROUND] + 16.0 * _U * (clamp + 1.0)  # rounding of a clamped lookup
     k = obs_xy.shape[0]
     tk = obs_xy.shape[1]
+    m = cmds.shape[0]
+    # the fastest step held (within the speed limits while the command changes)
+    top = math.hypot(max(abs(v_lo), abs(v_hi)), vy_hi)
     reach = 0.0  # the longest path of a continuation
-    for i in range(nc):
-        reach = max(reach, math.hypot(wk.v[i], wk.vy[i]) * dt * n)
+    for i in range(m):
+        fastest = math.hypot(cmds[i, 0], cmds[i, 2])
+        reach = max(reach, (fastest if hold <= 1 else max(fastest, top)) * dt * n)
     slack_d = 16.0 * _U * (abs(x0) + abs(y0) + reach + _largest(obs_xy)
                            + _largest_size(obs_size) + 1.0)
     due = np.empty(max(k, 1))
-    for i in range(nc):
-        vb = wk.v[i]
-        wb = wk.w[i]
-        ub = wk.vy[i]
-        t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy)
-        inv_t = 1.0 / t_stop if t_stop > 0.0 else 0.0
-        hyp = math.hypot(vb, ub) * (1.0 + 1e-9)  # a step at factor s is at most hyp s dt long
-        step_max = hyp * dt
-        # the path after step j is at most hyp dt times the braking factors still to come,
-        # at most their integral (they fall linearly): hyp t_stop / 2 (1 - j dt / t_stop)^2
-        rest_scale = hyp * (0.5 * t_stop) * (1.0 + 1e-6)
+    for i in range(m):
+        vb = cmds[i, 0]
+        wb = cmds[i, 1]
+        ub = cmds[i, 2]
+        t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy) if hold > 0 else 0.0
+        fastest = math.hypot(vb, ub)
+        step_max = (fastest if hold <= 1 else max(fastest, top)) * dt * (1.0 + 1e-9)
         x = x0
         y = y0
         th = th0
@@ -1508,7 +1534,17 @@ def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray,
         for q in range(k):
             due[q] = 0.0
         for j in range(n):
-            s = 1.0 if j < 1 else braking_factor(j * dt, t_stop)
+            if j < hold:
+                if j > 0:
+                    vb = min(max(vb + accel[i, 0], v_lo), v_hi)
+                    wb = min(max(wb + accel[i, 1], -w_hi), w_hi)
+                    ub = min(max(ub + accel[i, 2], -vy_hi), vy_hi)
+                    t_stop = omni_stop_time(vb, wb, ub, a_v, a_w, a_vy)
+                s = 1.0
+            else:
+                s = braking_factor((j - hold + 1) * dt, t_stop)
+            # a step at factor s is at most hypot(vb, ub) s dt long
+            hyp = math.hypot(vb, ub) * (1.0 + 1e-9)
             if s > 0.0:
                 x, y, th = omni_step(x, y, th, vb * s, wb * s, ub * s, dt)
                 since += hyp * s * dt
@@ -1543,15 +1579,37 @@ def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray,
                 dd -= rdm
                 if dd < md:
                     md = dd
-            if tracks_done:
+            if tracks_done and j >= hold - 1:
+                # braking from here on: the path after step j is at most hyp dt times the
+                # factors still to come, at most their integral (they fall linearly)
                 rest = 0.0
-                if s > 0.0 and inv_t > 0.0:
-                    f = max(1.0 - j * dt * inv_t, 0.0) + 1e-12
-                    rest = rest_scale * f * f + 1e-12 * (1.0 + hyp * dt * n)
+                if s > 0.0 and t_stop > 0.0:
+                    f = max(1.0 - (j - hold + 1) * dt / t_stop, 0.0) + 1e-12
+                    rest = hyp * (0.5 * t_stop) * (1.0 + 1e-6) * f * f \
+                        + 1e-12 * (1.0 + hyp * dt * n)
                 if s == 0.0 or (since + rest) * (1.0 + 1e-6) <= budget:
                     break  # every later step within every budget
-        wk.cms[i] = ms
-        wk.cmd[i] = md
+        ms_out[i] = ms
+        md_out[i] = md
+
+
+@numba.njit(cache=True)
+def _omni_braking_disc(nc: int, x0: float, y0: float, th0: float, p: FloatArray, n: int,
+                       field: FloatArray, ox: float, oy: float, res: float,
+                       obs_xy: FloatArray, obs_size: FloatArray,
+                       obs_square: NDArray[np.bool_], track_step: FloatArray, lip: float,
+                       clamp: float, thr_s: float, thr_d: float, ws: FloatArray) -> None:
+    """The braking continuations of the ``"omni"`` motion's ``nc`` candidates, a disc.
+
+    :func:`_omni_disc_continuations` with ``hold = 1``, no acceleration (the braking
+    continuation, :func:`fuzzydwa.robot._omni_braking_disc_kernel`'s steps), into ``cms``,
+    ``cmd``.
+    """
+    wk = _views(ws)
+    _omni_disc_continuations(x0, y0, th0, _commands(nc, ws, 3), np.zeros((nc, 3)), 1, p, n,
+                             field, ox, oy, res, obs_xy, obs_size, obs_square, track_step,
+                             lip, clamp, thr_s, thr_d, wk.cms, wk.cmd)
+    for i in range(nc):
         wk.band[i] = 0.0
 
 
