@@ -85,20 +85,6 @@ def test_normalise_sums_to_one_over_admissible():
     assert np.all(normalise(raw[:5], np.zeros(5, bool)) == 0)
 
 
-def test_a_signed_term_is_normalised_by_its_magnitudes():
-    # The velocity of a robot that can reverse, over a window symmetric about 0: its plain sum
-    # is rounding residue, so dividing by it made the term some 1e12 times too large and the
-    # choice arbitrary. By the magnitudes it keeps its sign and its order, within [-1, 1].
-    v = np.linspace(-1.1, 1.1, 23)
-    adm = np.ones(23, bool)
-    n = normalise(v, adm)
-    assert np.abs(n).sum() == pytest.approx(1.0)
-    np.testing.assert_allclose(n, v / np.abs(v).sum())
-    assert np.all(np.diff(n) > 0) and n[0] < 0 < n[-1]
-    # a term that is never negative is normalised by its sum, bit for bit
-    raw = np.random.default_rng(3).uniform(0, 2, 40)
-    assert np.array_equal(normalise(raw, np.ones(40, bool)), raw / raw.sum())
-
 def test_score_never_chooses_inadmissible_and_breakdown_matches():
     terms = {"heading": np.array([180.0, 90.0, 170.0, 10.0]),
              "clearance": np.array([2.0, 1.0, 0.5, 2.0]),

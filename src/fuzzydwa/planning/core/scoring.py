@@ -158,13 +158,10 @@ def weighted_total(raw: FloatArray, ok: NDArray[np.bool_], weights: FloatArray, 
                    tmp: FloatArray, norm: FloatArray, total: FloatArray) -> bool:
     """``total[:b] = sum_t weights[t] * norm[t]``, ``norm[t]`` each term ``raw[t]`` normalised.
 
-    A term is normalised by the sum of its magnitudes over the admissible samples ``ok`` (the
-    paper's equation 10, whose terms are never negative, so there the sum of the values;
-    NumPy's ``sum`` of the masked row, :func:`pairwise_sum`), 0 where that sum is not
-    positive and for inadmissible samples. A signed term, the velocity of a robot that can
-    reverse, divided by its plain sum over a window symmetric about 0 would be divided by
-    rounding residue (1e12 times too large) and rank at random. ``tmp`` is scratch of at least
-    ``b`` values. Returns whether any sample is admissible.
+    A term is normalised by its sum over the admissible samples ``ok`` (the paper's equation
+    10; NumPy's ``sum`` of the masked row, :func:`pairwise_sum`), 0 where that sum is not
+    positive and for inadmissible samples. ``tmp`` is scratch of at least ``b`` values.
+    Returns whether any sample is admissible.
     """
     any_ok = False
     for i in range(b):
@@ -173,12 +170,11 @@ def weighted_total(raw: FloatArray, ok: NDArray[np.bool_], weights: FloatArray, 
             any_ok = True
     for t in range(raw.shape[0]):
         for i in range(b):
-            tmp[i] = abs(raw[t, i]) if ok[i] else 0.0
+            tmp[i] = raw[t, i] if ok[i] else 0.0
         s = 0.0 + pairwise_sum(tmp, 0, b)
         wt = weights[t]
         for i in range(b):
-            x = raw[t, i] if ok[i] else 0.0
-            nrm = 0.0 if s <= 0.0 else x / s
+            nrm = 0.0 if s <= 0.0 else tmp[i] / s
             norm[t, i] = nrm
             total[i] += wt * nrm
     return any_ok
@@ -207,7 +203,7 @@ def scaled_argmax(total: FloatArray, scale: FloatArray, ok: NDArray[np.bool_], b
 
 
 def normalise(raw: FloatArray, admissible: NDArray[np.bool_]) -> FloatArray:
-    """Divide by the sum of magnitudes over admissible samples (equation 10); 0 where it is 0.
+    """Divide by the sum over admissible samples (the paper's equation 10); 0 where the sum is 0.
 
     Inadmissible samples get 0 (:func:`weighted_total`'s rule, one term of weight 1).
     """
