@@ -24,6 +24,7 @@ pytestmark = pytest.mark.slow
 
 BARN_DIR = REPO.parent / "shared" / "data" / "barn"
 SIM_WAIT_S = 600  # a cold checkout compiles the planners' kernels in the controller first
+STEP_WAIT_S = 30  # the longest wall-time wait for one cycle's command (the default is 2 s)
 
 
 def ros_episode(tmp: Path, scenario: str, seed: int, sim_args: tuple[str, ...] = (),
@@ -35,7 +36,10 @@ def ros_episode(tmp: Path, scenario: str, seed: int, sim_args: tuple[str, ...] =
     ctrl = fuzzydwa_cmd("ros2", "controller", "--scenario", scenario, "--use-sim-time",
                         "-p", "cycle_on=odom", "--domain-id", d, *ctrl_args)
     sim = fuzzydwa_cmd("ros2", "sim", scenario, "--seed", str(seed), "--domain-id", d,
-                       "--out", str(out), "--wait", str(SIM_WAIT_S), *sim_args)
+                       "--out", str(out), "--wait", str(SIM_WAIT_S),
+                       # lock-step: a loaded machine may take seconds for a cycle; a missed
+                       # command would be the machine's, not the nodes'
+                       "--step-timeout", str(STEP_WAIT_S), *sim_args)
     with processes(ctrl, sim, logs=tmp / "logs") as (c, s):
         deadline = time.monotonic() + SIM_WAIT_S + 120
         while s.poll() is None and c.poll() is None and time.monotonic() < deadline:
