@@ -19,6 +19,8 @@ planners:
   - fuzzy-dwa-crowd
   - dwa
   - astar-dwa
+  # Nav2's MPPI (issue 25), the planner Nav2 users pick today
+  - mppi
   - {name: orca, params: {recovery: {enabled: false}, compensation: false}}
 sources:
   - {type: crowd, name: invisible, scene: circle_crossing, human_num: 5, visible: false}
